@@ -1,0 +1,46 @@
+//! `wia`: the command line of Words into Action.
+//!
+//! Each subcommand lives in its own module and calls into a node library; this file only
+//! parses the command line and dispatches.
+
+mod bag;
+mod robot;
+mod sim;
+mod topic;
+
+use clap::{Parser, Subcommand};
+
+/// Words into Action: natural-language commands to joint-level policies for Digit.
+#[derive(Parser)]
+#[command(name = "wia", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect ROS 2 topics (list, echo, pub, hz), like `ros2 topic`.
+    #[command(subcommand)]
+    Topic(topic::TopicCommand),
+    /// Record, play and inspect MCAP bags, like `ros2 bag`.
+    #[command(subcommand)]
+    Bag(bag::BagCommand),
+    /// Describe the robot model.
+    #[command(subcommand)]
+    Robot(robot::RobotCommand),
+    /// Run the Digit simulation: stand tests and benchmarks.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
+}
+
+fn main() -> anyhow::Result<()> {
+    wia_runtime::logging::init();
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Topic(cmd) => topic::run(cmd),
+        Command::Bag(cmd) => bag::run(cmd),
+        Command::Robot(cmd) => robot::run(cmd),
+        Command::Sim(cmd) => sim::run(cmd),
+    }
+}
