@@ -1,1 +1,29 @@
-pub fn x(){}
+//! The node runtime of Words into Action, a thin layer over ros2-client / RustDDS:
+//!
+//! - [`ros_args`]: the ROS 2 command-line conventions (`--ros-args -p name:=value
+//!   --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to`);
+//! - [`params`]: typed node parameters with defaults, files, overrides and validation;
+//! - [`node`]: a node (name, namespace, `ROS_DOMAIN_ID`, topics, remapping, spinner);
+//! - [`qos`]: the QoS presets the project uses;
+//! - [`shutdown`]: clean shutdown on SIGINT/SIGTERM;
+//! - [`raw`]: type-agnostic readers and writers of serialized messages (for tools);
+//! - [`topic`]: `wia topic list/echo/pub/hz`;
+//! - [`bag`]: MCAP bags exactly as rosbag2 writes them;
+//! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS.
+
+pub mod bag;
+pub mod logging;
+pub mod netns;
+pub mod node;
+pub mod params;
+pub mod qos;
+pub mod raw;
+pub mod ros_args;
+pub mod shutdown;
+pub mod topic;
+
+pub use node::{Node, RuntimeError};
+pub use ros_args::RosArgs;
+
+/// Re-exported so nodes can wait on several subscriptions without another dependency.
+pub use rustdds::mio1 as mio;

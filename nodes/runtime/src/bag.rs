@@ -1,0 +1,584 @@
+//! MCAP bags exactly as rosbag2 writes them: profile `ros2`, one schema per type with
+//! encoding `ros2msg` (the `.msg` text with its dependencies), channels with message
+//! encoding `cdr` and `offered_qos_profiles` metadata, chunked and zstd-compressed.
+//!
+//! `-o OUT.mcap` writes one file; `-o OUT` writes a rosbag2 directory (`OUT/OUT_0.mcap` and
+//! `metadata.yaml`) that `ros2 bag play OUT` opens. Chunks are closed at least once a second,
+//! so a recorder killed with SIGKILL loses at most the last second: everything before it is
+//! in complete chunks that MCAP readers (and `wia bag recover`) read back.
+
+use crate::RuntimeError;
+use crate::raw::{self, SerializedMessage, Waiter};
+use crate::shutdown::Shutdown;
+use crate::topic::{self, ros_topic_name};
+use msgs::TypeName;
+use ros2_client::qos::{Durability, History};
+use ros2_client::{Context, QosProfile};
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Errors of bag recording, playback and inspection.
+#[derive(Debug, thiserror::Error)]
+pub enum BagError {
+    #[error("{path}: {why}")]
+    Io { path: String, why: String },
+    #[error("{path}: not an MCAP file ({why})")]
+    NotMcap { path: String, why: String },
+    #[error(
+        "{path}: the file is truncated or damaged ({why}); `wia bag recover {path} OUT.mcap` keeps every complete chunk"
+    )]
+    Truncated { path: String, why: String },
+    #[error("{path}: {why}")]
+    Content { path: String, why: String },
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    #[error(transparent)]
+    Topic(#[from] topic::TopicError),
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> BagError + '_ {
+    move |e| BagError::Io { path: path.display().to_string(), why: e.to_string() }
+}
+
+fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> BagError + '_ {
+    move |e| BagError::Io { path: path.display().to_string(), why: e.to_string() }
+}
+
+/// Where a recording goes: a single `.mcap` file, or a rosbag2 directory.
+fn output_paths(out: &Path) -> (PathBuf, Option<PathBuf>) {
+    if out.extension().is_some_and(|e| e == "mcap") {
+        (out.to_path_buf(), None)
+    } else {
+        let stem = out.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "bag".into());
+        (out.join(format!("{stem}_0.mcap")), Some(out.to_path_buf()))
+    }
+}
+
+/// The QoS of a channel in rosbag2's `offered_qos_profiles` YAML.
+fn qos_yaml(qos: &QosProfile) -> String {
+    let reliability = match qos.reliability {
+        ros2_client::qos::Reliability::BestEffort => "best_effort",
+        ros2_client::qos::Reliability::Reliable { .. } => "reliable",
+    };
+    let durability = match qos.durability {
+        Durability::TransientLocal => "transient_local",
+        Durability::Volatile => "volatile",
+    };
+    let (history, depth) = match qos.history {
+        History::KeepLast { depth } => ("keep_last", depth),
+        History::KeepAll => ("keep_all", 0),
+    };
+    format!(
+        "- history: {history}\n  depth: {depth}\n  reliability: {reliability}\n  durability: {durability}\n  \
+         deadline:\n    sec: 2147483647\n    nsec: 4294967295\n  lifespan:\n    sec: 2147483647\n    nsec: 4294967295\n  \
+         liveliness: automatic\n  liveliness_lease_duration:\n    sec: 2147483647\n    nsec: 4294967295\n  \
+         avoid_ros_namespace_conventions: false\n"
+    )
+}
+
+/// Whether a channel's recorded QoS was transient local (latched), from its metadata.
+fn recorded_transient_local(metadata: &BTreeMap<String, String>) -> bool {
+    metadata.get("offered_qos_profiles").is_some_and(|q| q.contains("transient_local"))
+}
+
+/// Writes messages to an MCAP file as rosbag2 does.
+pub struct BagWriter {
+    writer: mcap::Writer<BufWriter<File>>,
+    path: PathBuf,
+    directory: Option<PathBuf>,
+    channels: HashMap<String, (u16, String, u64)>,
+    sequence: u32,
+    last_flush: Instant,
+    first_ns: Option<u64>,
+    last_ns: u64,
+}
+
+impl BagWriter {
+    /// Creates the output (`OUT.mcap`, or the rosbag2 directory `OUT/`). Refuses to
+    /// overwrite an existing bag.
+    pub fn create(out: &Path) -> Result<BagWriter, BagError> {
+        let (path, directory) = output_paths(out);
+        if out.exists() {
+            return Err(BagError::Io { path: out.display().to_string(), why: "already exists; not overwriting".into() });
+        }
+        if let Some(d) = &directory {
+            std::fs::create_dir_all(d).map_err(io_err(d))?;
+        }
+        let file = File::create(&path).map_err(io_err(&path))?;
+        let writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("wia ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(1 << 20))
+            .create(BufWriter::new(file))
+            .map_err(mcap_err(&path))?;
+        Ok(BagWriter {
+            writer,
+            path,
+            directory,
+            channels: HashMap::new(),
+            sequence: 0,
+            last_flush: Instant::now(),
+            first_ns: None,
+            last_ns: 0,
+        })
+    }
+
+    /// The MCAP file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Declares a topic with a type the project knows, and the QoS it was offered with.
+    pub fn add_topic(&mut self, topic: &str, type_name: &TypeName, qos: &QosProfile) -> Result<(), BagError> {
+        let definition = msgs::schema::concatenated_definition(&type_name.to_string()).map_err(|e| {
+            BagError::Content { path: self.path.display().to_string(), why: format!("{topic}: {e}") }
+        })?;
+        let schema = self.writer.add_schema(&type_name.to_string(), "ros2msg", definition.as_bytes()).map_err(mcap_err(&self.path))?;
+        let mut metadata = BTreeMap::new();
+        metadata.insert("offered_qos_profiles".to_string(), qos_yaml(qos));
+        let id = self.writer.add_channel(schema, topic, "cdr", &metadata).map_err(mcap_err(&self.path))?;
+        self.channels.insert(topic.to_string(), (id, type_name.to_string(), 0));
+        Ok(())
+    }
+
+    /// Writes one serialized message; times in nanoseconds since the epoch.
+    pub fn write(&mut self, topic: &str, message: &SerializedMessage, log_time: u64, publish_time: u64) -> Result<(), BagError> {
+        let path = self.path.clone();
+        let (id, _, count) = self.channels.get_mut(topic).ok_or_else(|| BagError::Content {
+            path: path.display().to_string(),
+            why: format!("topic {topic} was not added"),
+        })?;
+        *count += 1;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader { channel_id: *id, sequence: self.sequence, log_time, publish_time };
+        self.writer.write_to_known_channel(&header, &message.0).map_err(mcap_err(&path))?;
+        self.first_ns.get_or_insert(log_time);
+        self.last_ns = self.last_ns.max(log_time);
+        // Bound what a SIGKILL can lose: close the chunk at least once a second.
+        if self.last_flush.elapsed() >= Duration::from_secs(1) {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Closes the current chunk and pushes it to the file.
+    pub fn flush(&mut self) -> Result<(), BagError> {
+        self.last_flush = Instant::now();
+        self.writer.flush().map_err(mcap_err(&self.path))
+    }
+
+    /// Writes the summary (and `metadata.yaml` for a directory); returns the message count.
+    pub fn finish(mut self) -> Result<u64, BagError> {
+        self.writer.finish().map_err(mcap_err(&self.path))?;
+        let total: u64 = self.channels.values().map(|c| c.2).sum();
+        if let Some(dir) = &self.directory {
+            let start = self.first_ns.unwrap_or(0);
+            let duration = self.last_ns.saturating_sub(start);
+            let file = self.path.file_name().map(|f| f.to_string_lossy().to_string()).unwrap_or_default();
+            let mut topics = String::new();
+            let mut channels: Vec<_> = self.channels.iter().collect();
+            channels.sort_by_key(|(t, _)| t.to_string());
+            for (t, (_, ty, n)) in channels {
+                topics.push_str(&format!(
+                    "    - topic_metadata:\n        name: {t}\n        type: {ty}\n        serialization_format: cdr\n        offered_qos_profiles: \"\"\n        type_description_hash: \"\"\n      message_count: {n}\n"
+                ));
+            }
+            let yaml = format!(
+                "rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n  duration:\n    nanoseconds: {duration}\n  starting_time:\n    nanoseconds_since_epoch: {start}\n  message_count: {total}\n  topics_with_message_count:\n{topics}  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - {file}\n  files:\n    - path: {file}\n      starting_time:\n        nanoseconds_since_epoch: {start}\n      duration:\n        nanoseconds: {duration}\n      message_count: {total}\n  custom_data: ~\n  ros_distro: jazzy\n"
+            );
+            let meta = dir.join("metadata.yaml");
+            write_atomically(&meta, yaml.as_bytes())?;
+        }
+        Ok(total)
+    }
+}
+
+/// Writes a file so that readers see the old content or the new, never half of it.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), BagError> {
+    use std::io::Write;
+    let tmp = path.with_extension("tmp");
+    let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
+    f.write_all(bytes).map_err(io_err(&tmp))?;
+    f.sync_all().map_err(io_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// What `wia bag record` does.
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    /// Topics to record; empty records every topic discovered.
+    pub topics: Vec<String>,
+    /// Stop after this long (None: until shutdown).
+    pub duration: Option<Duration>,
+    /// Stop after this many messages in all.
+    pub max_messages: Option<u64>,
+}
+
+/// Records topics until shutdown, a duration or a message count; returns the count.
+pub fn record(context: &Context, out: &Path, options: &RecordOptions, shutdown: &Shutdown) -> Result<u64, BagError> {
+    let mut bag = BagWriter::create(out)?;
+    let wanted: Vec<String> = options.topics.iter().map(|t| topic::absolute(t)).collect();
+    let mut readers: Vec<(String, raw::RawReader)> = Vec::new();
+    let mut skipped: Vec<String> = Vec::new();
+    let mut waiter = Waiter::new().map_err(io_err(out))?;
+    let start = Instant::now();
+    let mut last_discovery = Instant::now() - Duration::from_secs(1);
+    let mut total = 0u64;
+    let done = |total: u64| {
+        shutdown.is_requested()
+            || options.duration.is_some_and(|d| start.elapsed() >= d)
+            || options.max_messages.is_some_and(|m| total >= m)
+    };
+    while !done(total) {
+        // Subscribe to topics as their publishers appear.
+        if last_discovery.elapsed() >= Duration::from_millis(200) {
+            last_discovery = Instant::now();
+            for t in context.discovered_topics() {
+                let Some(name) = ros_topic_name(&t.name) else { continue };
+                let interesting = if wanted.is_empty() { !name.starts_with("/rosout") && name != "/parameter_events" } else { wanted.contains(&name) };
+                if !interesting || readers.iter().any(|(n, _)| *n == name) || skipped.contains(&name) {
+                    continue;
+                }
+                let (ty, qos) = match topic::discover(context, &name, None, Duration::ZERO, shutdown) {
+                    Ok(found) => found,
+                    Err(topic::TopicError::NoPublisher { .. }) => continue,
+                    Err(e) => {
+                        tracing::warn!("not recording {name}: {e}");
+                        skipped.push(name);
+                        continue;
+                    }
+                };
+                if let Err(e) = bag.add_topic(&name, &ty, &qos) {
+                    tracing::warn!("not recording {name}: {e}");
+                    skipped.push(name);
+                    continue;
+                }
+                let mut reader = raw::reader(context, &name, &ty, &qos.clone().history(History::KeepLast { depth: 1000 }))?;
+                waiter.register(&mut reader, readers.len()).map_err(io_err(out))?;
+                tracing::info!("recording {name} ({ty})");
+                readers.push((name, reader));
+            }
+        }
+        waiter.wait(Duration::from_millis(50));
+        for (name, reader) in &readers {
+            reader.drain_read_notifications();
+            while let Some((msg, stamp)) = raw::take(reader)? {
+                let now = msgs::builtin_interfaces::Time::now().as_nanos();
+                bag.write(name, &msg, now, stamp.unwrap_or(now))?;
+                total += 1;
+            }
+        }
+    }
+    bag.finish()
+}
+
+/// One message read from a bag.
+#[derive(Debug, Clone)]
+pub struct BagMessage {
+    pub topic: String,
+    pub type_name: String,
+    pub log_time: u64,
+    pub publish_time: u64,
+    pub data: Vec<u8>,
+}
+
+/// A channel of a bag.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BagTopic {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub type_name: String,
+    pub message_count: u64,
+    pub serialization_format: String,
+    #[serde(skip)]
+    pub schema: String,
+    #[serde(skip)]
+    pub transient_local: bool,
+}
+
+/// What `wia bag info` shows.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BagInfo {
+    pub path: String,
+    pub size_bytes: u64,
+    pub profile: String,
+    pub message_count: u64,
+    pub start_time_ns: u64,
+    pub end_time_ns: u64,
+    pub duration_s: f64,
+    pub chunk_count: u32,
+    pub topics: Vec<BagTopic>,
+}
+
+/// Finds the MCAP file of a bag given as a file or a rosbag2 directory.
+pub fn resolve(path: &Path) -> Result<PathBuf, BagError> {
+    if path.is_dir() {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+            .map_err(io_err(path))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+            .collect();
+        files.sort();
+        return files.into_iter().next().ok_or_else(|| BagError::Content {
+            path: path.display().to_string(),
+            why: "directory holds no .mcap file".into(),
+        });
+    }
+    Ok(path.to_path_buf())
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>, BagError> {
+    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(BagError::NotMcap { path: path.display().to_string(), why: "no MCAP magic at the start".into() });
+    }
+    Ok(bytes)
+}
+
+/// Reads the summary of a complete bag.
+pub fn info(path: &Path) -> Result<BagInfo, BagError> {
+    let file = resolve(path)?;
+    let bytes = read_file(&file)?;
+    let shown = file.display().to_string();
+    if !bytes.ends_with(mcap::MAGIC) {
+        return Err(BagError::Truncated { path: shown, why: "no MCAP magic at the end".into() });
+    }
+    let summary = mcap::Summary::read(&bytes)
+        .map_err(|e| BagError::Truncated { path: shown.clone(), why: e.to_string() })?
+        .ok_or_else(|| BagError::Truncated { path: shown.clone(), why: "no summary section".into() })?;
+    let header_profile = read_profile(&bytes).unwrap_or_default();
+    let stats = summary.stats.clone().ok_or_else(|| BagError::Content { path: shown.clone(), why: "no statistics record".into() })?;
+    let mut topics: Vec<BagTopic> = summary
+        .channels
+        .values()
+        .map(|c| BagTopic {
+            name: c.topic.clone(),
+            type_name: c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+            message_count: stats.channel_message_counts.get(&c.id).copied().unwrap_or(0),
+            serialization_format: c.message_encoding.clone(),
+            schema: c.schema.as_ref().map(|s| String::from_utf8_lossy(&s.data).to_string()).unwrap_or_default(),
+            transient_local: recorded_transient_local(&c.metadata),
+        })
+        .collect();
+    topics.sort_by(|a, b| a.name.cmp(&b.name));
+    let (start, end) = if stats.message_count == 0 { (0, 0) } else { (stats.message_start_time, stats.message_end_time) };
+    Ok(BagInfo {
+        path: shown,
+        size_bytes: bytes.len() as u64,
+        profile: header_profile,
+        message_count: stats.message_count,
+        start_time_ns: start,
+        end_time_ns: end,
+        duration_s: end.saturating_sub(start) as f64 * 1e-9,
+        chunk_count: stats.chunk_count,
+        topics,
+    })
+}
+
+fn read_profile(bytes: &[u8]) -> Option<String> {
+    let first = mcap::read::LinearReader::new(bytes).ok()?.next()?.ok()?;
+    match first {
+        mcap::records::Record::Header(h) => Some(h.profile),
+        _ => None,
+    }
+}
+
+/// Reads every message of a bag in file order. With `recover`, a truncated file yields the
+/// messages of its complete chunks instead of an error.
+pub fn read_messages(path: &Path, recover: bool) -> Result<(Vec<BagMessage>, Vec<BagTopic>), BagError> {
+    let file = resolve(path)?;
+    let bytes = read_file(&file)?;
+    let shown = file.display().to_string();
+    let mut options = enumset::EnumSet::empty();
+    if recover {
+        options.insert(mcap::read::Options::IgnoreEndMagic);
+    }
+    let stream = mcap::MessageStream::new_with_options(&bytes, options)
+        .map_err(|e| BagError::NotMcap { path: shown.clone(), why: e.to_string() })?;
+    let mut messages = Vec::new();
+    let mut topics: BTreeMap<String, BagTopic> = BTreeMap::new();
+    for m in stream {
+        let m = match m {
+            Ok(m) => m,
+            Err(e) if recover => {
+                tracing::warn!("{shown}: stopped at damage ({e}); kept {} messages", messages.len());
+                break;
+            }
+            Err(e) => return Err(BagError::Truncated { path: shown, why: e.to_string() }),
+        };
+        let schema = m.channel.schema.as_ref();
+        if m.channel.message_encoding != "cdr" {
+            return Err(BagError::Content {
+                path: shown,
+                why: format!("topic {} has message encoding '{}', not cdr", m.channel.topic, m.channel.message_encoding),
+            });
+        }
+        let type_name = schema.map(|s| s.name.clone()).unwrap_or_default();
+        let entry = topics.entry(m.channel.topic.clone()).or_insert_with(|| BagTopic {
+            name: m.channel.topic.clone(),
+            type_name: type_name.clone(),
+            message_count: 0,
+            serialization_format: m.channel.message_encoding.clone(),
+            schema: schema.map(|s| String::from_utf8_lossy(&s.data).to_string()).unwrap_or_default(),
+            transient_local: recorded_transient_local(&m.channel.metadata),
+        });
+        entry.message_count += 1;
+        messages.push(BagMessage {
+            topic: m.channel.topic.clone(),
+            type_name,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+            data: m.data.into_owned(),
+        });
+    }
+    Ok((messages, topics.into_values().collect()))
+}
+
+/// Rewrites what is readable of a damaged bag into a complete one; returns the count.
+pub fn recover(input: &Path, output: &Path) -> Result<u64, BagError> {
+    let (messages, topics) = read_messages(input, true)?;
+    let mut bag = BagWriter::create(output)?;
+    for t in &topics {
+        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content { path: input.display().to_string(), why: e.to_string() })?;
+        let mut qos = crate::qos::reliable();
+        if t.transient_local {
+            qos = crate::qos::latched();
+        }
+        add_topic_with_schema(&mut bag, &t.name, &ty, &t.schema, &qos)?;
+    }
+    for m in &messages {
+        bag.write(&m.topic, &SerializedMessage(m.data.clone()), m.log_time, m.publish_time)?;
+    }
+    bag.finish()
+}
+
+fn add_topic_with_schema(bag: &mut BagWriter, topic: &str, ty: &TypeName, schema: &str, qos: &QosProfile) -> Result<(), BagError> {
+    let id = bag.writer.add_schema(&ty.to_string(), "ros2msg", schema.as_bytes()).map_err(mcap_err(&bag.path))?;
+    let mut metadata = BTreeMap::new();
+    metadata.insert("offered_qos_profiles".to_string(), qos_yaml(qos));
+    let channel = bag.writer.add_channel(id, topic, "cdr", &metadata).map_err(mcap_err(&bag.path))?;
+    bag.channels.insert(topic.to_string(), (channel, ty.to_string(), 0));
+    Ok(())
+}
+
+/// What `wia bag play` does.
+#[derive(Debug, Clone)]
+pub struct PlayOptions {
+    /// Playback speed factor (2.0 plays twice as fast).
+    pub rate: f64,
+    /// Start again at the end, until shutdown.
+    pub repeat: bool,
+    /// Wait this long after creating the publishers, so subscribers can match.
+    pub delay: Duration,
+}
+
+/// Publishes a bag's messages with their original timing; returns how many were sent.
+pub fn play(context: &Context, path: &Path, options: &PlayOptions, shutdown: &Shutdown) -> Result<u64, BagError> {
+    if !(options.rate > 0.0 && options.rate.is_finite()) {
+        return Err(BagError::Content { path: path.display().to_string(), why: format!("--rate must be positive, got {}", options.rate) });
+    }
+    let (messages, topics) = read_messages(path, false)?;
+    let mut writers = HashMap::new();
+    for t in &topics {
+        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content { path: path.display().to_string(), why: format!("{}: {e}", t.name) })?;
+        let qos = if t.transient_local { crate::qos::latched() } else { crate::qos::reliable() };
+        writers.insert(t.name.clone(), raw::writer(context, &t.name, &ty, &qos)?);
+    }
+    shutdown.sleep(options.delay);
+    let mut sent = 0;
+    loop {
+        let Some(first) = messages.first() else { break };
+        let wall_start = Instant::now();
+        for m in &messages {
+            let offset = Duration::from_nanos(((m.log_time.saturating_sub(first.log_time)) as f64 / options.rate) as u64);
+            if let Some(wait) = offset.checked_sub(wall_start.elapsed())
+                && !shutdown.sleep(wait)
+            {
+                return Ok(sent);
+            }
+            if shutdown.is_requested() {
+                return Ok(sent);
+            }
+            let w = &writers[&m.topic];
+            w.write(SerializedMessage(m.data.clone()), Some(raw::from_nanos(m.publish_time)))
+                .map_err(|e| RuntimeError::Dds(format!("{}: write failed: {e:?}", m.topic)))?;
+            sent += 1;
+        }
+        if !options.repeat || shutdown.is_requested() {
+            break;
+        }
+    }
+    for w in writers.values() {
+        let _ = w.wait_for_acknowledgments(Duration::from_millis(500));
+    }
+    Ok(sent)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use msgs::Message;
+
+    fn sample_bag(dir: &Path, name: &str, n: u64) -> PathBuf {
+        let out = dir.join(name);
+        let mut bag = BagWriter::create(&out).unwrap();
+        let ty = TypeName::parse(msgs::std_msgs::String::TYPE_NAME).unwrap();
+        bag.add_topic("/command", &ty, &crate::qos::reliable()).unwrap();
+        for i in 0..n {
+            let m = msgs::std_msgs::String { data: format!("walk forward {i}") };
+            let bytes = msgs::cdr::to_bytes(&m).unwrap();
+            bag.write("/command", &SerializedMessage(bytes), 1_000_000_000 + i * 10_000_000, 1_000_000_000 + i * 10_000_000).unwrap();
+        }
+        assert_eq!(bag.finish().unwrap(), n);
+        out
+    }
+
+    #[test]
+    fn writes_and_reads_back_a_bag_file_and_a_rosbag2_directory() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["one.mcap", "dir_bag"] {
+            let out = sample_bag(dir.path(), name, 50);
+            let info = info(&out).unwrap();
+            assert_eq!(info.profile, "ros2");
+            assert_eq!(info.message_count, 50);
+            assert_eq!(info.topics[0].type_name, "std_msgs/msg/String");
+            assert!((info.duration_s - 0.49).abs() < 1e-6, "{}", info.duration_s);
+            let (messages, _) = read_messages(&out, false).unwrap();
+            let last: msgs::std_msgs::String = msgs::cdr::from_bytes(&messages[49].data).unwrap();
+            assert_eq!(last.data, "walk forward 49");
+        }
+        assert!(dir.path().join("dir_bag/metadata.yaml").exists());
+        assert!(dir.path().join("dir_bag/dir_bag_0.mcap").exists());
+        // Never overwrite a recording.
+        assert!(BagWriter::create(&dir.path().join("one.mcap")).is_err());
+    }
+
+    #[test]
+    fn truncated_and_foreign_files_are_clear_errors_and_recover_keeps_complete_chunks() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = sample_bag(dir.path(), "full.mcap", 2000);
+        let bytes = std::fs::read(&out).unwrap();
+        let cut = dir.path().join("cut.mcap");
+        std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+        assert!(matches!(info(&cut), Err(BagError::Truncated { .. })), "{:?}", info(&cut));
+        assert!(matches!(read_messages(&cut, false), Err(BagError::Truncated { .. })));
+        let foreign = dir.path().join("foreign.mcap");
+        std::fs::write(&foreign, b"this is not a bag at all").unwrap();
+        let e = info(&foreign).unwrap_err();
+        assert!(matches!(e, BagError::NotMcap { .. }), "{e}");
+        for len in [0, 3, 8, 20, 100] {
+            std::fs::write(&cut, &bytes[..len.min(bytes.len())]).unwrap();
+            assert!(info(&cut).is_err());
+            let _ = read_messages(&cut, true); // must not panic
+        }
+        std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+        let fixed = dir.path().join("fixed.mcap");
+        let kept = recover(&cut, &fixed).unwrap();
+        assert!(kept > 0 && kept <= 2000, "{kept}");
+        assert_eq!(info(&fixed).unwrap().message_count, kept);
+    }
+}

@@ -1,0 +1,146 @@
+//! A ROS 2 node: name, namespace and domain from the ROS conventions, typed publishers and
+//! subscriptions with remapping, and ros2-client's spinner (graph discovery, parameter
+//! services, `/rosout`) on a thread of its own.
+
+use crate::params::{self, ParamError, Parameters};
+use crate::RosArgs;
+use msgs::Message;
+use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+
+pub use ros2_client::{Publisher, Subscription};
+
+/// Errors of the node runtime.
+#[derive(Debug, thiserror::Error)]
+pub enum RuntimeError {
+    #[error("ROS_DOMAIN_ID='{0}' is not a domain id (0..=232)")]
+    DomainId(String),
+    #[error("bad node name or namespace '{0}': {1}")]
+    Name(String, String),
+    #[error("bad topic name '{0}': {1}")]
+    Topic(String, String),
+    #[error("DDS: {0}")]
+    Dds(String),
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error(transparent)]
+    Args(#[from] crate::ros_args::RosArgsError),
+}
+
+/// The DDS domain from `ROS_DOMAIN_ID` (0 when unset), as every ROS 2 node does.
+pub fn domain_id_from_env() -> Result<u16, RuntimeError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(s) if s.trim().is_empty() => Ok(0),
+        Ok(s) => s.trim().parse::<u16>().ok().filter(|d| *d <= 232).ok_or(RuntimeError::DomainId(s)),
+    }
+}
+
+/// Opens a DDS participant on the domain from `ROS_DOMAIN_ID`.
+pub fn context_from_env() -> Result<Context, RuntimeError> {
+    let domain = domain_id_from_env()?;
+    Context::with_options(ros2_client::dds::ContextOptions::new().domain_id(domain))
+        .map_err(|e| RuntimeError::Dds(e.to_string()))
+}
+
+/// A running node.
+pub struct Node {
+    context: Context,
+    inner: ros2_client::Node,
+    args: RosArgs,
+    fq_name: String,
+}
+
+impl Node {
+    /// Creates a node named `default_name` (or `-r __node:=…`) in the namespace given by
+    /// `-r __ns:=…` (default `/`), on a fresh participant, and starts its spinner.
+    pub fn new(default_name: &str, args: &RosArgs) -> Result<Node, RuntimeError> {
+        Self::with_options(default_name, args, NodeOptions::new())
+    }
+
+    /// Like [`Node::new`], and also loads the node's parameters (declared on the node, so
+    /// `ros2 param list` shows them).
+    pub fn with_parameters<P: Parameters>(default_name: &str, args: &RosArgs) -> Result<(Node, P), RuntimeError> {
+        let (name, namespace) = Self::name_and_namespace(default_name, args);
+        let fq = fully_qualified(&namespace, &name);
+        let p: P = params::load(&name, &fq, args)?;
+        let mut options = NodeOptions::new();
+        for (pname, value) in params::flatten(&p) {
+            options = options.declare_parameter(&pname, value);
+        }
+        Ok((Self::with_options(default_name, args, options)?, p))
+    }
+
+    fn name_and_namespace(default_name: &str, args: &RosArgs) -> (String, String) {
+        let name = args.node_name.clone().unwrap_or_else(|| default_name.to_string());
+        let mut namespace = args.namespace.clone().unwrap_or_else(|| "/".to_string());
+        if !namespace.starts_with('/') {
+            namespace.insert(0, '/');
+        }
+        (name, namespace)
+    }
+
+    fn with_options(default_name: &str, args: &RosArgs, options: NodeOptions) -> Result<Node, RuntimeError> {
+        let (name, namespace) = Self::name_and_namespace(default_name, args);
+        let node_name =
+            NodeName::new(&namespace, &name).map_err(|e| RuntimeError::Name(format!("{namespace}/{name}"), format!("{e:?}")))?;
+        let context = context_from_env()?;
+        let mut inner = context.new_node(node_name, options).map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+        let spinner = inner.spinner().map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+        std::thread::Builder::new()
+            .name(format!("spinner {name}"))
+            .spawn(move || {
+                if let Err(e) = futures::executor::block_on(spinner.spin()) {
+                    tracing::error!("node spinner stopped: {e:?}");
+                }
+            })
+            .map_err(|e| RuntimeError::Dds(e.to_string()))?;
+        let fq_name = fully_qualified(&namespace, &name);
+        tracing::debug!(node = %fq_name, domain = context.domain_id(), "node started");
+        Ok(Node { context, inner, args: args.clone(), fq_name })
+    }
+
+    /// The node's fully qualified name, e.g. `/robot1/digit_sim`.
+    pub fn fully_qualified_name(&self) -> &str {
+        &self.fq_name
+    }
+
+    /// The DDS participant's context (for discovery and tools).
+    pub fn context(&self) -> &Context {
+        &self.context
+    }
+
+    /// The underlying ros2-client node.
+    pub fn inner(&mut self) -> &mut ros2_client::Node {
+        &mut self.inner
+    }
+
+    fn topic(&mut self, topic: &str, type_name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, RuntimeError> {
+        let remapped = self.args.remap(topic).to_string();
+        let name = parse_topic_name(&remapped)?;
+        let t = msgs::TypeName::parse(type_name).map_err(|e| RuntimeError::Topic(topic.into(), e.to_string()))?;
+        self.inner
+            .create_topic(&name, MessageTypeName::new(&t.package, &t.name), qos)
+            .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
+    }
+
+    /// A publisher of `M` on `topic` (relative names resolve in the node's namespace).
+    pub fn publisher<M: Message>(&mut self, topic: &str, qos: QosProfile) -> Result<Publisher<M>, RuntimeError> {
+        let t = self.topic(topic, M::TYPE_NAME, &qos)?;
+        self.inner.create_publisher(&t, Some(qos)).map_err(|e| RuntimeError::Dds(format!("{e:?}")))
+    }
+
+    /// A subscription to `M` on `topic`.
+    pub fn subscription<M: Message>(&mut self, topic: &str, qos: QosProfile) -> Result<Subscription<M>, RuntimeError> {
+        let t = self.topic(topic, M::TYPE_NAME, &qos)?;
+        self.inner.create_subscription(&t, Some(qos)).map_err(|e| RuntimeError::Dds(format!("{e:?}")))
+    }
+}
+
+fn fully_qualified(namespace: &str, name: &str) -> String {
+    if namespace == "/" { format!("/{name}") } else { format!("{namespace}/{name}") }
+}
+
+/// Parses a ROS topic name, absolute (`/joint_states`) or relative (`joint_states`).
+pub fn parse_topic_name(topic: &str) -> Result<Name, RuntimeError> {
+    Name::parse(topic).map_err(|e| RuntimeError::Topic(topic.to_string(), format!("{e:?}")))
+}

@@ -1,0 +1,226 @@
+//! Typed node parameters: a node declares them as a serde struct whose `Default` holds the
+//! defaults and whose fields give names and types; values come from `--params-file` files
+//! (the `node_name: ros__parameters: …` format, `/**` for every node) and `-p` overrides,
+//! in that order. A misspelt name or a wrong type is an error at start that names it.
+
+use crate::RosArgs;
+use serde::{Serialize, de::DeserializeOwned};
+use serde_yaml::{Mapping, Value};
+use std::path::Path;
+
+/// A parameter problem, found at start.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamError {
+    #[error("cannot read parameter file {path}: {why}")]
+    File { path: String, why: String },
+    #[error("parameter file {path}: {why}")]
+    Format { path: String, why: String },
+    #[error("node '{node}': bad parameters: {why}")]
+    Invalid { node: String, why: String },
+}
+
+/// Parameters of a node: serde for names, types and defaults, plus a check of values.
+pub trait Parameters: Serialize + DeserializeOwned + Default {
+    /// Checks values beyond their types (ranges, consistency); the message names the field.
+    fn validate(&self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Loads a node's parameters: defaults, then each params file, then `-p` overrides.
+/// `node_name` is the node's base name and `fq_name` its fully qualified name; a file's
+/// section applies if its key is either, or `/**`.
+pub fn load<P: Parameters>(node_name: &str, fq_name: &str, args: &RosArgs) -> Result<P, ParamError> {
+    let invalid = |why: String| ParamError::Invalid { node: fq_name.to_string(), why };
+    let mut merged = serde_yaml::to_value(P::default()).map_err(|e| invalid(e.to_string()))?;
+    for path in &args.params_files {
+        let section = file_section(path, node_name, fq_name)?;
+        merge(&mut merged, section);
+    }
+    for (name, value) in &args.params {
+        // Dotted names address nested parameters, as in ROS 2.
+        let mut nested = value.clone();
+        for part in name.rsplit('.') {
+            let mut m = Mapping::new();
+            m.insert(Value::String(part.to_string()), nested);
+            nested = Value::Mapping(m);
+        }
+        merge(&mut merged, nested);
+    }
+    // serde_path_to_error names the offending parameter, which serde_yaml alone does not.
+    let params: P = serde_path_to_error::deserialize(merged).map_err(|e| {
+        let path = e.path().to_string();
+        invalid(format!("parameter '{path}': {}", e.into_inner()))
+    })?;
+    params.validate().map_err(invalid)?;
+    Ok(params)
+}
+
+fn file_section(path: &Path, node_name: &str, fq_name: &str) -> Result<Value, ParamError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ParamError::File { path: shown.clone(), why: e.to_string() })?;
+    let doc: Value =
+        serde_yaml::from_str(&text).map_err(|e| ParamError::Format { path: shown.clone(), why: e.to_string() })?;
+    let Value::Mapping(top) = doc else {
+        return Err(ParamError::Format { path: shown, why: "expected a mapping of node names".into() });
+    };
+    let mut out = Value::Mapping(Mapping::new());
+    let fq_without_slash = fq_name.trim_start_matches('/');
+    for (key, body) in top {
+        let key = key.as_str().unwrap_or_default();
+        let applies = key == "/**" || key == node_name || key == fq_name || key == fq_without_slash;
+        if !applies {
+            continue;
+        }
+        let params = body.get("ros__parameters").cloned().ok_or_else(|| ParamError::Format {
+            path: shown.clone(),
+            why: format!("section '{key}' has no 'ros__parameters'"),
+        })?;
+        merge(&mut out, params);
+    }
+    Ok(out)
+}
+
+/// Overlays `top` on `base`: mappings merge key by key, anything else replaces.
+fn merge(base: &mut Value, top: Value) {
+    match (base, top) {
+        (Value::Mapping(b), Value::Mapping(t)) => {
+            for (k, v) in t {
+                match b.get_mut(&k) {
+                    Some(existing) => merge(existing, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, t) => *b = t,
+    }
+}
+
+/// The parameters flattened to ROS 2 parameter values (dotted names), for declaring them
+/// on the node so that `ros2 param list/get` see them.
+pub fn flatten<P: Serialize>(params: &P) -> Vec<(String, ros2_client::ParameterValue)> {
+    use ros2_client::ParameterValue as V;
+    fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, V)>) {
+        let scalar = |v: &Value| -> Option<V> {
+            Some(match v {
+                Value::Bool(b) => V::Boolean(*b),
+                Value::Number(n) if n.is_i64() || n.is_u64() => V::Integer(n.as_i64().unwrap_or(i64::MAX)),
+                Value::Number(n) => V::Double(n.as_f64().unwrap_or(f64::NAN)),
+                Value::String(s) => V::String(s.clone()),
+                _ => return None,
+            })
+        };
+        match v {
+            Value::Mapping(m) => {
+                for (k, child) in m {
+                    let name = k.as_str().unwrap_or_default();
+                    let full = if prefix.is_empty() { name.to_string() } else { format!("{prefix}.{name}") };
+                    walk(&full, child, out);
+                }
+            }
+            Value::Sequence(items) => {
+                let all = |f: fn(&Value) -> bool| items.iter().all(f);
+                let value = if all(|i| i.is_bool()) {
+                    V::BooleanArray(items.iter().filter_map(Value::as_bool).collect())
+                } else if all(|i| i.is_i64()) {
+                    V::IntegerArray(items.iter().filter_map(Value::as_i64).collect())
+                } else if all(|i| i.is_number()) {
+                    V::DoubleArray(items.iter().filter_map(Value::as_f64).collect())
+                } else {
+                    V::StringArray(items.iter().map(|i| i.as_str().unwrap_or_default().to_string()).collect())
+                };
+                out.push((prefix.to_string(), value));
+            }
+            Value::Null => out.push((prefix.to_string(), V::NotSet)),
+            other => {
+                if let Some(s) = scalar(other) {
+                    out.push((prefix.to_string(), s));
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    if let Ok(v) = serde_yaml::to_value(params) {
+        walk("", &v, &mut out);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Serialize, Deserialize, PartialEq)]
+    #[serde(deny_unknown_fields, default)]
+    struct SimParams {
+        rate_hz: f64,
+        realtime: bool,
+        frame: String,
+        gains: Gains,
+    }
+    #[derive(Debug, Serialize, Deserialize, PartialEq)]
+    #[serde(deny_unknown_fields, default)]
+    struct Gains {
+        kp: f64,
+        kd: f64,
+    }
+    impl Default for SimParams {
+        fn default() -> Self {
+            SimParams { rate_hz: 500.0, realtime: true, frame: "odom".into(), gains: Gains::default() }
+        }
+    }
+    impl Default for Gains {
+        fn default() -> Self {
+            Gains { kp: 100.0, kd: 2.0 }
+        }
+    }
+    impl Parameters for SimParams {
+        fn validate(&self) -> Result<(), String> {
+            if self.rate_hz <= 0.0 { Err(format!("rate_hz must be positive, got {}", self.rate_hz)) } else { Ok(()) }
+        }
+    }
+
+    fn args(line: &str, file: Option<&str>) -> (RosArgs, Option<tempfile::NamedTempFile>) {
+        let tmp = file.map(|text| {
+            let f = tempfile::NamedTempFile::new().unwrap();
+            std::fs::write(f.path(), text).unwrap();
+            f
+        });
+        let mut words: Vec<String> = line.split_whitespace().map(String::from).collect();
+        if let Some(f) = &tmp {
+            words.push("--params-file".into());
+            words.push(f.path().display().to_string());
+        }
+        let (_, ros) = RosArgs::split(std::iter::once("x".to_string()).chain(std::iter::once("--ros-args".into())).chain(words)).unwrap();
+        (ros, tmp)
+    }
+
+    #[test]
+    fn defaults_then_file_then_overrides() {
+        let file = "digit_sim:\n  ros__parameters:\n    rate_hz: 250.0\n    gains: {kp: 50.0}\n/**:\n  ros__parameters:\n    frame: world\nother:\n  ros__parameters:\n    rate_hz: 1.0\n";
+        let (a, _f) = args("-p gains.kd:=3.5", Some(file));
+        let p: SimParams = load("digit_sim", "/digit_sim", &a).unwrap();
+        assert_eq!(p, SimParams { rate_hz: 250.0, realtime: true, frame: "world".into(), gains: Gains { kp: 50.0, kd: 3.5 } });
+        let flat = flatten(&p);
+        assert!(flat.iter().any(|(n, _)| n == "gains.kp"));
+    }
+
+    #[test]
+    fn misspelt_or_mistyped_or_invalid_values_are_named() {
+        let (a, _) = args("-p rate_hx:=1.0", None);
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err().to_string();
+        assert!(e.contains("rate_hx"), "{e}");
+        let (a, _) = args("-p realtime:=often", None);
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err().to_string();
+        assert!(e.contains("realtime"), "{e}");
+        let (a, _) = args("-p rate_hz:=-5.0", None);
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err().to_string();
+        assert!(e.contains("rate_hz must be positive"), "{e}");
+        let (a, _file) = args("", Some("digit_sim: {no_params: 1}"));
+        let r = load::<SimParams>("digit_sim", "/digit_sim", &a);
+        assert!(matches!(r, Err(ParamError::Format { .. })), "{r:?}");
+    }
+}

@@ -1,0 +1,27 @@
+//! The QoS presets the project uses, named by what they are for.
+
+use ros2_client::QosProfile;
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+
+/// Commands and trajectories: reliable, keep the last 10, volatile (ROS 2's default).
+pub fn reliable() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(Reliability::Reliable { when_full: WhenFull::DEFAULT })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 10 })
+}
+
+/// Latched topics such as `/robot_description`: reliable + transient local, depth 1, so a
+/// subscriber that joins late still gets the last message (as robot_state_publisher does).
+pub fn latched() -> QosProfile {
+    reliable().durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 })
+}
+
+/// High-rate state (`/joint_states`, `/imu`): best effort, keep the last 5; a late sample is
+/// worth less than the next one.
+pub fn sensor_data() -> QosProfile {
+    QosProfile::subscription_default()
+        .reliability(Reliability::BestEffort)
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 5 })
+}
