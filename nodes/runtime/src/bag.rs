@@ -512,8 +512,11 @@ pub fn play(context: &Context, path: &Path, options: &PlayOptions, shutdown: &Sh
             break;
         }
     }
-    for w in writers.values() {
-        let _ = w.wait_for_acknowledgments(Duration::from_millis(500));
+    for (topic, w) in &writers {
+        match w.wait_for_acknowledgments(Duration::from_secs(2)) {
+            Ok(true) => {}
+            _ => tracing::warn!("{topic}: not every subscriber acknowledged the last messages"),
+        }
     }
     Ok(sent)
 }

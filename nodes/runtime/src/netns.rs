@@ -19,11 +19,12 @@ pub fn is_isolated() -> bool {
     std::env::var_os(ISOLATED_ENV).is_some_and(|v| v == "1")
 }
 
-/// The network interfaces this process sees (from /sys/class/net).
+/// The network interfaces of this process's network namespace (from /proc/self/net/dev,
+/// which, unlike /sys/class/net, follows the namespace).
 pub fn interfaces() -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir("/sys/class/net")
-        .map(|d| d.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().to_string())).collect())
-        .unwrap_or_default();
+    let text = std::fs::read_to_string("/proc/self/net/dev").unwrap_or_default();
+    let mut names: Vec<String> =
+        text.lines().skip(2).filter_map(|l| l.split(':').next()).map(|n| n.trim().to_string()).collect();
     names.sort();
     names
 }

@@ -104,6 +104,11 @@ impl Node {
         &self.fq_name
     }
 
+    /// The absolute name of a topic: relative names live in the node's namespace.
+    pub fn resolve(&self, topic: &str) -> String {
+        resolve_topic(&self.fq_name, topic)
+    }
+
     /// The DDS participant's context (for discovery and tools).
     pub fn context(&self) -> &Context {
         &self.context
@@ -116,7 +121,7 @@ impl Node {
 
     fn topic(&mut self, topic: &str, type_name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, RuntimeError> {
         let remapped = self.args.remap(topic).to_string();
-        let name = parse_topic_name(&remapped)?;
+        let name = parse_topic_name(&self.resolve(&remapped))?;
         let t = msgs::TypeName::parse(type_name).map_err(|e| RuntimeError::Topic(topic.into(), e.to_string()))?;
         self.inner
             .create_topic(&name, MessageTypeName::new(&t.package, &t.name), qos)
@@ -136,6 +141,16 @@ impl Node {
     }
 }
 
+/// The absolute name of `topic` for the node `fq_name` (`/ns/node`): ROS resolves relative
+/// names in the node's namespace.
+pub fn resolve_topic(fq_name: &str, topic: &str) -> String {
+    if topic.starts_with('/') {
+        return topic.to_string();
+    }
+    let namespace = fq_name.rsplit_once('/').map(|(ns, _)| ns).unwrap_or("");
+    format!("{namespace}/{topic}")
+}
+
 fn fully_qualified(namespace: &str, name: &str) -> String {
     if namespace == "/" { format!("/{name}") } else { format!("{namespace}/{name}") }
 }
@@ -143,4 +158,18 @@ fn fully_qualified(namespace: &str, name: &str) -> String {
 /// Parses a ROS topic name, absolute (`/joint_states`) or relative (`joint_states`).
 pub fn parse_topic_name(topic: &str) -> Result<Name, RuntimeError> {
     Name::parse(topic).map_err(|e| RuntimeError::Topic(topic.to_string(), format!("{e:?}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_topics_resolve_in_the_namespace() {
+        assert_eq!(resolve_topic("/talker", "command"), "/command");
+        assert_eq!(resolve_topic("/robot1/talker", "command"), "/robot1/command");
+        assert_eq!(resolve_topic("/robot1/talker", "/command"), "/command");
+        assert_eq!(resolve_topic(&fully_qualified("/", "sim"), "odom"), "/odom");
+        assert_eq!(resolve_topic(&fully_qualified("/a/b", "sim"), "odom"), "/a/b/odom");
+    }
 }

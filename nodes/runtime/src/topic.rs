@@ -212,6 +212,10 @@ pub fn publish(
     // Volatile messages sent before a subscriber has matched are lost: wait for one.
     if raw::wait_for_subscribers(&writer, 1, options.wait_for_subscriber, shutdown) == 0 {
         tracing::warn!("no subscriber matched {topic} within {:.1} s; publishing anyway", options.wait_for_subscriber.as_secs_f64());
+    } else {
+        // We have matched the subscriber, but it may not have matched us yet; a reliable
+        // reader drops samples from writers it does not know. Give discovery a moment.
+        shutdown.sleep(Duration::from_millis(300));
     }
     let times = options.times.or(if options.rate_hz <= 0.0 { Some(1) } else { None });
     let period = if options.rate_hz > 0.0 { Duration::from_secs_f64(1.0 / options.rate_hz) } else { Duration::ZERO };

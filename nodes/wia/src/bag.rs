@@ -75,6 +75,8 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
             eprintln!("recorded {n} messages to {}", output.display());
         }
         BagCommand::Play { bag: path, rate, repeat, delay } => {
+            // Refuse a damaged or foreign file before joining the network.
+            bag::info(&path)?;
             let shutdown = Shutdown::install()?;
             let context = wia_runtime::node::context_from_env()?;
             let options = bag::PlayOptions { rate, repeat, delay: Duration::from_secs_f64(delay) };

@@ -1,0 +1,147 @@
+//! ROS 2 interoperability over real DDS with Eclipse Cyclone DDS (PyPI `cyclonedds`) as an
+//! independent peer. Every test here runs in a private network namespace.
+
+use end_to_end::Process;
+use msgs::std_msgs;
+use msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use std::time::{Duration, Instant};
+use wia_runtime::{Node, RosArgs, dds_test, qos};
+
+const T: Duration = Duration::from_secs(30);
+
+fn trajectory() -> JointTrajectory {
+    let names: Vec<String> = (0..22).map(|i| format!("joint_{i}")).collect();
+    JointTrajectory {
+        header: std_msgs::Header { stamp: msgs::builtin_interfaces::Time { sec: 7, nanosec: 9 }, frame_id: "base".into() },
+        joint_names: names,
+        points: vec![JointTrajectoryPoint {
+            positions: (0..22).map(|i| i as f64 * 0.01).collect(),
+            velocities: vec![0.5; 22],
+            time_from_start: msgs::builtin_interfaces::Duration { sec: 0, nanosec: 20_000_000 },
+            ..Default::default()
+        }],
+    }
+}
+
+#[test]
+fn our_cdr_bytes_equal_cyclone_dds_bytes() {
+    let cases: Vec<(&str, serde_json::Value, Vec<u8>)> = vec![
+        ("std_msgs/msg/String", serde_json::json!({"data": "walk forward"}), msgs::cdr::to_bytes(&std_msgs::String { data: "walk forward".into() }).unwrap()),
+        ("trajectory_msgs/msg/JointTrajectory", serde_json::to_value(trajectory()).unwrap(), msgs::cdr::to_bytes(&trajectory()).unwrap()),
+        ("sensor_msgs/msg/JointState", serde_json::json!({"name": ["a", "b"], "position": [0.25, -1.0], "velocity": [], "effort": [3.0]}),
+            msgs::cdr::to_bytes(&msgs::sensor_msgs::JointState { name: vec!["a".into(), "b".into()], position: vec![0.25, -1.0], effort: vec![3.0], ..Default::default() }).unwrap()),
+    ];
+    for (ty, json, ours) in cases {
+        let mut p = Process::python("cyclone_peer.py", &["serialize", "--type", ty, "--json", &json.to_string()]);
+        let hex = p.wait_json(T, "cdr_hex");
+        let theirs: Vec<u8> = (0..hex.as_str().unwrap().len() / 2)
+            .map(|i| u8::from_str_radix(&hex.as_str().unwrap()[2 * i..2 * i + 2], 16).unwrap())
+            .collect();
+        assert_eq!(ours, theirs, "{ty}: CDR differs from Cyclone DDS");
+    }
+}
+
+dds_test!(
+    fn cyclone_receives_our_string_and_joint_trajectory() {
+        let mut listen_s = Process::python("cyclone_peer.py", &["listen", "--topic", "/command", "--type", "std_msgs/msg/String", "--count", "3"]);
+        let mut listen_t = Process::python("cyclone_peer.py", &["listen", "--topic", "/reference_trajectory", "--type", "trajectory_msgs/msg/JointTrajectory", "--count", "1"]);
+        listen_s.wait_json(T, "ready");
+        listen_t.wait_json(T, "ready");
+        let mut node = Node::new("talker", &RosArgs::default()).unwrap();
+        let strings = node.publisher::<std_msgs::String>("command", qos::reliable()).unwrap();
+        let trajectories = node.publisher::<JointTrajectory>("/reference_trajectory", qos::reliable()).unwrap();
+        // Publish until both peers have what they need: volatile samples before a match are lost.
+        let start = Instant::now();
+        let (mut got_s, mut got_t) = (Vec::new(), None);
+        while (got_s.len() < 3 || got_t.is_none()) && start.elapsed() < T {
+            strings.publish(std_msgs::String { data: "walk forward".into() }).unwrap();
+            trajectories.publish(trajectory()).unwrap();
+            std::thread::sleep(Duration::from_millis(100));
+            while got_s.len() < 3 {
+                match listen_s.poll_json(Duration::from_millis(1), "message") {
+                    Some(m) => got_s.push(m),
+                    None => break,
+                }
+            }
+            if got_t.is_none() {
+                got_t = listen_t.poll_json(Duration::from_millis(1), "message");
+            }
+        }
+        assert_eq!(got_s.len(), 3, "Cyclone got {} strings", got_s.len());
+        assert!(got_s.iter().all(|m| m["data"] == "walk forward"));
+        let t = got_t.expect("Cyclone got the trajectory");
+        assert_eq!(t, serde_json::to_value(trajectory()).unwrap(), "trajectory fields differ");
+    }
+);
+
+dds_test!(
+    fn our_subscriber_and_wia_topic_echo_receive_cyclone_string() {
+        let mut node = Node::new("listener", &RosArgs::default()).unwrap();
+        let sub = node.subscription::<std_msgs::String>("/command", qos::reliable()).unwrap();
+        let mut echo = Process::wia(&["topic", "echo", "/command", "--count", "1", "--timeout", "20"]);
+        let _publisher = Process::python("cyclone_peer.py", &["publish", "--topic", "/command", "--type", "std_msgs/msg/String", "--json", r#"{"data": "from cyclone"}"#, "--count", "100", "--rate", "10"]);
+        let start = Instant::now();
+        let mut received = None;
+        while received.is_none() && start.elapsed() < T {
+            if let Ok(Some((m, _))) = sub.take() {
+                received = Some(m.data);
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert_eq!(received.as_deref(), Some("from cyclone"));
+        echo.wait_line(T, |l| l == "data: from cyclone");
+        let (ok, lines) = echo.finish(T);
+        assert!(ok, "wia topic echo failed: {lines:?}");
+    }
+);
+
+dds_test!(
+    fn wia_topic_pub_reaches_cyclone() {
+        let mut listen = Process::python("cyclone_peer.py", &["listen", "--topic", "/command", "--type", "std_msgs/msg/String", "--count", "3"]);
+        listen.wait_json(T, "ready");
+        let publisher = Process::wia(&["topic", "pub", "--times", "3", "--rate", "10", "-w", "10", "/command", "std_msgs/msg/String", "{data: 'walk forward'}"]);
+        for _ in 0..3 {
+            assert_eq!(listen.wait_json(T, "message")["data"], "walk forward");
+        }
+        let (ok, _) = publisher.finish(T);
+        assert!(ok);
+    }
+);
+
+dds_test!(
+    fn latched_topic_reaches_a_late_subscriber() {
+        let mut a = Node::new("describer", &RosArgs::default()).unwrap();
+        let latched = a.publisher::<std_msgs::String>("robot_description", qos::latched()).unwrap();
+        latched.publish(std_msgs::String { data: "<robot name='digit'/>".into() }).unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        let mut b = Node::new("late", &RosArgs::default()).unwrap();
+        let sub = b.subscription::<std_msgs::String>("/robot_description", qos::latched()).unwrap();
+        let start = Instant::now();
+        let mut got = None;
+        while got.is_none() && start.elapsed() < T {
+            got = sub.take().ok().flatten().map(|(m, _)| m.data);
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert_eq!(got.as_deref(), Some("<robot name='digit'/>"));
+    }
+);
+
+dds_test!(
+    fn namespace_and_remapping_put_topics_where_ros_would() {
+        let (_, args) = RosArgs::split(["x", "--ros-args", "-r", "__ns:=/robot1", "-r", "command:=cmd"].map(String::from)).unwrap();
+        let mut node = Node::new("talker", &args).unwrap();
+        assert_eq!(node.fully_qualified_name(), "/robot1/talker");
+        let p = node.publisher::<std_msgs::String>("command", qos::reliable()).unwrap();
+        let mut listen = Process::python("cyclone_peer.py", &["listen", "--topic", "/robot1/cmd", "--type", "std_msgs/msg/String", "--count", "1"]);
+        listen.wait_json(T, "ready");
+        let start = Instant::now();
+        loop {
+            p.publish(std_msgs::String { data: "ns".into() }).unwrap();
+            if let Some(m) = listen.poll_json(Duration::from_millis(200), "message") {
+                assert_eq!(m["data"], "ns");
+                break;
+            }
+            assert!(start.elapsed() < T, "no message on /robot1/cmd");
+        }
+    }
+);
