@@ -16,6 +16,9 @@ if ! command -v ip >/dev/null || ! command -v unshare >/dev/null; then
   fi
 fi
 
+# The all-MiniLM-L6-v2 files text_to_motion's tests need (cached; a no-op when present).
+"$root/scripts/fetch-text-encoder.sh"
+
 want="$(sha256sum "$req" | cut -d' ' -f1)"
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
   exit 0
