@@ -14,9 +14,16 @@ use wia_runtime::{Node, RosArgs, netns, qos};
 
 fn trajectory(seq: u64) -> JointTrajectory {
     JointTrajectory {
-        header: msgs::std_msgs::Header { stamp: Time::now(), frame_id: format!("{seq}") },
+        header: msgs::std_msgs::Header {
+            stamp: Time::now(),
+            frame_id: format!("{seq}"),
+        },
         joint_names: (0..22).map(|i| format!("joint_{i:02}")).collect(),
-        points: vec![JointTrajectoryPoint { positions: vec![0.1; 22], velocities: vec![0.0; 22], ..Default::default() }],
+        points: vec![JointTrajectoryPoint {
+            positions: vec![0.1; 22],
+            velocities: vec![0.0; 22],
+            ..Default::default()
+        }],
     }
 }
 
@@ -30,7 +37,9 @@ fn run(count: u64, rate_hz: f64, qos: ros2_client::QosProfile) -> (Vec<f64>, u64
     let mut a = Node::new("bench_talker", &RosArgs::default()).unwrap();
     let mut b = Node::new("bench_listener", &RosArgs::default()).unwrap();
     let qos = qos.history(ros2_client::qos::History::KeepLast { depth: 1000 });
-    let publisher = a.publisher::<JointTrajectory>("/bench", qos.clone()).unwrap();
+    let publisher = a
+        .publisher::<JointTrajectory>("/bench", qos.clone())
+        .unwrap();
     let mut sub = b.subscription::<JointTrajectory>("/bench", qos).unwrap();
     // Warm up until messages flow (discovery and matching).
     let start = Instant::now();
@@ -65,7 +74,11 @@ fn run(count: u64, rate_hz: f64, qos: ros2_client::QosProfile) -> (Vec<f64>, u64
         }
         (latencies, received, last)
     });
-    let period = if rate_hz > 0.0 { Duration::from_secs_f64(1.0 / rate_hz) } else { Duration::ZERO };
+    let period = if rate_hz > 0.0 {
+        Duration::from_secs_f64(1.0 / rate_hz)
+    } else {
+        Duration::ZERO
+    };
     let t0 = Instant::now();
     let mut next = t0;
     for seq in 0..count {
@@ -114,9 +127,16 @@ fn mcap() {
     let ty = msgs::TypeName::parse("trajectory_msgs/msg/JointTrajectory").unwrap();
     let t0 = Instant::now();
     let mut bag = wia_runtime::bag::BagWriter::create(&path).unwrap();
-    bag.add_topic("/joint_targets", &ty, &qos::reliable()).unwrap();
+    bag.add_topic("/joint_targets", &ty, &qos::reliable())
+        .unwrap();
     for i in 0..n {
-        bag.write("/joint_targets", &SerializedMessage(bytes.clone()), 1_000_000_000 + i * 1_000_000, 0).unwrap();
+        bag.write(
+            "/joint_targets",
+            &SerializedMessage(bytes.clone()),
+            1_000_000_000 + i * 1_000_000,
+            0,
+        )
+        .unwrap();
     }
     bag.finish().unwrap();
     let write_s = t0.elapsed().as_secs_f64();
@@ -140,7 +160,9 @@ fn main() {
         mcap();
         let exe = std::env::current_exe().unwrap();
         let args: Vec<String> = std::env::args().skip(1).collect();
-        let status = netns::isolated_command(&exe.to_string_lossy(), &args).status().expect("unshare");
+        let status = netns::isolated_command(&exe.to_string_lossy(), &args)
+            .status()
+            .expect("unshare");
         std::process::exit(status.code().unwrap_or(1));
     }
     dds();

@@ -40,11 +40,17 @@ pub enum BagError {
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> BagError + '_ {
-    move |e| BagError::Io { path: path.display().to_string(), why: e.to_string() }
+    move |e| BagError::Io {
+        path: path.display().to_string(),
+        why: e.to_string(),
+    }
 }
 
 fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> BagError + '_ {
-    move |e| BagError::Io { path: path.display().to_string(), why: e.to_string() }
+    move |e| BagError::Io {
+        path: path.display().to_string(),
+        why: e.to_string(),
+    }
 }
 
 /// Where a recording goes: a single `.mcap` file, or a rosbag2 directory.
@@ -52,7 +58,10 @@ fn output_paths(out: &Path) -> (PathBuf, Option<PathBuf>) {
     if out.extension().is_some_and(|e| e == "mcap") {
         (out.to_path_buf(), None)
     } else {
-        let stem = out.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "bag".into());
+        let stem = out
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "bag".into());
         (out.join(format!("{stem}_0.mcap")), Some(out.to_path_buf()))
     }
 }
@@ -81,7 +90,9 @@ fn qos_yaml(qos: &QosProfile) -> String {
 
 /// Whether a channel's recorded QoS was transient local (latched), from its metadata.
 fn recorded_transient_local(metadata: &BTreeMap<String, String>) -> bool {
-    metadata.get("offered_qos_profiles").is_some_and(|q| q.contains("transient_local"))
+    metadata
+        .get("offered_qos_profiles")
+        .is_some_and(|q| q.contains("transient_local"))
 }
 
 /// Writes messages to an MCAP file as rosbag2 does.
@@ -102,7 +113,10 @@ impl BagWriter {
     pub fn create(out: &Path) -> Result<BagWriter, BagError> {
         let (path, directory) = output_paths(out);
         if out.exists() {
-            return Err(BagError::Io { path: out.display().to_string(), why: "already exists; not overwriting".into() });
+            return Err(BagError::Io {
+                path: out.display().to_string(),
+                why: "already exists; not overwriting".into(),
+            });
         }
         if let Some(d) = &directory {
             std::fs::create_dir_all(d).map_err(io_err(d))?;
@@ -133,29 +147,61 @@ impl BagWriter {
     }
 
     /// Declares a topic with a type the project knows, and the QoS it was offered with.
-    pub fn add_topic(&mut self, topic: &str, type_name: &TypeName, qos: &QosProfile) -> Result<(), BagError> {
-        let definition = msgs::schema::concatenated_definition(&type_name.to_string()).map_err(|e| {
-            BagError::Content { path: self.path.display().to_string(), why: format!("{topic}: {e}") }
-        })?;
-        let schema = self.writer.add_schema(&type_name.to_string(), "ros2msg", definition.as_bytes()).map_err(mcap_err(&self.path))?;
+    pub fn add_topic(
+        &mut self,
+        topic: &str,
+        type_name: &TypeName,
+        qos: &QosProfile,
+    ) -> Result<(), BagError> {
+        let definition =
+            msgs::schema::concatenated_definition(&type_name.to_string()).map_err(|e| {
+                BagError::Content {
+                    path: self.path.display().to_string(),
+                    why: format!("{topic}: {e}"),
+                }
+            })?;
+        let schema = self
+            .writer
+            .add_schema(&type_name.to_string(), "ros2msg", definition.as_bytes())
+            .map_err(mcap_err(&self.path))?;
         let mut metadata = BTreeMap::new();
         metadata.insert("offered_qos_profiles".to_string(), qos_yaml(qos));
-        let id = self.writer.add_channel(schema, topic, "cdr", &metadata).map_err(mcap_err(&self.path))?;
-        self.channels.insert(topic.to_string(), (id, type_name.to_string(), 0));
+        let id = self
+            .writer
+            .add_channel(schema, topic, "cdr", &metadata)
+            .map_err(mcap_err(&self.path))?;
+        self.channels
+            .insert(topic.to_string(), (id, type_name.to_string(), 0));
         Ok(())
     }
 
     /// Writes one serialized message; times in nanoseconds since the epoch.
-    pub fn write(&mut self, topic: &str, message: &SerializedMessage, log_time: u64, publish_time: u64) -> Result<(), BagError> {
+    pub fn write(
+        &mut self,
+        topic: &str,
+        message: &SerializedMessage,
+        log_time: u64,
+        publish_time: u64,
+    ) -> Result<(), BagError> {
         let path = self.path.clone();
-        let (id, _, count) = self.channels.get_mut(topic).ok_or_else(|| BagError::Content {
-            path: path.display().to_string(),
-            why: format!("topic {topic} was not added"),
-        })?;
+        let (id, _, count) = self
+            .channels
+            .get_mut(topic)
+            .ok_or_else(|| BagError::Content {
+                path: path.display().to_string(),
+                why: format!("topic {topic} was not added"),
+            })?;
         *count += 1;
         self.sequence += 1;
-        let header = mcap::records::MessageHeader { channel_id: *id, sequence: self.sequence, log_time, publish_time };
-        self.writer.write_to_known_channel(&header, &message.0).map_err(mcap_err(&path))?;
+        let header = mcap::records::MessageHeader {
+            channel_id: *id,
+            sequence: self.sequence,
+            log_time,
+            publish_time,
+        };
+        self.writer
+            .write_to_known_channel(&header, &message.0)
+            .map_err(mcap_err(&path))?;
         self.first_ns.get_or_insert(log_time);
         self.last_ns = self.last_ns.max(log_time);
         // Bound what a SIGKILL can lose: close the chunk at least once a second.
@@ -178,7 +224,11 @@ impl BagWriter {
         if let Some(dir) = &self.directory {
             let start = self.first_ns.unwrap_or(0);
             let duration = self.last_ns.saturating_sub(start);
-            let file = self.path.file_name().map(|f| f.to_string_lossy().to_string()).unwrap_or_default();
+            let file = self
+                .path
+                .file_name()
+                .map(|f| f.to_string_lossy().to_string())
+                .unwrap_or_default();
             let mut topics = String::new();
             let mut channels: Vec<_> = self.channels.iter().collect();
             channels.sort_by_key(|(t, _)| t.to_string());
@@ -219,7 +269,12 @@ pub struct RecordOptions {
 }
 
 /// Records topics until shutdown, a duration or a message count; returns the count.
-pub fn record(context: &Context, out: &Path, options: &RecordOptions, shutdown: &Shutdown) -> Result<u64, BagError> {
+pub fn record(
+    context: &Context,
+    out: &Path,
+    options: &RecordOptions,
+    shutdown: &Shutdown,
+) -> Result<u64, BagError> {
     let mut bag = BagWriter::create(out)?;
     let wanted: Vec<String> = options.topics.iter().map(|t| topic::absolute(t)).collect();
     let mut readers: Vec<(String, raw::RawReader)> = Vec::new();
@@ -238,27 +293,44 @@ pub fn record(context: &Context, out: &Path, options: &RecordOptions, shutdown: 
         if last_discovery.elapsed() >= Duration::from_millis(200) {
             last_discovery = Instant::now();
             for t in context.discovered_topics() {
-                let Some(name) = ros_topic_name(&t.name) else { continue };
-                let interesting = if wanted.is_empty() { !name.starts_with("/rosout") && name != "/parameter_events" } else { wanted.contains(&name) };
-                if !interesting || readers.iter().any(|(n, _)| *n == name) || skipped.contains(&name) {
+                let Some(name) = ros_topic_name(&t.name) else {
+                    continue;
+                };
+                let interesting = if wanted.is_empty() {
+                    !name.starts_with("/rosout") && name != "/parameter_events"
+                } else {
+                    wanted.contains(&name)
+                };
+                if !interesting
+                    || readers.iter().any(|(n, _)| *n == name)
+                    || skipped.contains(&name)
+                {
                     continue;
                 }
-                let (ty, qos) = match topic::discover(context, &name, None, Duration::ZERO, shutdown) {
-                    Ok(found) => found,
-                    Err(topic::TopicError::NoPublisher { .. }) => continue,
-                    Err(e) => {
-                        tracing::warn!("not recording {name}: {e}");
-                        skipped.push(name);
-                        continue;
-                    }
-                };
+                let (ty, qos) =
+                    match topic::discover(context, &name, None, Duration::ZERO, shutdown) {
+                        Ok(found) => found,
+                        Err(topic::TopicError::NoPublisher { .. }) => continue,
+                        Err(e) => {
+                            tracing::warn!("not recording {name}: {e}");
+                            skipped.push(name);
+                            continue;
+                        }
+                    };
                 if let Err(e) = bag.add_topic(&name, &ty, &qos) {
                     tracing::warn!("not recording {name}: {e}");
                     skipped.push(name);
                     continue;
                 }
-                let mut reader = raw::reader(context, &name, &ty, &qos.clone().history(History::KeepLast { depth: 1000 }))?;
-                waiter.register(&mut reader, readers.len()).map_err(io_err(out))?;
+                let mut reader = raw::reader(
+                    context,
+                    &name,
+                    &ty,
+                    &qos.clone().history(History::KeepLast { depth: 1000 }),
+                )?;
+                waiter
+                    .register(&mut reader, readers.len())
+                    .map_err(io_err(out))?;
                 tracing::info!("recording {name} ({ty})");
                 readers.push((name, reader));
             }
@@ -334,7 +406,10 @@ pub fn resolve(path: &Path) -> Result<PathBuf, BagError> {
 fn read_file(path: &Path) -> Result<Vec<u8>, BagError> {
     let bytes = std::fs::read(path).map_err(io_err(path))?;
     if !bytes.starts_with(mcap::MAGIC) {
-        return Err(BagError::NotMcap { path: path.display().to_string(), why: "no MCAP magic at the start".into() });
+        return Err(BagError::NotMcap {
+            path: path.display().to_string(),
+            why: "no MCAP magic at the start".into(),
+        });
     }
     Ok(bytes)
 }
@@ -345,27 +420,55 @@ pub fn info(path: &Path) -> Result<BagInfo, BagError> {
     let bytes = read_file(&file)?;
     let shown = file.display().to_string();
     if !bytes.ends_with(mcap::MAGIC) {
-        return Err(BagError::Truncated { path: shown, why: "no MCAP magic at the end".into() });
+        return Err(BagError::Truncated {
+            path: shown,
+            why: "no MCAP magic at the end".into(),
+        });
     }
     let summary = mcap::Summary::read(&bytes)
-        .map_err(|e| BagError::Truncated { path: shown.clone(), why: e.to_string() })?
-        .ok_or_else(|| BagError::Truncated { path: shown.clone(), why: "no summary section".into() })?;
+        .map_err(|e| BagError::Truncated {
+            path: shown.clone(),
+            why: e.to_string(),
+        })?
+        .ok_or_else(|| BagError::Truncated {
+            path: shown.clone(),
+            why: "no summary section".into(),
+        })?;
     let header_profile = read_profile(&bytes).unwrap_or_default();
-    let stats = summary.stats.clone().ok_or_else(|| BagError::Content { path: shown.clone(), why: "no statistics record".into() })?;
+    let stats = summary.stats.clone().ok_or_else(|| BagError::Content {
+        path: shown.clone(),
+        why: "no statistics record".into(),
+    })?;
     let mut topics: Vec<BagTopic> = summary
         .channels
         .values()
         .map(|c| BagTopic {
             name: c.topic.clone(),
-            type_name: c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
-            message_count: stats.channel_message_counts.get(&c.id).copied().unwrap_or(0),
+            type_name: c
+                .schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default(),
+            message_count: stats
+                .channel_message_counts
+                .get(&c.id)
+                .copied()
+                .unwrap_or(0),
             serialization_format: c.message_encoding.clone(),
-            schema: c.schema.as_ref().map(|s| String::from_utf8_lossy(&s.data).to_string()).unwrap_or_default(),
+            schema: c
+                .schema
+                .as_ref()
+                .map(|s| String::from_utf8_lossy(&s.data).to_string())
+                .unwrap_or_default(),
             transient_local: recorded_transient_local(&c.metadata),
         })
         .collect();
     topics.sort_by(|a, b| a.name.cmp(&b.name));
-    let (start, end) = if stats.message_count == 0 { (0, 0) } else { (stats.message_start_time, stats.message_end_time) };
+    let (start, end) = if stats.message_count == 0 {
+        (0, 0)
+    } else {
+        (stats.message_start_time, stats.message_end_time)
+    };
     Ok(BagInfo {
         path: shown,
         size_bytes: bytes.len() as u64,
@@ -389,7 +492,10 @@ fn read_profile(bytes: &[u8]) -> Option<String> {
 
 /// Reads every message of a bag in file order. With `recover`, a truncated file yields the
 /// messages of its complete chunks instead of an error.
-pub fn read_messages(path: &Path, recover: bool) -> Result<(Vec<BagMessage>, Vec<BagTopic>), BagError> {
+pub fn read_messages(
+    path: &Path,
+    recover: bool,
+) -> Result<(Vec<BagMessage>, Vec<BagTopic>), BagError> {
     let file = resolve(path)?;
     let bytes = read_file(&file)?;
     let shown = file.display().to_string();
@@ -397,35 +503,53 @@ pub fn read_messages(path: &Path, recover: bool) -> Result<(Vec<BagMessage>, Vec
     if recover {
         options.insert(mcap::read::Options::IgnoreEndMagic);
     }
-    let stream = mcap::MessageStream::new_with_options(&bytes, options)
-        .map_err(|e| BagError::NotMcap { path: shown.clone(), why: e.to_string() })?;
+    let stream =
+        mcap::MessageStream::new_with_options(&bytes, options).map_err(|e| BagError::NotMcap {
+            path: shown.clone(),
+            why: e.to_string(),
+        })?;
     let mut messages = Vec::new();
     let mut topics: BTreeMap<String, BagTopic> = BTreeMap::new();
     for m in stream {
         let m = match m {
             Ok(m) => m,
             Err(e) if recover => {
-                tracing::warn!("{shown}: stopped at damage ({e}); kept {} messages", messages.len());
+                tracing::warn!(
+                    "{shown}: stopped at damage ({e}); kept {} messages",
+                    messages.len()
+                );
                 break;
             }
-            Err(e) => return Err(BagError::Truncated { path: shown, why: e.to_string() }),
+            Err(e) => {
+                return Err(BagError::Truncated {
+                    path: shown,
+                    why: e.to_string(),
+                });
+            }
         };
         let schema = m.channel.schema.as_ref();
         if m.channel.message_encoding != "cdr" {
             return Err(BagError::Content {
                 path: shown,
-                why: format!("topic {} has message encoding '{}', not cdr", m.channel.topic, m.channel.message_encoding),
+                why: format!(
+                    "topic {} has message encoding '{}', not cdr",
+                    m.channel.topic, m.channel.message_encoding
+                ),
             });
         }
         let type_name = schema.map(|s| s.name.clone()).unwrap_or_default();
-        let entry = topics.entry(m.channel.topic.clone()).or_insert_with(|| BagTopic {
-            name: m.channel.topic.clone(),
-            type_name: type_name.clone(),
-            message_count: 0,
-            serialization_format: m.channel.message_encoding.clone(),
-            schema: schema.map(|s| String::from_utf8_lossy(&s.data).to_string()).unwrap_or_default(),
-            transient_local: recorded_transient_local(&m.channel.metadata),
-        });
+        let entry = topics
+            .entry(m.channel.topic.clone())
+            .or_insert_with(|| BagTopic {
+                name: m.channel.topic.clone(),
+                type_name: type_name.clone(),
+                message_count: 0,
+                serialization_format: m.channel.message_encoding.clone(),
+                schema: schema
+                    .map(|s| String::from_utf8_lossy(&s.data).to_string())
+                    .unwrap_or_default(),
+                transient_local: recorded_transient_local(&m.channel.metadata),
+            });
         entry.message_count += 1;
         messages.push(BagMessage {
             topic: m.channel.topic.clone(),
@@ -443,7 +567,10 @@ pub fn recover(input: &Path, output: &Path) -> Result<u64, BagError> {
     let (messages, topics) = read_messages(input, true)?;
     let mut bag = BagWriter::create(output)?;
     for t in &topics {
-        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content { path: input.display().to_string(), why: e.to_string() })?;
+        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content {
+            path: input.display().to_string(),
+            why: e.to_string(),
+        })?;
         let mut qos = crate::qos::reliable();
         if t.transient_local {
             qos = crate::qos::latched();
@@ -451,17 +578,35 @@ pub fn recover(input: &Path, output: &Path) -> Result<u64, BagError> {
         add_topic_with_schema(&mut bag, &t.name, &ty, &t.schema, &qos)?;
     }
     for m in &messages {
-        bag.write(&m.topic, &SerializedMessage(m.data.clone()), m.log_time, m.publish_time)?;
+        bag.write(
+            &m.topic,
+            &SerializedMessage(m.data.clone()),
+            m.log_time,
+            m.publish_time,
+        )?;
     }
     bag.finish()
 }
 
-fn add_topic_with_schema(bag: &mut BagWriter, topic: &str, ty: &TypeName, schema: &str, qos: &QosProfile) -> Result<(), BagError> {
-    let id = bag.writer.add_schema(&ty.to_string(), "ros2msg", schema.as_bytes()).map_err(mcap_err(&bag.path))?;
+fn add_topic_with_schema(
+    bag: &mut BagWriter,
+    topic: &str,
+    ty: &TypeName,
+    schema: &str,
+    qos: &QosProfile,
+) -> Result<(), BagError> {
+    let id = bag
+        .writer
+        .add_schema(&ty.to_string(), "ros2msg", schema.as_bytes())
+        .map_err(mcap_err(&bag.path))?;
     let mut metadata = BTreeMap::new();
     metadata.insert("offered_qos_profiles".to_string(), qos_yaml(qos));
-    let channel = bag.writer.add_channel(id, topic, "cdr", &metadata).map_err(mcap_err(&bag.path))?;
-    bag.channels.insert(topic.to_string(), (channel, ty.to_string(), 0));
+    let channel = bag
+        .writer
+        .add_channel(id, topic, "cdr", &metadata)
+        .map_err(mcap_err(&bag.path))?;
+    bag.channels
+        .insert(topic.to_string(), (channel, ty.to_string(), 0));
     Ok(())
 }
 
@@ -477,24 +622,41 @@ pub struct PlayOptions {
 }
 
 /// Publishes a bag's messages with their original timing; returns how many were sent.
-pub fn play(context: &Context, path: &Path, options: &PlayOptions, shutdown: &Shutdown) -> Result<u64, BagError> {
+pub fn play(
+    context: &Context,
+    path: &Path,
+    options: &PlayOptions,
+    shutdown: &Shutdown,
+) -> Result<u64, BagError> {
     if !(options.rate > 0.0 && options.rate.is_finite()) {
-        return Err(BagError::Content { path: path.display().to_string(), why: format!("--rate must be positive, got {}", options.rate) });
+        return Err(BagError::Content {
+            path: path.display().to_string(),
+            why: format!("--rate must be positive, got {}", options.rate),
+        });
     }
     let (messages, topics) = read_messages(path, false)?;
     let mut writers = HashMap::new();
     for t in &topics {
-        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content { path: path.display().to_string(), why: format!("{}: {e}", t.name) })?;
-        let qos = if t.transient_local { crate::qos::latched() } else { crate::qos::reliable() };
+        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content {
+            path: path.display().to_string(),
+            why: format!("{}: {e}", t.name),
+        })?;
+        let qos = if t.transient_local {
+            crate::qos::latched()
+        } else {
+            crate::qos::reliable()
+        };
         writers.insert(t.name.clone(), raw::writer(context, &t.name, &ty, &qos)?);
     }
     shutdown.sleep(options.delay);
     let mut sent = 0;
+    let Some(first) = messages.first() else { return Ok(0) };
     loop {
-        let Some(first) = messages.first() else { break };
         let wall_start = Instant::now();
         for m in &messages {
-            let offset = Duration::from_nanos(((m.log_time.saturating_sub(first.log_time)) as f64 / options.rate) as u64);
+            let offset = Duration::from_nanos(
+                ((m.log_time.saturating_sub(first.log_time)) as f64 / options.rate) as u64,
+            );
             if let Some(wait) = offset.checked_sub(wall_start.elapsed())
                 && !shutdown.sleep(wait)
             {
@@ -504,8 +666,11 @@ pub fn play(context: &Context, path: &Path, options: &PlayOptions, shutdown: &Sh
                 return Ok(sent);
             }
             let w = &writers[&m.topic];
-            w.write(SerializedMessage(m.data.clone()), Some(raw::from_nanos(m.publish_time)))
-                .map_err(|e| RuntimeError::Dds(format!("{}: write failed: {e:?}", m.topic)))?;
+            w.write(
+                SerializedMessage(m.data.clone()),
+                Some(raw::from_nanos(m.publish_time)),
+            )
+            .map_err(|e| RuntimeError::Dds(format!("{}: write failed: {e:?}", m.topic)))?;
             sent += 1;
         }
         if !options.repeat || shutdown.is_requested() {
@@ -530,11 +695,20 @@ mod tests {
         let out = dir.join(name);
         let mut bag = BagWriter::create(&out).unwrap();
         let ty = TypeName::parse(msgs::std_msgs::String::TYPE_NAME).unwrap();
-        bag.add_topic("/command", &ty, &crate::qos::reliable()).unwrap();
+        bag.add_topic("/command", &ty, &crate::qos::reliable())
+            .unwrap();
         for i in 0..n {
-            let m = msgs::std_msgs::String { data: format!("walk forward {i}") };
+            let m = msgs::std_msgs::String {
+                data: format!("walk forward {i}"),
+            };
             let bytes = msgs::cdr::to_bytes(&m).unwrap();
-            bag.write("/command", &SerializedMessage(bytes), 1_000_000_000 + i * 10_000_000, 1_000_000_000 + i * 10_000_000).unwrap();
+            bag.write(
+                "/command",
+                &SerializedMessage(bytes),
+                1_000_000_000 + i * 10_000_000,
+                1_000_000_000 + i * 10_000_000,
+            )
+            .unwrap();
         }
         assert_eq!(bag.finish().unwrap(), n);
         out
@@ -567,8 +741,15 @@ mod tests {
         let bytes = std::fs::read(&out).unwrap();
         let cut = dir.path().join("cut.mcap");
         std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
-        assert!(matches!(info(&cut), Err(BagError::Truncated { .. })), "{:?}", info(&cut));
-        assert!(matches!(read_messages(&cut, false), Err(BagError::Truncated { .. })));
+        assert!(
+            matches!(info(&cut), Err(BagError::Truncated { .. })),
+            "{:?}",
+            info(&cut)
+        );
+        assert!(matches!(
+            read_messages(&cut, false),
+            Err(BagError::Truncated { .. })
+        ));
         let foreign = dir.path().join("foreign.mcap");
         std::fs::write(&foreign, b"this is not a bag at all").unwrap();
         let e = info(&foreign).unwrap_err();

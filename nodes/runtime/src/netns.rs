@@ -23,8 +23,12 @@ pub fn is_isolated() -> bool {
 /// which, unlike /sys/class/net, follows the namespace).
 pub fn interfaces() -> Vec<String> {
     let text = std::fs::read_to_string("/proc/self/net/dev").unwrap_or_default();
-    let mut names: Vec<String> =
-        text.lines().skip(2).filter_map(|l| l.split(':').next()).map(|n| n.trim().to_string()).collect();
+    let mut names: Vec<String> = text
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next())
+        .map(|n| n.trim().to_string())
+        .collect();
     names.sort();
     names
 }
@@ -44,7 +48,13 @@ pub fn isolated_command(program: &str, args: &[String]) -> Command {
     } else {
         cmd.args(["--user", "--map-root-user", "--net"]);
     }
-    cmd.args(["--", "sh", "-c", &format!("{SETUP_LOOPBACK} && exec \"$0\" \"$@\""), program]);
+    cmd.args([
+        "--",
+        "sh",
+        "-c",
+        &format!("{SETUP_LOOPBACK} && exec \"$0\" \"$@\""),
+        program,
+    ]);
     cmd.args(args);
     cmd.env(ISOLATED_ENV, "1");
     cmd
@@ -69,7 +79,12 @@ pub fn run_isolated(test_path: &str, body: impl FnOnce()) {
         return;
     }
     let exe = std::env::current_exe().expect("test binary path");
-    let args = vec![test_path.to_string(), "--exact".into(), "--nocapture".into(), "--test-threads=1".into()];
+    let args = vec![
+        test_path.to_string(),
+        "--exact".into(),
+        "--nocapture".into(),
+        "--test-threads=1".into(),
+    ];
     let output = isolated_command(&exe.to_string_lossy(), &args).output().unwrap_or_else(|e| {
         panic!("cannot start `unshare` to make a private network namespace for DDS tests ({e}); install util-linux and iproute2")
     });
@@ -77,13 +92,19 @@ pub fn run_isolated(test_path: &str, body: impl FnOnce()) {
     let stderr = String::from_utf8_lossy(&output.stderr);
     print!("{stdout}");
     eprint!("{stderr}");
-    if stderr.contains("unshare failed") || stderr.contains("Operation not permitted") && !output.status.success() {
+    if stderr.contains("unshare failed")
+        || stderr.contains("Operation not permitted") && !output.status.success()
+    {
         panic!(
             "cannot create a private network namespace for this DDS test; run as root, or enable unprivileged \
              user namespaces (sysctl kernel.unprivileged_userns_clone=1). DDS tests never run on the host network."
         );
     }
-    assert!(output.status.success(), "isolated test {test_path} failed ({})", output.status);
+    assert!(
+        output.status.success(),
+        "isolated test {test_path} failed ({})",
+        output.status
+    );
     assert!(
         stdout.contains("test result: ok. 1 passed"),
         "isolated run of {test_path} did not run exactly that test; is the path right?"

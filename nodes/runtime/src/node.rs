@@ -2,8 +2,8 @@
 //! subscriptions with remapping, and ros2-client's spinner (graph discovery, parameter
 //! services, `/rosout`) on a thread of its own.
 
-use crate::params::{self, ParamError, Parameters};
 use crate::RosArgs;
+use crate::params::{self, ParamError, Parameters};
 use msgs::Message;
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 
@@ -31,7 +31,12 @@ pub fn domain_id_from_env() -> Result<u16, RuntimeError> {
     match std::env::var("ROS_DOMAIN_ID") {
         Err(_) => Ok(0),
         Ok(s) if s.trim().is_empty() => Ok(0),
-        Ok(s) => s.trim().parse::<u16>().ok().filter(|d| *d <= 232).ok_or(RuntimeError::DomainId(s)),
+        Ok(s) => s
+            .trim()
+            .parse::<u16>()
+            .ok()
+            .filter(|d| *d <= 232)
+            .ok_or(RuntimeError::DomainId(s)),
     }
 }
 
@@ -59,7 +64,10 @@ impl Node {
 
     /// Like [`Node::new`], and also loads the node's parameters (declared on the node, so
     /// `ros2 param list` shows them).
-    pub fn with_parameters<P: Parameters>(default_name: &str, args: &RosArgs) -> Result<(Node, P), RuntimeError> {
+    pub fn with_parameters<P: Parameters>(
+        default_name: &str,
+        args: &RosArgs,
+    ) -> Result<(Node, P), RuntimeError> {
         let (name, namespace) = Self::name_and_namespace(default_name, args);
         let fq = fully_qualified(&namespace, &name);
         let p: P = params::load(&name, &fq, args)?;
@@ -71,7 +79,10 @@ impl Node {
     }
 
     fn name_and_namespace(default_name: &str, args: &RosArgs) -> (String, String) {
-        let name = args.node_name.clone().unwrap_or_else(|| default_name.to_string());
+        let name = args
+            .node_name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string());
         let mut namespace = args.namespace.clone().unwrap_or_else(|| "/".to_string());
         if !namespace.starts_with('/') {
             namespace.insert(0, '/');
@@ -79,13 +90,21 @@ impl Node {
         (name, namespace)
     }
 
-    fn with_options(default_name: &str, args: &RosArgs, options: NodeOptions) -> Result<Node, RuntimeError> {
+    fn with_options(
+        default_name: &str,
+        args: &RosArgs,
+        options: NodeOptions,
+    ) -> Result<Node, RuntimeError> {
         let (name, namespace) = Self::name_and_namespace(default_name, args);
-        let node_name =
-            NodeName::new(&namespace, &name).map_err(|e| RuntimeError::Name(format!("{namespace}/{name}"), format!("{e:?}")))?;
+        let node_name = NodeName::new(&namespace, &name)
+            .map_err(|e| RuntimeError::Name(format!("{namespace}/{name}"), format!("{e:?}")))?;
         let context = context_from_env()?;
-        let mut inner = context.new_node(node_name, options).map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
-        let spinner = inner.spinner().map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+        let mut inner = context
+            .new_node(node_name, options)
+            .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+        let spinner = inner
+            .spinner()
+            .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
         std::thread::Builder::new()
             .name(format!("spinner {name}"))
             .spawn(move || {
@@ -96,7 +115,12 @@ impl Node {
             .map_err(|e| RuntimeError::Dds(e.to_string()))?;
         let fq_name = fully_qualified(&namespace, &name);
         tracing::debug!(node = %fq_name, domain = context.domain_id(), "node started");
-        Ok(Node { context, inner, args: args.clone(), fq_name })
+        Ok(Node {
+            context,
+            inner,
+            args: args.clone(),
+            fq_name,
+        })
     }
 
     /// The node's fully qualified name, e.g. `/robot1/digit_sim`.
@@ -119,25 +143,43 @@ impl Node {
         &mut self.inner
     }
 
-    fn topic(&mut self, topic: &str, type_name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, RuntimeError> {
+    fn topic(
+        &mut self,
+        topic: &str,
+        type_name: &str,
+        qos: &QosProfile,
+    ) -> Result<ros2_client::dds::rustdds::Topic, RuntimeError> {
         let remapped = self.args.remap(topic).to_string();
         let name = parse_topic_name(&self.resolve(&remapped))?;
-        let t = msgs::TypeName::parse(type_name).map_err(|e| RuntimeError::Topic(topic.into(), e.to_string()))?;
+        let t = msgs::TypeName::parse(type_name)
+            .map_err(|e| RuntimeError::Topic(topic.into(), e.to_string()))?;
         self.inner
             .create_topic(&name, MessageTypeName::new(&t.package, &t.name), qos)
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
 
     /// A publisher of `M` on `topic` (relative names resolve in the node's namespace).
-    pub fn publisher<M: Message>(&mut self, topic: &str, qos: QosProfile) -> Result<Publisher<M>, RuntimeError> {
+    pub fn publisher<M: Message>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<M>, RuntimeError> {
         let t = self.topic(topic, M::TYPE_NAME, &qos)?;
-        self.inner.create_publisher(&t, Some(qos)).map_err(|e| RuntimeError::Dds(format!("{e:?}")))
+        self.inner
+            .create_publisher(&t, Some(qos))
+            .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
 
     /// A subscription to `M` on `topic`.
-    pub fn subscription<M: Message>(&mut self, topic: &str, qos: QosProfile) -> Result<Subscription<M>, RuntimeError> {
+    pub fn subscription<M: Message>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Subscription<M>, RuntimeError> {
         let t = self.topic(topic, M::TYPE_NAME, &qos)?;
-        self.inner.create_subscription(&t, Some(qos)).map_err(|e| RuntimeError::Dds(format!("{e:?}")))
+        self.inner
+            .create_subscription(&t, Some(qos))
+            .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
 }
 
@@ -152,7 +194,11 @@ pub fn resolve_topic(fq_name: &str, topic: &str) -> String {
 }
 
 fn fully_qualified(namespace: &str, name: &str) -> String {
-    if namespace == "/" { format!("/{name}") } else { format!("{namespace}/{name}") }
+    if namespace == "/" {
+        format!("/{name}")
+    } else {
+        format!("{namespace}/{name}")
+    }
 }
 
 /// Parses a ROS topic name, absolute (`/joint_states`) or relative (`joint_states`).
@@ -167,9 +213,15 @@ mod tests {
     #[test]
     fn relative_topics_resolve_in_the_namespace() {
         assert_eq!(resolve_topic("/talker", "command"), "/command");
-        assert_eq!(resolve_topic("/robot1/talker", "command"), "/robot1/command");
+        assert_eq!(
+            resolve_topic("/robot1/talker", "command"),
+            "/robot1/command"
+        );
         assert_eq!(resolve_topic("/robot1/talker", "/command"), "/command");
         assert_eq!(resolve_topic(&fully_qualified("/", "sim"), "odom"), "/odom");
-        assert_eq!(resolve_topic(&fully_qualified("/a/b", "sim"), "odom"), "/a/b/odom");
+        assert_eq!(
+            resolve_topic(&fully_qualified("/a/b", "sim"), "odom"),
+            "/a/b/odom"
+        );
     }
 }

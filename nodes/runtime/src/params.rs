@@ -30,8 +30,15 @@ pub trait Parameters: Serialize + DeserializeOwned + Default {
 /// Loads a node's parameters: defaults, then each params file, then `-p` overrides.
 /// `node_name` is the node's base name and `fq_name` its fully qualified name; a file's
 /// section applies if its key is either, or `/**`.
-pub fn load<P: Parameters>(node_name: &str, fq_name: &str, args: &RosArgs) -> Result<P, ParamError> {
-    let invalid = |why: String| ParamError::Invalid { node: fq_name.to_string(), why };
+pub fn load<P: Parameters>(
+    node_name: &str,
+    fq_name: &str,
+    args: &RosArgs,
+) -> Result<P, ParamError> {
+    let invalid = |why: String| ParamError::Invalid {
+        node: fq_name.to_string(),
+        why,
+    };
     let mut merged = serde_yaml::to_value(P::default()).map_err(|e| invalid(e.to_string()))?;
     for path in &args.params_files {
         let section = file_section(path, node_name, fq_name)?;
@@ -58,11 +65,19 @@ pub fn load<P: Parameters>(node_name: &str, fq_name: &str, args: &RosArgs) -> Re
 
 fn file_section(path: &Path, node_name: &str, fq_name: &str) -> Result<Value, ParamError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ParamError::File { path: shown.clone(), why: e.to_string() })?;
-    let doc: Value =
-        serde_yaml::from_str(&text).map_err(|e| ParamError::Format { path: shown.clone(), why: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
+        path: shown.clone(),
+        why: e.to_string(),
+    })?;
+    let doc: Value = serde_yaml::from_str(&text).map_err(|e| ParamError::Format {
+        path: shown.clone(),
+        why: e.to_string(),
+    })?;
     let Value::Mapping(top) = doc else {
-        return Err(ParamError::Format { path: shown, why: "expected a mapping of node names".into() });
+        return Err(ParamError::Format {
+            path: shown,
+            why: "expected a mapping of node names".into(),
+        });
     };
     let mut out = Value::Mapping(Mapping::new());
     let fq_without_slash = fq_name.trim_start_matches('/');
@@ -72,10 +87,13 @@ fn file_section(path: &Path, node_name: &str, fq_name: &str) -> Result<Value, Pa
         if !applies {
             continue;
         }
-        let params = body.get("ros__parameters").cloned().ok_or_else(|| ParamError::Format {
-            path: shown.clone(),
-            why: format!("section '{key}' has no 'ros__parameters'"),
-        })?;
+        let params = body
+            .get("ros__parameters")
+            .cloned()
+            .ok_or_else(|| ParamError::Format {
+                path: shown.clone(),
+                why: format!("section '{key}' has no 'ros__parameters'"),
+            })?;
         merge(&mut out, params);
     }
     Ok(out)
@@ -106,7 +124,9 @@ pub fn flatten<P: Serialize>(params: &P) -> Vec<(String, ros2_client::ParameterV
         let scalar = |v: &Value| -> Option<V> {
             Some(match v {
                 Value::Bool(b) => V::Boolean(*b),
-                Value::Number(n) if n.is_i64() || n.is_u64() => V::Integer(n.as_i64().unwrap_or(i64::MAX)),
+                Value::Number(n) if n.is_i64() || n.is_u64() => {
+                    V::Integer(n.as_i64().unwrap_or(i64::MAX))
+                }
                 Value::Number(n) => V::Double(n.as_f64().unwrap_or(f64::NAN)),
                 Value::String(s) => V::String(s.clone()),
                 _ => return None,
@@ -116,7 +136,11 @@ pub fn flatten<P: Serialize>(params: &P) -> Vec<(String, ros2_client::ParameterV
             Value::Mapping(m) => {
                 for (k, child) in m {
                     let name = k.as_str().unwrap_or_default();
-                    let full = if prefix.is_empty() { name.to_string() } else { format!("{prefix}.{name}") };
+                    let full = if prefix.is_empty() {
+                        name.to_string()
+                    } else {
+                        format!("{prefix}.{name}")
+                    };
                     walk(&full, child, out);
                 }
             }
@@ -129,7 +153,12 @@ pub fn flatten<P: Serialize>(params: &P) -> Vec<(String, ros2_client::ParameterV
                 } else if all(|i| i.is_number()) {
                     V::DoubleArray(items.iter().filter_map(Value::as_f64).collect())
                 } else {
-                    V::StringArray(items.iter().map(|i| i.as_str().unwrap_or_default().to_string()).collect())
+                    V::StringArray(
+                        items
+                            .iter()
+                            .map(|i| i.as_str().unwrap_or_default().to_string())
+                            .collect(),
+                    )
                 };
                 out.push((prefix.to_string(), value));
             }
@@ -169,7 +198,12 @@ mod tests {
     }
     impl Default for SimParams {
         fn default() -> Self {
-            SimParams { rate_hz: 500.0, realtime: true, frame: "odom".into(), gains: Gains::default() }
+            SimParams {
+                rate_hz: 500.0,
+                realtime: true,
+                frame: "odom".into(),
+                gains: Gains::default(),
+            }
         }
     }
     impl Default for Gains {
@@ -179,7 +213,11 @@ mod tests {
     }
     impl Parameters for SimParams {
         fn validate(&self) -> Result<(), String> {
-            if self.rate_hz <= 0.0 { Err(format!("rate_hz must be positive, got {}", self.rate_hz)) } else { Ok(()) }
+            if self.rate_hz <= 0.0 {
+                Err(format!("rate_hz must be positive, got {}", self.rate_hz))
+            } else {
+                Ok(())
+            }
         }
     }
 
@@ -194,7 +232,12 @@ mod tests {
             words.push("--params-file".into());
             words.push(f.path().display().to_string());
         }
-        let (_, ros) = RosArgs::split(std::iter::once("x".to_string()).chain(std::iter::once("--ros-args".into())).chain(words)).unwrap();
+        let (_, ros) = RosArgs::split(
+            std::iter::once("x".to_string())
+                .chain(std::iter::once("--ros-args".into()))
+                .chain(words),
+        )
+        .unwrap();
         (ros, tmp)
     }
 
@@ -203,7 +246,15 @@ mod tests {
         let file = "digit_sim:\n  ros__parameters:\n    rate_hz: 250.0\n    gains: {kp: 50.0}\n/**:\n  ros__parameters:\n    frame: world\nother:\n  ros__parameters:\n    rate_hz: 1.0\n";
         let (a, _f) = args("-p gains.kd:=3.5", Some(file));
         let p: SimParams = load("digit_sim", "/digit_sim", &a).unwrap();
-        assert_eq!(p, SimParams { rate_hz: 250.0, realtime: true, frame: "world".into(), gains: Gains { kp: 50.0, kd: 3.5 } });
+        assert_eq!(
+            p,
+            SimParams {
+                rate_hz: 250.0,
+                realtime: true,
+                frame: "world".into(),
+                gains: Gains { kp: 50.0, kd: 3.5 }
+            }
+        );
         let flat = flatten(&p);
         assert!(flat.iter().any(|(n, _)| n == "gains.kp"));
     }
@@ -211,13 +262,19 @@ mod tests {
     #[test]
     fn misspelt_or_mistyped_or_invalid_values_are_named() {
         let (a, _) = args("-p rate_hx:=1.0", None);
-        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err().to_string();
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("rate_hx"), "{e}");
         let (a, _) = args("-p realtime:=often", None);
-        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err().to_string();
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("realtime"), "{e}");
         let (a, _) = args("-p rate_hz:=-5.0", None);
-        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err().to_string();
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("rate_hz must be positive"), "{e}");
         let (a, _file) = args("", Some("digit_sim: {no_params: 1}"));
         let r = load::<SimParams>("digit_sim", "/digit_sim", &a);

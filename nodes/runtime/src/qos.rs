@@ -6,7 +6,9 @@ use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 /// Commands and trajectories: reliable, keep the last 10, volatile (ROS 2's default).
 pub fn reliable() -> QosProfile {
     QosProfile::publisher_default()
-        .reliability(Reliability::Reliable { when_full: WhenFull::DEFAULT })
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::DEFAULT,
+        })
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth: 10 })
 }
@@ -14,7 +16,9 @@ pub fn reliable() -> QosProfile {
 /// Latched topics such as `/robot_description`: reliable + transient local, depth 1, so a
 /// subscriber that joins late still gets the last message (as robot_state_publisher does).
 pub fn latched() -> QosProfile {
-    reliable().durability(Durability::TransientLocal).history(History::KeepLast { depth: 1 })
+    reliable()
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 })
 }
 
 /// High-rate state (`/joint_states`, `/imu`): best effort, keep the last 5; a late sample is

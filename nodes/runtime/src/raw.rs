@@ -34,12 +34,17 @@ mod bytes_adapter {
             // rustdds writes the encapsulation header itself, from output_encoding().
             match value.0.get(..2) {
                 Some([0x00, 0x01]) => Ok(bytes::Bytes::copy_from_slice(&value.0[4..])),
-                _ => Err(RawError("only little-endian CDR messages can be published".into())),
+                _ => Err(RawError(
+                    "only little-endian CDR messages can be published".into(),
+                )),
             }
         }
     }
 
-    const ENCODINGS: [RepresentationIdentifier; 2] = [RepresentationIdentifier::CDR_LE, RepresentationIdentifier::CDR_BE];
+    const ENCODINGS: [RepresentationIdentifier; 2] = [
+        RepresentationIdentifier::CDR_LE,
+        RepresentationIdentifier::CDR_BE,
+    ];
 
     impl DeserializerAdapter<SerializedMessage> for RawDeserializer {
         type Error = RawError;
@@ -57,7 +62,11 @@ mod bytes_adapter {
 
     impl<'de> Decode<'de, SerializedMessage> for RawDecoder {
         type Error = RawError;
-        fn decode_bytes(self, input: &'de [u8], encoding: RepresentationIdentifier) -> Result<SerializedMessage, RawError> {
+        fn decode_bytes(
+            self,
+            input: &'de [u8],
+            encoding: RepresentationIdentifier,
+        ) -> Result<SerializedMessage, RawError> {
             let mut out = Vec::with_capacity(input.len() + 4);
             out.extend_from_slice(&encoding.to_bytes());
             out.extend_from_slice(&[0, 0]);
@@ -84,7 +93,8 @@ fn dds_topic(
     qos: &QosProfile,
 ) -> Result<rustdds::Topic, RuntimeError> {
     let name = parse_topic_name(topic)?;
-    let node = ros2_client::NodeName::new("/", "wia").map_err(|e| RuntimeError::Name("wia".into(), format!("{e:?}")))?;
+    let node = ros2_client::NodeName::new("/", "wia")
+        .map_err(|e| RuntimeError::Name("wia".into(), format!("{e:?}")))?;
     let dds_name = name.to_dds_name("rt", &node, "");
     participant
         .create_topic(dds_name, type_name.dds(), &qos.into(), TopicKind::NoKey)
@@ -92,19 +102,33 @@ fn dds_topic(
 }
 
 /// Opens a reader of `topic` (absolute name) carrying `type_name`.
-pub fn reader(context: &Context, topic: &str, type_name: &msgs::TypeName, qos: &QosProfile) -> Result<RawReader, RuntimeError> {
+pub fn reader(
+    context: &Context,
+    topic: &str,
+    type_name: &msgs::TypeName,
+    qos: &QosProfile,
+) -> Result<RawReader, RuntimeError> {
     let dp = context.domain_participant();
     let t = dds_topic(&dp, topic, type_name, qos)?;
-    let sub = dp.create_subscriber(&qos.into()).map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+    let sub = dp
+        .create_subscriber(&qos.into())
+        .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
     sub.create_simple_datareader_no_key::<SerializedMessage, RawDeserializer>(&t, Some(qos.into()))
         .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
 }
 
 /// Opens a writer to `topic` (absolute name) carrying `type_name`.
-pub fn writer(context: &Context, topic: &str, type_name: &msgs::TypeName, qos: &QosProfile) -> Result<RawWriter, RuntimeError> {
+pub fn writer(
+    context: &Context,
+    topic: &str,
+    type_name: &msgs::TypeName,
+    qos: &QosProfile,
+) -> Result<RawWriter, RuntimeError> {
     let dp = context.domain_participant();
     let t = dds_topic(&dp, topic, type_name, qos)?;
-    let publisher = dp.create_publisher(&qos.into()).map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+    let publisher = dp
+        .create_publisher(&qos.into())
+        .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
     publisher
         .create_datawriter_no_key::<SerializedMessage, RawSerializer>(&t, Some(qos.into()))
         .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
@@ -149,12 +173,23 @@ pub struct Waiter {
 impl Waiter {
     /// A waiter with nothing registered.
     pub fn new() -> std::io::Result<Waiter> {
-        Ok(Waiter { poll: crate::mio::Poll::new()?, events: crate::mio::Events::with_capacity(64) })
+        Ok(Waiter {
+            poll: crate::mio::Poll::new()?,
+            events: crate::mio::Events::with_capacity(64),
+        })
     }
 
     /// Registers a reader under a token.
-    pub fn register<S: crate::mio::event::Source>(&self, source: &mut S, token: usize) -> std::io::Result<()> {
-        self.poll.registry().register(source, crate::mio::Token(token), crate::mio::Interest::READABLE)
+    pub fn register<S: crate::mio::event::Source>(
+        &self,
+        source: &mut S,
+        token: usize,
+    ) -> std::io::Result<()> {
+        self.poll.registry().register(
+            source,
+            crate::mio::Token(token),
+            crate::mio::Interest::READABLE,
+        )
     }
 
     /// Waits up to `timeout` and returns the tokens that became readable. Readiness is
@@ -171,7 +206,12 @@ impl Waiter {
 
 /// Waits until `writer` has matched at least `min` subscribers, or `timeout` passes;
 /// returns the number matched. Volatile messages sent before a match are lost.
-pub fn wait_for_subscribers(writer: &RawWriter, min: i32, timeout: std::time::Duration, shutdown: &crate::shutdown::Shutdown) -> i32 {
+pub fn wait_for_subscribers(
+    writer: &RawWriter,
+    min: i32,
+    timeout: std::time::Duration,
+    shutdown: &crate::shutdown::Shutdown,
+) -> i32 {
     use rustdds::StatusEvented;
     let start = std::time::Instant::now();
     let mut matched = 0;

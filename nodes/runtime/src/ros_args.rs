@@ -11,7 +11,9 @@ pub enum RosArgsError {
     MissingValue { flag: String },
     #[error("--ros-args: '{0}' is not of the form name:=value")]
     NotAssignment(String),
-    #[error("--ros-args: unknown argument '{0}' (supported: -p/--param, --params-file, -r/--remap, --log-level)")]
+    #[error(
+        "--ros-args: unknown argument '{0}' (supported: -p/--param, --params-file, -r/--remap, --log-level)"
+    )]
     Unknown(String),
     #[error("--ros-args: parameter '{name}' has a value that is not YAML: {why}")]
     BadValue { name: String, why: String },
@@ -37,7 +39,9 @@ pub struct RosArgs {
 impl RosArgs {
     /// Splits a full command line (program name first) into the program's own arguments
     /// (program name kept first, for clap) and the ROS arguments.
-    pub fn split(args: impl IntoIterator<Item = String>) -> Result<(Vec<String>, RosArgs), RosArgsError> {
+    pub fn split(
+        args: impl IntoIterator<Item = String>,
+    ) -> Result<(Vec<String>, RosArgs), RosArgsError> {
         let mut own = Vec::new();
         let mut ros = RosArgs::default();
         let mut it = args.into_iter();
@@ -48,14 +52,20 @@ impl RosArgs {
             }
             // Inside a --ros-args section until `--` or the end.
             while let Some(a) = it.next() {
-                let mut value = |flag: &str| it.next().ok_or(RosArgsError::MissingValue { flag: flag.into() });
+                let mut value = |flag: &str| {
+                    it.next()
+                        .ok_or(RosArgsError::MissingValue { flag: flag.into() })
+                };
                 match a.as_str() {
                     "--" => break,
                     "--ros-args" => {}
                     "-p" | "--param" => {
                         let (name, v) = assignment(&value(&a)?)?;
-                        let parsed = serde_yaml::from_str(&v)
-                            .map_err(|e| RosArgsError::BadValue { name: name.clone(), why: e.to_string() })?;
+                        let parsed =
+                            serde_yaml::from_str(&v).map_err(|e| RosArgsError::BadValue {
+                                name: name.clone(),
+                                why: e.to_string(),
+                            })?;
                         ros.params.push((name, parsed));
                     }
                     "--params-file" => ros.params_files.push(PathBuf::from(value(&a)?)),
@@ -77,12 +87,19 @@ impl RosArgs {
 
     /// Applies the topic remappings to a topic name (exact match, as rcl does).
     pub fn remap<'a>(&'a self, topic: &'a str) -> &'a str {
-        self.remaps.iter().rev().find(|(from, _)| from == topic).map(|(_, to)| to.as_str()).unwrap_or(topic)
+        self.remaps
+            .iter()
+            .rev()
+            .find(|(from, _)| from == topic)
+            .map(|(_, to)| to.as_str())
+            .unwrap_or(topic)
     }
 }
 
 fn assignment(s: &str) -> Result<(String, String), RosArgsError> {
-    let (a, b) = s.split_once(":=").ok_or_else(|| RosArgsError::NotAssignment(s.to_string()))?;
+    let (a, b) = s
+        .split_once(":=")
+        .ok_or_else(|| RosArgsError::NotAssignment(s.to_string()))?;
     if a.is_empty() {
         return Err(RosArgsError::NotAssignment(s.to_string()));
     }
@@ -105,7 +122,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(own, vec!["digit_sim", "--verbose", "--extra"]);
-        assert_eq!(ros.params[0], ("rate_hz".into(), serde_yaml::Value::from(500)));
+        assert_eq!(
+            ros.params[0],
+            ("rate_hz".into(), serde_yaml::Value::from(500))
+        );
         assert_eq!(ros.params[1].1, serde_yaml::Value::from("left"));
         assert_eq!(ros.params_files, vec![PathBuf::from("p.yaml")]);
         assert_eq!(ros.namespace.as_deref(), Some("/robot1"));
@@ -117,9 +137,21 @@ mod tests {
 
     #[test]
     fn rejects_malformed_arguments_with_a_reason() {
-        assert!(matches!(split("x --ros-args -p rate"), Err(RosArgsError::NotAssignment(_))));
-        assert!(matches!(split("x --ros-args -p"), Err(RosArgsError::MissingValue { .. })));
-        assert!(matches!(split("x --ros-args --bogus"), Err(RosArgsError::Unknown(_))));
-        assert!(matches!(split("x --ros-args -p a:=[1,"), Err(RosArgsError::BadValue { .. })));
+        assert!(matches!(
+            split("x --ros-args -p rate"),
+            Err(RosArgsError::NotAssignment(_))
+        ));
+        assert!(matches!(
+            split("x --ros-args -p"),
+            Err(RosArgsError::MissingValue { .. })
+        ));
+        assert!(matches!(
+            split("x --ros-args --bogus"),
+            Err(RosArgsError::Unknown(_))
+        ));
+        assert!(matches!(
+            split("x --ros-args -p a:=[1,"),
+            Err(RosArgsError::BadValue { .. })
+        ));
     }
 }

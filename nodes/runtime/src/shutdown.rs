@@ -25,7 +25,9 @@ impl Shutdown {
 
     /// A flag that only [`Shutdown::request`] sets (for tests and embedded use).
     pub fn manual() -> Shutdown {
-        Shutdown { requested: Arc::new(AtomicBool::new(false)) }
+        Shutdown {
+            requested: Arc::new(AtomicBool::new(false)),
+        }
     }
 
     /// Whether a stop was asked for.

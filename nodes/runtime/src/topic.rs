@@ -17,7 +17,9 @@ use std::time::{Duration, Instant};
 pub enum TopicError {
     #[error(transparent)]
     Runtime(#[from] RuntimeError),
-    #[error("no publisher of '{topic}' was discovered within {waited_s:.1} s; name its type to subscribe anyway")]
+    #[error(
+        "no publisher of '{topic}' was discovered within {waited_s:.1} s; name its type to subscribe anyway"
+    )]
     NoPublisher { topic: String, waited_s: f64 },
     #[error("'{topic}' is published with types {types:?}; name one")]
     AmbiguousType { topic: String, types: Vec<String> },
@@ -49,19 +51,30 @@ pub fn list(context: &Context, wait: Duration) -> Vec<TopicInfo> {
     std::thread::sleep(wait);
     let mut by_name: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for t in context.discovered_topics() {
-        let Some(name) = ros_topic_name(&t.name) else { continue };
-        let ty = TypeName::from_dds(&t.type_name).map(|t| t.to_string()).unwrap_or(t.type_name.clone());
+        let Some(name) = ros_topic_name(&t.name) else {
+            continue;
+        };
+        let ty = TypeName::from_dds(&t.type_name)
+            .map(|t| t.to_string())
+            .unwrap_or(t.type_name.clone());
         let types = by_name.entry(name).or_default();
         if !types.contains(&ty) {
             types.push(ty);
         }
     }
-    by_name.into_iter().map(|(name, types)| TopicInfo { name, types }).collect()
+    by_name
+        .into_iter()
+        .map(|(name, types)| TopicInfo { name, types })
+        .collect()
 }
 
 /// Resolves a relative topic name against the root namespace, as the ros2 CLI does.
 pub fn absolute(topic: &str) -> String {
-    if topic.starts_with('/') { topic.to_string() } else { format!("/{topic}") }
+    if topic.starts_with('/') {
+        topic.to_string()
+    } else {
+        format!("/{topic}")
+    }
 }
 
 /// The publishers of a topic currently discovered: (type, reliable, transient local).
@@ -74,10 +87,17 @@ fn discovered_writers(context: &Context, topic: &str) -> Vec<(String, bool, bool
         .filter(|w| w.publication_topic_data.topic_name == dds)
         .map(|w| {
             let d = &w.publication_topic_data;
-            let reliable = matches!(d.reliability, Some(rustdds::policy::Reliability::Reliable { .. }));
+            let reliable = matches!(
+                d.reliability,
+                Some(rustdds::policy::Reliability::Reliable { .. })
+            );
             let transient = matches!(
                 d.durability,
-                Some(rustdds::policy::Durability::TransientLocal | rustdds::policy::Durability::Transient | rustdds::policy::Durability::Persistent)
+                Some(
+                    rustdds::policy::Durability::TransientLocal
+                        | rustdds::policy::Durability::Transient
+                        | rustdds::policy::Durability::Persistent
+                )
             );
             (d.type_name.clone(), reliable, transient)
         })
@@ -100,8 +120,18 @@ pub fn discover(
             let reliable = !writers.is_empty() && writers.iter().all(|w| w.1);
             let transient = !writers.is_empty() && writers.iter().all(|w| w.2);
             let qos = QosProfile::subscription_default()
-                .reliability(if reliable { Reliability::Reliable { when_full: WhenFull::DEFAULT } } else { Reliability::BestEffort })
-                .durability(if transient { Durability::TransientLocal } else { Durability::Volatile })
+                .reliability(if reliable {
+                    Reliability::Reliable {
+                        when_full: WhenFull::DEFAULT,
+                    }
+                } else {
+                    Reliability::BestEffort
+                })
+                .durability(if transient {
+                    Durability::TransientLocal
+                } else {
+                    Durability::Volatile
+                })
                 .history(History::KeepLast { depth: 100 });
             let ty = match type_name {
                 Some(t) => parse_known_type(t)?,
@@ -109,7 +139,10 @@ pub fn discover(
                     let mut types: Vec<String> = writers.iter().map(|w| w.0.clone()).collect();
                     types.dedup();
                     if types.len() > 1 {
-                        return Err(TopicError::AmbiguousType { topic: topic.into(), types });
+                        return Err(TopicError::AmbiguousType {
+                            topic: topic.into(),
+                            types,
+                        });
                     }
                     TypeName::from_dds(&types[0]).ok_or_else(|| TopicError::UnknownType {
                         type_name: types[0].clone(),
@@ -120,7 +153,10 @@ pub fn discover(
             return Ok((ty, qos));
         }
         if start.elapsed() >= timeout || shutdown.is_requested() {
-            return Err(TopicError::NoPublisher { topic: topic.into(), waited_s: start.elapsed().as_secs_f64() });
+            return Err(TopicError::NoPublisher {
+                topic: topic.into(),
+                waited_s: start.elapsed().as_secs_f64(),
+            });
         }
         std::thread::sleep(Duration::from_millis(50));
     }
@@ -128,7 +164,10 @@ pub fn discover(
 
 /// Parses a type name and checks that wia knows its definition.
 pub fn parse_known_type(t: &str) -> Result<TypeName, TopicError> {
-    let unknown = |why: String| TopicError::UnknownType { type_name: t.to_string(), why };
+    let unknown = |why: String| TopicError::UnknownType {
+        type_name: t.to_string(),
+        why,
+    };
     let ty = TypeName::parse(t).map_err(|e| unknown(e.to_string()))?;
     SchemaSet::builtin(&ty.to_string()).map_err(|e| unknown(e.to_string()))?;
     Ok(ty)
@@ -147,8 +186,10 @@ pub fn echo(
 ) -> Result<usize, TopicError> {
     let topic = absolute(topic);
     let (ty, qos) = discover(context, &topic, type_name, discovery_timeout, shutdown)?;
-    let schemas = SchemaSet::builtin(&ty.to_string())
-        .map_err(|e| TopicError::UnknownType { type_name: ty.to_string(), why: e.to_string() })?;
+    let schemas = SchemaSet::builtin(&ty.to_string()).map_err(|e| TopicError::UnknownType {
+        type_name: ty.to_string(),
+        why: e.to_string(),
+    })?;
     let mut reader = raw::reader(context, &topic, &ty, &qos)?;
     let mut waiter = Waiter::new()?;
     waiter.register(&mut reader, 0)?;
@@ -159,8 +200,9 @@ pub fn echo(
         while let Some((msg, _)) = raw::take(&reader)? {
             match msgs::dynamic::decode(&schemas, &ty, &msg.0) {
                 Ok(value) => {
-                    let text = serde_yaml::to_string(&value).map_err(|e| TopicError::Yaml(e.to_string()))?;
-                    write!(out, "{text}---\n")?;
+                    let text = serde_yaml::to_string(&value)
+                        .map_err(|e| TopicError::Yaml(e.to_string()))?;
+                    writeln!(out, "{text}---")?;
                     out.flush()?;
                 }
                 // A malformed message is reported and skipped; the stream goes on.
@@ -200,9 +242,12 @@ pub fn publish(
 ) -> Result<usize, TopicError> {
     let topic = absolute(topic);
     let ty = parse_known_type(type_name)?;
-    let schemas = SchemaSet::builtin(&ty.to_string())
-        .map_err(|e| TopicError::UnknownType { type_name: ty.to_string(), why: e.to_string() })?;
-    let value: serde_yaml::Value = serde_yaml::from_str(yaml).map_err(|e| TopicError::Yaml(e.to_string()))?;
+    let schemas = SchemaSet::builtin(&ty.to_string()).map_err(|e| TopicError::UnknownType {
+        type_name: ty.to_string(),
+        why: e.to_string(),
+    })?;
+    let value: serde_yaml::Value =
+        serde_yaml::from_str(yaml).map_err(|e| TopicError::Yaml(e.to_string()))?;
     let bytes = msgs::dynamic::encode(&schemas, &ty, &value)?;
     let mut qos = crate::qos::reliable();
     if options.transient_local {
@@ -211,14 +256,25 @@ pub fn publish(
     let writer = raw::writer(context, &topic, &ty, &qos)?;
     // Volatile messages sent before a subscriber has matched are lost: wait for one.
     if raw::wait_for_subscribers(&writer, 1, options.wait_for_subscriber, shutdown) == 0 {
-        tracing::warn!("no subscriber matched {topic} within {:.1} s; publishing anyway", options.wait_for_subscriber.as_secs_f64());
+        tracing::warn!(
+            "no subscriber matched {topic} within {:.1} s; publishing anyway",
+            options.wait_for_subscriber.as_secs_f64()
+        );
     } else {
         // We have matched the subscriber, but it may not have matched us yet; a reliable
         // reader drops samples from writers it does not know. Give discovery a moment.
         shutdown.sleep(Duration::from_millis(300));
     }
-    let times = options.times.or(if options.rate_hz <= 0.0 { Some(1) } else { None });
-    let period = if options.rate_hz > 0.0 { Duration::from_secs_f64(1.0 / options.rate_hz) } else { Duration::ZERO };
+    let times = options.times.or(if options.rate_hz <= 0.0 {
+        Some(1)
+    } else {
+        None
+    });
+    let period = if options.rate_hz > 0.0 {
+        Duration::from_secs_f64(1.0 / options.rate_hz)
+    } else {
+        Duration::ZERO
+    };
     let mut sent = 0;
     let mut next = Instant::now();
     while !shutdown.is_requested() && times.is_none_or(|t| sent < t) {
@@ -257,12 +313,27 @@ pub fn rate_stats(arrivals: &[f64]) -> Option<RateStats> {
     let mean = periods.iter().sum::<f64>() / n;
     let var = periods.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / n;
     Some(RateStats {
-        average_hz: if mean > 0.0 { 1.0 / mean } else { f64::INFINITY },
+        average_hz: if mean > 0.0 {
+            1.0 / mean
+        } else {
+            f64::INFINITY
+        },
         min_period_s: periods.iter().cloned().fold(f64::INFINITY, f64::min),
         max_period_s: periods.iter().cloned().fold(0.0, f64::max),
         std_dev_s: var.sqrt(),
         window: periods.len(),
     })
+}
+
+/// How `wia topic hz` measures.
+#[derive(Debug, Clone, Copy)]
+pub struct HzOptions {
+    /// Number of messages in the statistics window.
+    pub window: usize,
+    /// Stop after this long (None: until shutdown).
+    pub duration: Option<Duration>,
+    /// How long to wait for a publisher to appear.
+    pub discovery_timeout: Duration,
 }
 
 /// Measures the rate of `topic`, calling `report` about once a second, until shutdown or
@@ -271,12 +342,11 @@ pub fn hz(
     context: &Context,
     topic: &str,
     type_name: Option<&str>,
-    window: usize,
-    duration: Option<Duration>,
-    discovery_timeout: Duration,
+    options: &HzOptions,
     report: &mut dyn FnMut(&RateStats),
     shutdown: &Shutdown,
 ) -> Result<Option<RateStats>, TopicError> {
+    let HzOptions { window, duration, discovery_timeout } = *options;
     let topic = absolute(topic);
     let (ty, qos) = discover(context, &topic, type_name, discovery_timeout, shutdown)?;
     let mut reader = raw::reader(context, &topic, &ty, &qos)?;
@@ -310,13 +380,19 @@ mod tests {
 
     #[test]
     fn topic_names_and_rates() {
-        assert_eq!(ros_topic_name("rt/joint_states").as_deref(), Some("/joint_states"));
+        assert_eq!(
+            ros_topic_name("rt/joint_states").as_deref(),
+            Some("/joint_states")
+        );
         assert_eq!(ros_topic_name("rq/x/get_parametersRequest"), None);
         assert_eq!(absolute("command"), "/command");
         let s = rate_stats(&[0.0, 0.1, 0.2, 0.3]).unwrap();
         assert!((s.average_hz - 10.0).abs() < 1e-9 && s.std_dev_s < 1e-9);
         assert!(rate_stats(&[1.0]).is_none());
         assert!(parse_known_type("std_msgs/msg/String").is_ok());
-        assert!(matches!(parse_known_type("std_msgs/msg/Nope"), Err(TopicError::UnknownType { .. })));
+        assert!(matches!(
+            parse_known_type("std_msgs/msg/Nope"),
+            Err(TopicError::UnknownType { .. })
+        ));
     }
 }

@@ -82,7 +82,11 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
     let shutdown = Shutdown::install()?;
     let context = wia_runtime::node::context_from_env()?;
     match cmd {
-        TopicCommand::List { show_types, wait, json } => {
+        TopicCommand::List {
+            show_types,
+            wait,
+            json,
+        } => {
             let topics = topic::list(&context, Duration::from_secs_f64(wait));
             if json {
                 println!("{}", serde_json::to_string_pretty(&topics)?);
@@ -96,12 +100,34 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
                 }
             }
         }
-        TopicCommand::Echo { topic: name, message_type, count, timeout } => {
+        TopicCommand::Echo {
+            topic: name,
+            message_type,
+            count,
+            timeout,
+        } => {
             let mut out = std::io::stdout().lock();
-            topic::echo(&context, &name, message_type.as_deref(), count, Duration::from_secs_f64(timeout), &mut out, &shutdown)
-                .with_context(|| format!("wia topic echo {name}"))?;
+            topic::echo(
+                &context,
+                &name,
+                message_type.as_deref(),
+                count,
+                Duration::from_secs_f64(timeout),
+                &mut out,
+                &shutdown,
+            )
+            .with_context(|| format!("wia topic echo {name}"))?;
         }
-        TopicCommand::Pub { topic: name, message_type, values, rate, times, once, wait_matching_subscriptions, latched } => {
+        TopicCommand::Pub {
+            topic: name,
+            message_type,
+            values,
+            rate,
+            times,
+            once,
+            wait_matching_subscriptions,
+            latched,
+        } => {
             let options = topic::PublishOptions {
                 rate_hz: if once { 0.0 } else { rate },
                 times: if once { Some(1) } else { times },
@@ -111,7 +137,13 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
             topic::publish(&context, &name, &message_type, &values, &options, &shutdown)
                 .with_context(|| format!("wia topic pub {name}"))?;
         }
-        TopicCommand::Hz { topic: name, message_type, window, duration, json } => {
+        TopicCommand::Hz {
+            topic: name,
+            message_type,
+            window,
+            duration,
+            json,
+        } => {
             let mut report = |s: &topic::RateStats| {
                 if !json {
                     println!(
@@ -120,16 +152,12 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
                     );
                 }
             };
-            let stats = topic::hz(
-                &context,
-                &name,
-                message_type.as_deref(),
+            let options = topic::HzOptions {
                 window,
-                duration.map(Duration::from_secs_f64),
-                Duration::from_secs(10),
-                &mut report,
-                &shutdown,
-            )
+                duration: duration.map(Duration::from_secs_f64),
+                discovery_timeout: Duration::from_secs(10),
+            };
+            let stats = topic::hz(&context, &name, message_type.as_deref(), &options, &mut report, &shutdown)
             .with_context(|| format!("wia topic hz {name}"))?;
             if json {
                 println!("{}", serde_json::to_string(&stats)?);

@@ -1,0 +1,191 @@
+//! The `digit_sim` ROS 2 node: the [`SimDriver`] behind topics (feature `node`).
+//!
+//! Subscribes `joint_targets` (trajectory_msgs/JointTrajectory); publishes `joint_states`,
+//! `odom`, `imu`, `tf` at the rates of its parameters and the URDF on `robot_description`
+//! (transient local). Topic names are relative, so `-r __ns:=/robot1` works.
+
+use std::time::{Duration, Instant};
+
+use msgs::std_msgs;
+use robot_model::RobotModel;
+use serde::{Deserialize, Serialize};
+use wia_runtime::shutdown::Shutdown;
+use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, qos};
+
+use crate::config::SimConfig;
+use crate::driver::{DriverConfig, SimDriver};
+use crate::env::SimShared;
+
+/// Parameters of the `digit_sim` node (`--ros-args -p name:=value`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DigitSimParams {
+    /// `joint_states` rate (Hz of simulated time).
+    pub joint_state_rate_hz: f64,
+    /// `odom` and `tf` rate (Hz).
+    pub odom_rate_hz: f64,
+    /// `imu` rate (Hz).
+    pub imu_rate_hz: f64,
+    /// Pace the simulation to the wall clock (false: as fast as possible).
+    pub real_time: bool,
+    /// Hold the current pose after this long without targets (s).
+    pub hold_timeout_s: f64,
+    /// Stop after this much simulated time (s); 0 runs until shut down.
+    pub max_sim_seconds: f64,
+    /// Odometry frame.
+    pub odom_frame: String,
+}
+
+impl Default for DigitSimParams {
+    fn default() -> Self {
+        Self {
+            joint_state_rate_hz: 50.0,
+            odom_rate_hz: 50.0,
+            imu_rate_hz: 50.0,
+            real_time: true,
+            hold_timeout_s: 0.5,
+            max_sim_seconds: 0.0,
+            odom_frame: "odom".into(),
+        }
+    }
+}
+
+impl Parameters for DigitSimParams {
+    fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("joint_state_rate_hz", self.joint_state_rate_hz),
+            ("odom_rate_hz", self.odom_rate_hz),
+            ("imu_rate_hz", self.imu_rate_hz),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} must be positive, got {v}"));
+            }
+        }
+        if !(self.hold_timeout_s.is_finite() && self.hold_timeout_s >= 0.0) {
+            return Err(format!(
+                "hold_timeout_s must be ≥ 0, got {}",
+                self.hold_timeout_s
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Errors of the node.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The node runtime failed.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    /// The simulation failed.
+    #[error(transparent)]
+    Sim(#[from] crate::error::SimError),
+    /// Publishing failed.
+    #[error("publishing {0}: {1}")]
+    Publish(&'static str, String),
+}
+
+/// A periodic publication in simulated time.
+struct Every {
+    period: f64,
+    next: f64,
+}
+
+impl Every {
+    fn new(rate_hz: f64) -> Self {
+        Self {
+            period: 1.0 / rate_hz,
+            next: 0.0,
+        }
+    }
+    fn due(&mut self, t: f64) -> bool {
+        if t + 1e-9 >= self.next {
+            self.next +=
+                self.period * ((t - self.next) / self.period).floor().max(0.0) + self.period;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// Runs the node until `shutdown` (or `max_sim_seconds`).
+pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
+    let (mut node, p): (Node, DigitSimParams) = Node::with_parameters("digit_sim", args)?;
+    let model = RobotModel::digit();
+    let urdf = model.urdf().to_string();
+    let shared = SimShared::new(model, SimConfig::default())?;
+    let mut driver = SimDriver::new(
+        shared,
+        DriverConfig {
+            hold_timeout_s: p.hold_timeout_s,
+            odom_frame: p.odom_frame.clone(),
+        },
+    )?;
+
+    let targets = node
+        .subscription::<msgs::trajectory_msgs::JointTrajectory>("joint_targets", qos::reliable())?;
+    let joint_states =
+        node.publisher::<msgs::sensor_msgs::JointState>("joint_states", qos::sensor_data())?;
+    let odom = node.publisher::<msgs::nav_msgs::Odometry>("odom", qos::reliable())?;
+    let imu = node.publisher::<msgs::sensor_msgs::Imu>("imu", qos::sensor_data())?;
+    let tf = node.publisher::<msgs::tf2_msgs::TFMessage>("tf", qos::reliable())?;
+    let description = node.publisher::<std_msgs::String>("robot_description", qos::latched())?;
+    description
+        .publish(std_msgs::String { data: urdf })
+        .map_err(|e| NodeError::Publish("robot_description", format!("{e:?}")))?;
+    tracing::info!(node = node.fully_qualified_name(), "digit_sim running");
+
+    let (mut js_every, mut odom_every, mut imu_every) = (
+        Every::new(p.joint_state_rate_hz),
+        Every::new(p.odom_rate_hz),
+        Every::new(p.imu_rate_hz),
+    );
+    let start = Instant::now();
+    while !shutdown.is_requested() {
+        // Every pending target message, in order; a bad one is logged and skipped.
+        loop {
+            match targets.take() {
+                Ok(Some((msg, _))) => {
+                    if let Err(e) = driver.apply_targets(&msg) {
+                        tracing::error!("rejected joint targets: {e}");
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    tracing::error!("reading joint_targets: {e:?}");
+                    break;
+                }
+            }
+        }
+        driver.step()?;
+        let t = driver.time_s();
+        let stamp = driver.stamp();
+        let fail = |what: &'static str| move |e: String| NodeError::Publish(what, e);
+        if js_every.due(t) {
+            joint_states
+                .publish(driver.joint_state(stamp))
+                .map_err(|e| fail("joint_states")(format!("{e:?}")))?;
+        }
+        if odom_every.due(t) {
+            odom.publish(driver.odometry(stamp))
+                .map_err(|e| fail("odom")(format!("{e:?}")))?;
+            tf.publish(driver.tf(stamp))
+                .map_err(|e| fail("tf")(format!("{e:?}")))?;
+        }
+        if imu_every.due(t) {
+            imu.publish(driver.imu(stamp))
+                .map_err(|e| fail("imu")(format!("{e:?}")))?;
+        }
+        if p.max_sim_seconds > 0.0 && t >= p.max_sim_seconds {
+            break;
+        }
+        if p.real_time {
+            let ahead = Duration::from_secs_f64(t).saturating_sub(start.elapsed());
+            if !ahead.is_zero() && !shutdown.sleep(ahead) {
+                break;
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,175 @@
+//! Moving the rapier bodies to a given link configuration and reading joint coordinates back
+//! from relative body poses.
+
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+use crate::mechanism::Mechanism;
+use crate::model::{DigitWorld, from_pose, from_vec, rod_pose, to_pose, to_vec};
+
+/// Spatial velocity of a link: angular velocity and the velocity of the link frame's origin,
+/// both in world axes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LinkTwist {
+    /// Angular velocity (rad/s, world axes).
+    pub angular: Vector3<f64>,
+    /// Linear velocity of the link frame origin (m/s, world axes).
+    pub linear: Vector3<f64>,
+}
+
+impl LinkTwist {
+    /// Velocity of a world point rigidly attached to the link at `p`, given the link origin `o`.
+    pub fn point_velocity(&self, o: &Point3<f64>, p: &Point3<f64>) -> Vector3<f64> {
+        self.linear + self.angular.cross(&(p - o))
+    }
+}
+
+/// Joint angle of a tree joint from two body poses: rotation of frame 2 relative to frame 1
+/// about frame 1's x axis.
+pub fn joint_angle(
+    p1: &Isometry3<f64>,
+    f1: &Isometry3<f64>,
+    p2: &Isometry3<f64>,
+    f2: &Isometry3<f64>,
+) -> f64 {
+    let rel: UnitQuaternion<f64> =
+        (p1.rotation * f1.rotation).inverse() * (p2.rotation * f2.rotation);
+    let q = rel.quaternion();
+    // Twist about x of the (nearly pure-x) relative rotation.
+    let a = 2.0 * q.i.atan2(q.w);
+    if a > std::f64::consts::PI {
+        a - std::f64::consts::TAU
+    } else if a < -std::f64::consts::PI {
+        a + std::f64::consts::TAU
+    } else {
+        a
+    }
+}
+
+impl DigitWorld {
+    /// Places every body at the given link poses and velocities (world frame), zeroes
+    /// applied forces and the joints' accumulated impulses.
+    pub fn set_link_states(
+        &mut self,
+        mech: &Mechanism,
+        poses: &[Isometry3<f64>],
+        twists: &[LinkTwist],
+    ) {
+        for (b, link) in self.body_link.iter().enumerate() {
+            let Some(li) = *link else { continue };
+            let pose = poses[li];
+            let tw = twists[li];
+            let com_world = pose * Point3::from(from_vec(self.body_mass[b].local_com));
+            let rb = &mut self.physics.bodies[self.bodies[b]];
+            rb.set_position(to_pose(&pose), true);
+            let v = tw.point_velocity(&Point3::from(pose.translation.vector), &com_world);
+            rb.set_vels(
+                RigidBodyVelocity {
+                    linvel: to_vec(&v),
+                    angvel: to_vec(&tw.angular),
+                },
+                true,
+            );
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for (r, rod) in self.rods.iter().zip(&mech.rods) {
+            let a = poses[rod.link_a] * rod.anchor_a;
+            let b = poses[rod.link_b] * rod.anchor_b;
+            let va = twists[rod.link_a]
+                .point_velocity(&Point3::from(poses[rod.link_a].translation.vector), &a);
+            let vb = twists[rod.link_b]
+                .point_velocity(&Point3::from(poses[rod.link_b].translation.vector), &b);
+            let d = b - a;
+            // Rod angular velocity perpendicular to its axis, from its end velocities.
+            let w = d.cross(&(vb - va)) / d.norm_squared().max(1e-12);
+            let pose = rod_pose(&a, &b);
+            let com = pose * Point3::from(from_vec(self.body_mass[r.body].local_com));
+            let rb = &mut self.physics.bodies[self.bodies[r.body]];
+            rb.set_position(to_pose(&pose), true);
+            let v = va + w.cross(&(com - a));
+            rb.set_vels(
+                RigidBodyVelocity {
+                    linvel: to_vec(&v),
+                    angvel: to_vec(&w),
+                },
+                true,
+            );
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for (_, j) in self.physics.impulse_joints.iter_mut() {
+            j.impulses = Default::default();
+        }
+    }
+
+    /// World pose of a link.
+    pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
+        let (b, in_body) = self.link_body[link];
+        self.body_pose(b) * in_body
+    }
+
+    /// World twist of a link (angular velocity, velocity of the link origin).
+    pub fn link_twist(&self, link: usize) -> LinkTwist {
+        let (b, in_body) = self.link_body[link];
+        let rb = &self.physics.bodies[self.bodies[b]];
+        let body_pose = from_pose(rb.position());
+        let pose = body_pose * in_body;
+        let w = from_vec(rb.angvel());
+        let com = (body_pose * Point3::from(from_vec(self.body_mass[b].local_com))).coords;
+        let v = from_vec(rb.linvel()) + w.cross(&(pose.translation.vector - com));
+        LinkTwist {
+            angular: w,
+            linear: v,
+        }
+    }
+
+    /// Reads each tree joint's position and velocity into the state slots of `q`, `qd`.
+    pub fn read_joints(&self, mech: &Mechanism, q: &mut [f64], qd: &mut [f64]) {
+        for &(s, rest) in &mech.locked {
+            q[s] = rest;
+            qd[s] = 0.0;
+        }
+        for (j, mj) in self.joints.iter().zip(&mech.joints) {
+            let b1 = &self.physics.bodies[self.bodies[j.body1]];
+            let b2 = &self.physics.bodies[self.bodies[j.body2]];
+            let p1 = from_pose(b1.position());
+            let p2 = from_pose(b2.position());
+            q[mj.state_index] = joint_angle(&p1, &j.frame1, &p2, &j.frame2);
+            let axis = (p1 * j.frame1).rotation * Vector3::x();
+            qd[mj.state_index] = (from_vec(b2.angvel()) - from_vec(b1.angvel())).dot(&axis);
+        }
+    }
+
+    /// Whether every body pose and velocity is finite and within the given speed bounds.
+    pub fn bodies_sane(&self, max_linear: f64, max_angular: f64) -> bool {
+        self.bodies.iter().all(|&h| {
+            let rb = &self.physics.bodies[h];
+            let p = rb.position();
+            let v = rb.linvel();
+            let w = rb.angvel();
+            p.translation.is_finite()
+                && p.rotation.is_finite()
+                && v.is_finite()
+                && w.is_finite()
+                && (v.length() as f64) <= max_linear
+                && (w.length() as f64) <= max_angular
+        })
+    }
+
+    /// Applies an external force (N, world) at the centre of mass of a link's body; rapier
+    /// keeps it until [`DigitWorld::clear_forces`].
+    pub fn add_force(&mut self, link: usize, force: Vector3<f64>) {
+        let b = self.link_body[link].0;
+        self.physics.bodies[self.bodies[b]].add_force(to_vec(&force), true);
+    }
+
+    /// Removes all external forces and torques (explicit PD torques are re-applied each step).
+    pub fn clear_forces(&mut self) {
+        for &h in &self.bodies {
+            let rb = &mut self.physics.bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! Behaviour of the Digit simulation: standing, pushes, random actions, determinism, reset
+//! and readback, loop closure, batching, randomisation, fall and blow-up handling.
+
+use std::sync::Arc;
+
+use digit_sim::scenarios::{StandOptions, stand};
+use digit_sim::{BatchEnv, DigitEnv, DomainRandomization, NoHooks, SimConfig, SimShared};
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot_model::{KinematicState, RobotModel};
+
+fn shared(cfg: SimConfig) -> Arc<SimShared> {
+    SimShared::new(RobotModel::digit(), cfg).expect("digit simulates")
+}
+
+#[test]
+fn stands_ten_seconds() {
+    let r = stand(
+        shared(SimConfig::default()),
+        &StandOptions {
+            seconds: 10.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!r.fell && !r.nan, "{r:?}");
+    assert!(
+        r.pelvis_drop_m < 0.05,
+        "pelvis dropped {} m",
+        r.pelvis_drop_m
+    );
+    assert!(
+        r.max_loop_error_m < 1e-3,
+        "loop error {} m",
+        r.max_loop_error_m
+    );
+    assert!(
+        r.max_joint_error_m < 2e-3,
+        "hinge error {} m",
+        r.max_joint_error_m
+    );
+}
+
+#[test]
+fn survives_a_100_newton_push() {
+    let opts = StandOptions {
+        seconds: 6.0,
+        push_newtons: 100.0,
+        ..Default::default()
+    };
+    let r = stand(shared(SimConfig::default()), &opts).unwrap();
+    assert!(!r.fell && !r.nan, "{r:?}");
+    assert!(r.pelvis_drop_m < 0.05, "{r:?}");
+}
+
+#[test]
+fn a_hard_push_is_detected_as_a_fall() {
+    let opts = StandOptions {
+        seconds: 4.0,
+        push_newtons: 2000.0,
+        ..Default::default()
+    };
+    let r = stand(shared(SimConfig::default()), &opts).unwrap();
+    assert!(r.fell, "{r:?}");
+}
+
+fn random_targets(sh: &SimShared, rng: &mut ChaCha8Rng, spread: f64) -> Vec<f64> {
+    let stand = sh.motor_positions(&sh.standing);
+    stand
+        .iter()
+        .map(|s| s + spread * rng.random_range(-1.0..1.0))
+        .collect()
+}
+
+#[test]
+fn random_actions_never_produce_nan() {
+    let sh = shared(SimConfig::default());
+    let mut env = DigitEnv::new(sh.clone(), 7).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut obs = vec![0.0; sh.observation_dim()];
+    let mut control_steps = 0;
+    while env.counters().physics_steps < 10_000 {
+        // Full-range random targets: falls and blow-ups are expected and must be handled.
+        let a = random_targets(&sh, &mut rng, 1.5);
+        let out = env.step(&a).unwrap();
+        control_steps += 1;
+        if out.done() {
+            env.reset().unwrap();
+        }
+        env.observe_into(&mut obs);
+        assert!(
+            obs.iter().all(|v| v.is_finite()),
+            "non-finite observation after {control_steps} steps"
+        );
+        assert!(env.state().q.iter().all(|v| v.is_finite()));
+    }
+    let c = env.counters();
+    eprintln!("random actions: {c:?}");
+    assert!(c.episodes >= 1 && c.physics_steps >= 10_000, "{c:?}");
+    // NaN targets are replaced, not passed to the solver.
+    let mut a = sh.motor_positions(&sh.standing);
+    a[0] = f64::NAN;
+    env.step(&a).unwrap();
+    assert!(env.state().q.iter().all(|v| v.is_finite()));
+}
+
+fn run_episode(seed: u64, dr: DomainRandomization) -> (Vec<KinematicState>, Vec<Vec<f64>>) {
+    let cfg = SimConfig {
+        randomization: dr,
+        ..Default::default()
+    };
+    let sh = shared(cfg);
+    let mut env = DigitEnv::new(sh.clone(), seed).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut states = Vec::new();
+    let mut observations = Vec::new();
+    for _ in 0..60 {
+        let a = random_targets(&sh, &mut rng, 0.1);
+        if env.step(&a).unwrap().done() {
+            env.reset().unwrap();
+        }
+        let mut o = vec![0.0; sh.observation_dim()];
+        env.observe_into(&mut o);
+        states.push(env.state().clone());
+        observations.push(o);
+    }
+    (states, observations)
+}
+
+#[test]
+fn same_seed_same_run_bit_for_bit() {
+    let a = run_episode(42, DomainRandomization::paper());
+    let b = run_episode(42, DomainRandomization::paper());
+    for (x, y) in a.0.iter().zip(&b.0) {
+        assert_eq!(x.root_pose, y.root_pose);
+        assert_eq!(
+            x.q.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            y.q.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            x.qd.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            y.qd.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+    }
+    assert_eq!(a.1, b.1);
+    let c = run_episode(43, DomainRandomization::paper());
+    assert_ne!(a.1, c.1, "another seed gives another run");
+}
+
+#[test]
+fn reset_to_a_state_reads_back_the_same_state() {
+    let sh = shared(SimConfig::default());
+    let model = &sh.model;
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut s = sh.standing.clone();
+    for &m in model.motors() {
+        s.q[m] += rng.random_range(-0.2..0.2);
+    }
+    for qd in &mut s.qd {
+        *qd = rng.random_range(-1.0..1.0);
+    }
+    // Locked springs read back at rest; keep them there.
+    for &(slot, rest) in &sh.mechanism.locked {
+        s.q[slot] = rest;
+        s.qd[slot] = 0.0;
+    }
+    model.close_loops(&mut s).expect("loops close");
+    s.root_pose =
+        nalgebra::Isometry3::new(Vector3::new(0.3, -0.2, 1.1), Vector3::new(0.1, -0.05, 0.7));
+    s.root_linear_velocity = Vector3::new(0.4, -0.3, 0.2);
+    s.root_angular_velocity = Vector3::new(-0.5, 0.2, 0.8);
+    let mut env = DigitEnv::new(sh.clone(), 0).unwrap();
+    env.reset_to(&s).unwrap();
+    env.read_state();
+    let r = env.state();
+    let tol = 2e-5; // rapier stores f32
+    assert!((r.root_pose.translation.vector - s.root_pose.translation.vector).norm() < tol);
+    assert!(r.root_pose.rotation.angle_to(&s.root_pose.rotation) < tol);
+    assert!((r.root_linear_velocity - s.root_linear_velocity).norm() < 1e-4);
+    assert!((r.root_angular_velocity - s.root_angular_velocity).norm() < 1e-4);
+    for j in 0..model.dof() {
+        assert!(
+            (r.q[j] - s.q[j]).abs() < 1e-4,
+            "{}: {} vs {}",
+            model.joint(j).name,
+            r.q[j],
+            s.q[j]
+        );
+        assert!(
+            (r.qd[j] - s.qd[j]).abs() < 1e-3,
+            "{}: {} vs {}",
+            model.joint(j).name,
+            r.qd[j],
+            s.qd[j]
+        );
+    }
+    assert!(env.world().max_loop_error() < 1e-4);
+}
+
+#[test]
+fn batch_matches_single_environments_on_two_threads() {
+    let sh = shared(SimConfig {
+        randomization: DomainRandomization::paper(),
+        ..Default::default()
+    });
+    let n = 3;
+    let mut batch = BatchEnv::new(sh.clone(), n, 9, 2).unwrap();
+    let mut singles: Vec<DigitEnv> = (0..n)
+        .map(|i| DigitEnv::new(sh.clone(), digit_sim::batch::env_seed(9, i)).unwrap())
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let dim = sh.observation_dim();
+    for (i, env) in singles.iter_mut().enumerate() {
+        let mut o = vec![0.0; dim];
+        env.observe_into(&mut o);
+        assert_eq!(&batch.last().observations[i * dim..(i + 1) * dim], &o[..]);
+    }
+    for _ in 0..20 {
+        let actions: Vec<Vec<f64>> = (0..n).map(|_| random_targets(&sh, &mut rng, 0.1)).collect();
+        let flat: Vec<f64> = actions.concat();
+        let out = batch.step(&flat, &NoHooks).unwrap().clone();
+        assert_eq!(out.observations.len(), n * dim);
+        for (i, env) in singles.iter_mut().enumerate() {
+            let o = env.step(&actions[i]).unwrap();
+            let mut term = vec![0.0; dim];
+            env.observe_into(&mut term);
+            assert_eq!(out.states[i], *env.state());
+            assert_eq!(
+                &out.terminal_observations[i * dim..(i + 1) * dim],
+                &term[..]
+            );
+            assert_eq!(out.done[i], o.done());
+            if o.done() {
+                env.reset().unwrap();
+                let mut fresh = vec![0.0; dim];
+                env.observe_into(&mut fresh);
+                assert_eq!(&out.observations[i * dim..(i + 1) * dim], &fresh[..]);
+            }
+        }
+    }
+    assert!(
+        batch.step(&[0.0; 3], &NoHooks).is_err(),
+        "wrong action length is an error"
+    );
+}
+
+#[test]
+fn randomisation_draws_gravity_friction_and_noise() {
+    let cfg = SimConfig {
+        randomization: DomainRandomization::paper(),
+        ..Default::default()
+    };
+    let sh = shared(cfg);
+    let mut env = DigitEnv::new(sh.clone(), 11).unwrap();
+    let g0 = env.episode_physics().gravity;
+    let f0 = env.episode_physics().friction;
+    env.reset().unwrap();
+    assert_ne!(g0, env.episode_physics().gravity);
+    assert_ne!(f0, env.episode_physics().friction);
+    let (lo, hi) = sh.config.randomization.friction_range.unwrap();
+    assert!((lo..hi).contains(&env.episode_physics().friction));
+    let mut a = vec![0.0; sh.observation_dim()];
+    let mut b = vec![0.0; sh.observation_dim()];
+    env.observe_into(&mut a);
+    env.observe_into(&mut b);
+    let diff: f64 = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64;
+    // Two noisy copies differ by sqrt(2)·σ per entry.
+    assert!(
+        (diff.sqrt() - 0.02 * 2f64.sqrt()).abs() < 0.01,
+        "rms difference {}",
+        diff.sqrt()
+    );
+    // Off by default: observations are exact.
+    let sh0 = shared(SimConfig::default());
+    let mut e0 = DigitEnv::new(sh0.clone(), 11).unwrap();
+    e0.observe_into(&mut a);
+    e0.observe_into(&mut b);
+    assert_eq!(a, b);
+    assert_eq!(a, robot_model::observe(&sh0.model, e0.state()));
+}
+
+#[test]
+fn a_blow_up_is_counted_and_reset() {
+    let sh = shared(SimConfig::default());
+    let mut env = DigitEnv::new(sh.clone(), 0).unwrap();
+    let mut s = sh.standing.clone();
+    s.root_linear_velocity = Vector3::new(500.0, 0.0, 0.0);
+    env.reset_to(&s).unwrap();
+    let out = env.step(&sh.motor_positions(&sh.standing)).unwrap();
+    assert!(out.blew_up && out.done(), "{out:?}");
+    assert_eq!(env.counters().blow_ups, 1);
+    env.reset().unwrap();
+    let out = env.step(&sh.motor_positions(&sh.standing)).unwrap();
+    assert!(!out.done(), "{out:?}");
+}
