@@ -22,14 +22,24 @@ fn read_with_python(path: &std::path::Path, linear: bool) -> serde_json::Value {
 /// Publishes `n` strings and `n` trajectories at `hz`, after the recorder has had time to
 /// discover the publishers.
 fn publish(node: &mut Node, n: usize, hz: f64) {
-    let s = node.publisher::<std_msgs::String>("/command", qos::reliable()).unwrap();
-    let t = node.publisher::<JointTrajectory>("/joint_targets", qos::reliable()).unwrap();
+    let s = node
+        .publisher::<std_msgs::String>("/command", qos::reliable())
+        .unwrap();
+    let t = node
+        .publisher::<JointTrajectory>("/joint_targets", qos::reliable())
+        .unwrap();
     std::thread::sleep(Duration::from_secs(2));
     for i in 0..n {
-        s.publish(std_msgs::String { data: format!("command {i}") }).unwrap();
+        s.publish(std_msgs::String {
+            data: format!("command {i}"),
+        })
+        .unwrap();
         t.publish(JointTrajectory {
             joint_names: vec!["left_knee".into(), "right_knee".into()],
-            points: vec![JointTrajectoryPoint { positions: vec![i as f64, -(i as f64)], ..Default::default() }],
+            points: vec![JointTrajectoryPoint {
+                positions: vec![i as f64, -(i as f64)],
+                ..Default::default()
+            }],
             ..Default::default()
         })
         .unwrap();
@@ -41,7 +51,14 @@ dds_test!(
     fn python_mcap_reads_every_message_wia_bag_record_writes() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("session.mcap");
-        let recorder = Process::wia(&["bag", "record", "-o", out.to_str().unwrap(), "/command", "/joint_targets"]);
+        let recorder = Process::wia(&[
+            "bag",
+            "record",
+            "-o",
+            out.to_str().unwrap(),
+            "/command",
+            "/joint_targets",
+        ]);
         let mut node = Node::new("talker", &RosArgs::default()).unwrap();
         publish(&mut node, 50, 100.0);
         std::thread::sleep(Duration::from_millis(500));
@@ -52,14 +69,27 @@ dds_test!(
         let bag = read_with_python(&out, false);
         assert_eq!(bag["profile"], "ros2");
         let messages = bag["messages"].as_array().unwrap();
-        let commands: Vec<&str> =
-            messages.iter().filter(|m| m["topic"] == "/command").map(|m| m["data"]["data"].as_str().unwrap()).collect();
+        let commands: Vec<&str> = messages
+            .iter()
+            .filter(|m| m["topic"] == "/command")
+            .map(|m| m["data"]["data"].as_str().unwrap())
+            .collect();
         let expected: Vec<String> = (0..50).map(|i| format!("command {i}")).collect();
         assert_eq!(commands, expected, "every command, in order");
-        let targets: Vec<&serde_json::Value> = messages.iter().filter(|m| m["topic"] == "/joint_targets").collect();
+        let targets: Vec<&serde_json::Value> = messages
+            .iter()
+            .filter(|m| m["topic"] == "/joint_targets")
+            .collect();
         assert_eq!(targets.len(), 50);
-        assert_eq!(targets[7]["data"]["points"][0]["positions"], serde_json::json!([7.0, -7.0]));
-        assert!(messages.iter().all(|m| m["schema_encoding"] == "ros2msg" && m["message_encoding"] == "cdr"));
+        assert_eq!(
+            targets[7]["data"]["points"][0]["positions"],
+            serde_json::json!([7.0, -7.0])
+        );
+        assert!(
+            messages
+                .iter()
+                .all(|m| m["schema_encoding"] == "ros2msg" && m["message_encoding"] == "cdr")
+        );
         assert_eq!(targets[0]["type"], "trajectory_msgs/msg/JointTrajectory");
 
         let mut info = Process::wia(&["bag", "info", out.to_str().unwrap(), "--json"]);
@@ -75,10 +105,16 @@ dds_test!(
     fn wia_bag_play_replays_a_bag_the_python_writer_wrote() {
         let dir = tempfile::tempdir().unwrap();
         let bag = dir.path().join("python.mcap");
-        let (ok, _) = Process::python("bag_tool.py", &["write", bag.to_str().unwrap(), "--count", "20"]).finish(T);
+        let (ok, _) = Process::python(
+            "bag_tool.py",
+            &["write", bag.to_str().unwrap(), "--count", "20"],
+        )
+        .finish(T);
         assert!(ok);
         let mut node = Node::new("listener", &RosArgs::default()).unwrap();
-        let sub = node.subscription::<std_msgs::String>("/command", qos::reliable()).unwrap();
+        let sub = node
+            .subscription::<std_msgs::String>("/command", qos::reliable())
+            .unwrap();
         let player = Process::wia(&["bag", "play", bag.to_str().unwrap(), "--delay", "2"]);
         let mut got = Vec::new();
         let mut times = Vec::new();
@@ -94,7 +130,10 @@ dds_test!(
         assert_eq!(got, expected);
         // Original timing: 20 messages at 50 Hz span 0.38 s.
         let span = times[19].duration_since(times[0]).as_secs_f64();
-        assert!((0.3..0.6).contains(&span), "replay took {span:.3} s for 0.38 s of bag");
+        assert!(
+            (0.3..0.6).contains(&span),
+            "replay took {span:.3} s for 0.38 s of bag"
+        );
         assert!(player.finish(T).0);
     }
 );
@@ -103,7 +142,14 @@ dds_test!(
     fn a_recording_killed_with_sigkill_is_readable_up_to_its_last_chunk() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("killed.mcap");
-        let recorder = Process::wia(&["bag", "record", "-o", out.to_str().unwrap(), "/command", "/joint_targets"]);
+        let recorder = Process::wia(&[
+            "bag",
+            "record",
+            "-o",
+            out.to_str().unwrap(),
+            "/command",
+            "/joint_targets",
+        ]);
         let mut node = Node::new("talker", &RosArgs::default()).unwrap();
         publish(&mut node, 400, 100.0); // about 4 s
         recorder.kill_hard();
@@ -118,9 +164,18 @@ dds_test!(
         let bag = read_with_python(&out, true);
         let read = bag["messages"].as_array().unwrap().len();
         // …and at most the last second (2 topics × 100 Hz) is lost.
-        assert!(read >= 800 - 2 * 100 - 20, "only {read} of 800 messages readable after SIGKILL");
+        assert!(
+            read >= 800 - 2 * 100 - 20,
+            "only {read} of 800 messages readable after SIGKILL"
+        );
         let fixed = dir.path().join("fixed.mcap");
-        let (ok, _) = Process::wia(&["bag", "recover", out.to_str().unwrap(), fixed.to_str().unwrap()]).finish(T);
+        let (ok, _) = Process::wia(&[
+            "bag",
+            "recover",
+            out.to_str().unwrap(),
+            fixed.to_str().unwrap(),
+        ])
+        .finish(T);
         assert!(ok);
         let recovered = read_with_python(&fixed, false);
         assert_eq!(recovered["messages"].as_array().unwrap().len(), read);
@@ -132,7 +187,10 @@ fn foreign_and_truncated_files_get_a_clear_error_and_nonzero_exit() {
     let dir = tempfile::tempdir().unwrap();
     let foreign = dir.path().join("notes.mcap");
     std::fs::write(&foreign, "just some text, not a bag\n").unwrap();
-    let out = std::process::Command::new(end_to_end::wia()).args(["bag", "info", foreign.to_str().unwrap()]).output().unwrap();
+    let out = std::process::Command::new(end_to_end::wia())
+        .args(["bag", "info", foreign.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("not an MCAP file"), "{err}");

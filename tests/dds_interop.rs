@@ -12,12 +12,18 @@ const T: Duration = Duration::from_secs(30);
 fn trajectory() -> JointTrajectory {
     let names: Vec<String> = (0..22).map(|i| format!("joint_{i}")).collect();
     JointTrajectory {
-        header: std_msgs::Header { stamp: msgs::builtin_interfaces::Time { sec: 7, nanosec: 9 }, frame_id: "base".into() },
+        header: std_msgs::Header {
+            stamp: msgs::builtin_interfaces::Time { sec: 7, nanosec: 9 },
+            frame_id: "base".into(),
+        },
         joint_names: names,
         points: vec![JointTrajectoryPoint {
             positions: (0..22).map(|i| i as f64 * 0.01).collect(),
             velocities: vec![0.5; 22],
-            time_from_start: msgs::builtin_interfaces::Duration { sec: 0, nanosec: 20_000_000 },
+            time_from_start: msgs::builtin_interfaces::Duration {
+                sec: 0,
+                nanosec: 20_000_000,
+            },
             ..Default::default()
         }],
     }
@@ -26,13 +32,36 @@ fn trajectory() -> JointTrajectory {
 #[test]
 fn our_cdr_bytes_equal_cyclone_dds_bytes() {
     let cases: Vec<(&str, serde_json::Value, Vec<u8>)> = vec![
-        ("std_msgs/msg/String", serde_json::json!({"data": "walk forward"}), msgs::cdr::to_bytes(&std_msgs::String { data: "walk forward".into() }).unwrap()),
-        ("trajectory_msgs/msg/JointTrajectory", serde_json::to_value(trajectory()).unwrap(), msgs::cdr::to_bytes(&trajectory()).unwrap()),
-        ("sensor_msgs/msg/JointState", serde_json::json!({"name": ["a", "b"], "position": [0.25, -1.0], "velocity": [], "effort": [3.0]}),
-            msgs::cdr::to_bytes(&msgs::sensor_msgs::JointState { name: vec!["a".into(), "b".into()], position: vec![0.25, -1.0], effort: vec![3.0], ..Default::default() }).unwrap()),
+        (
+            "std_msgs/msg/String",
+            serde_json::json!({"data": "walk forward"}),
+            msgs::cdr::to_bytes(&std_msgs::String {
+                data: "walk forward".into(),
+            })
+            .unwrap(),
+        ),
+        (
+            "trajectory_msgs/msg/JointTrajectory",
+            serde_json::to_value(trajectory()).unwrap(),
+            msgs::cdr::to_bytes(&trajectory()).unwrap(),
+        ),
+        (
+            "sensor_msgs/msg/JointState",
+            serde_json::json!({"name": ["a", "b"], "position": [0.25, -1.0], "velocity": [], "effort": [3.0]}),
+            msgs::cdr::to_bytes(&msgs::sensor_msgs::JointState {
+                name: vec!["a".into(), "b".into()],
+                position: vec![0.25, -1.0],
+                effort: vec![3.0],
+                ..Default::default()
+            })
+            .unwrap(),
+        ),
     ];
     for (ty, json, ours) in cases {
-        let mut p = Process::python("cyclone_peer.py", &["serialize", "--type", ty, "--json", &json.to_string()]);
+        let mut p = Process::python(
+            "cyclone_peer.py",
+            &["serialize", "--type", ty, "--json", &json.to_string()],
+        );
         let hex = p.wait_json(T, "cdr_hex");
         let theirs: Vec<u8> = (0..hex.as_str().unwrap().len() / 2)
             .map(|i| u8::from_str_radix(&hex.as_str().unwrap()[2 * i..2 * i + 2], 16).unwrap())
@@ -43,18 +72,48 @@ fn our_cdr_bytes_equal_cyclone_dds_bytes() {
 
 dds_test!(
     fn cyclone_receives_our_string_and_joint_trajectory() {
-        let mut listen_s = Process::python("cyclone_peer.py", &["listen", "--topic", "/command", "--type", "std_msgs/msg/String", "--count", "3"]);
-        let mut listen_t = Process::python("cyclone_peer.py", &["listen", "--topic", "/reference_trajectory", "--type", "trajectory_msgs/msg/JointTrajectory", "--count", "1"]);
+        let mut listen_s = Process::python(
+            "cyclone_peer.py",
+            &[
+                "listen",
+                "--topic",
+                "/command",
+                "--type",
+                "std_msgs/msg/String",
+                "--count",
+                "3",
+            ],
+        );
+        let mut listen_t = Process::python(
+            "cyclone_peer.py",
+            &[
+                "listen",
+                "--topic",
+                "/reference_trajectory",
+                "--type",
+                "trajectory_msgs/msg/JointTrajectory",
+                "--count",
+                "1",
+            ],
+        );
         listen_s.wait_json(T, "ready");
         listen_t.wait_json(T, "ready");
         let mut node = Node::new("talker", &RosArgs::default()).unwrap();
-        let strings = node.publisher::<std_msgs::String>("command", qos::reliable()).unwrap();
-        let trajectories = node.publisher::<JointTrajectory>("/reference_trajectory", qos::reliable()).unwrap();
+        let strings = node
+            .publisher::<std_msgs::String>("command", qos::reliable())
+            .unwrap();
+        let trajectories = node
+            .publisher::<JointTrajectory>("/reference_trajectory", qos::reliable())
+            .unwrap();
         // Publish until both peers have what they need: volatile samples before a match are lost.
         let start = Instant::now();
         let (mut got_s, mut got_t) = (Vec::new(), None);
         while (got_s.len() < 3 || got_t.is_none()) && start.elapsed() < T {
-            strings.publish(std_msgs::String { data: "walk forward".into() }).unwrap();
+            strings
+                .publish(std_msgs::String {
+                    data: "walk forward".into(),
+                })
+                .unwrap();
             trajectories.publish(trajectory()).unwrap();
             std::thread::sleep(Duration::from_millis(100));
             while got_s.len() < 3 {
@@ -70,16 +129,45 @@ dds_test!(
         assert_eq!(got_s.len(), 3, "Cyclone got {} strings", got_s.len());
         assert!(got_s.iter().all(|m| m["data"] == "walk forward"));
         let t = got_t.expect("Cyclone got the trajectory");
-        assert_eq!(t, serde_json::to_value(trajectory()).unwrap(), "trajectory fields differ");
+        assert_eq!(
+            t,
+            serde_json::to_value(trajectory()).unwrap(),
+            "trajectory fields differ"
+        );
     }
 );
 
 dds_test!(
     fn our_subscriber_and_wia_topic_echo_receive_cyclone_string() {
         let mut node = Node::new("listener", &RosArgs::default()).unwrap();
-        let sub = node.subscription::<std_msgs::String>("/command", qos::reliable()).unwrap();
-        let mut echo = Process::wia(&["topic", "echo", "/command", "--count", "1", "--timeout", "20"]);
-        let _publisher = Process::python("cyclone_peer.py", &["publish", "--topic", "/command", "--type", "std_msgs/msg/String", "--json", r#"{"data": "from cyclone"}"#, "--count", "100", "--rate", "10"]);
+        let sub = node
+            .subscription::<std_msgs::String>("/command", qos::reliable())
+            .unwrap();
+        let mut echo = Process::wia(&[
+            "topic",
+            "echo",
+            "/command",
+            "--count",
+            "1",
+            "--timeout",
+            "20",
+        ]);
+        let _publisher = Process::python(
+            "cyclone_peer.py",
+            &[
+                "publish",
+                "--topic",
+                "/command",
+                "--type",
+                "std_msgs/msg/String",
+                "--json",
+                r#"{"data": "from cyclone"}"#,
+                "--count",
+                "100",
+                "--rate",
+                "10",
+            ],
+        );
         let start = Instant::now();
         let mut received = None;
         while received.is_none() && start.elapsed() < T {
@@ -97,9 +185,32 @@ dds_test!(
 
 dds_test!(
     fn wia_topic_pub_reaches_cyclone() {
-        let mut listen = Process::python("cyclone_peer.py", &["listen", "--topic", "/command", "--type", "std_msgs/msg/String", "--count", "3"]);
+        let mut listen = Process::python(
+            "cyclone_peer.py",
+            &[
+                "listen",
+                "--topic",
+                "/command",
+                "--type",
+                "std_msgs/msg/String",
+                "--count",
+                "3",
+            ],
+        );
         listen.wait_json(T, "ready");
-        let publisher = Process::wia(&["topic", "pub", "--times", "3", "--rate", "10", "-w", "10", "/command", "std_msgs/msg/String", "{data: 'walk forward'}"]);
+        let publisher = Process::wia(&[
+            "topic",
+            "pub",
+            "--times",
+            "3",
+            "--rate",
+            "10",
+            "-w",
+            "10",
+            "/command",
+            "std_msgs/msg/String",
+            "{data: 'walk forward'}",
+        ]);
         for _ in 0..3 {
             assert_eq!(listen.wait_json(T, "message")["data"], "walk forward");
         }
@@ -111,11 +222,19 @@ dds_test!(
 dds_test!(
     fn latched_topic_reaches_a_late_subscriber() {
         let mut a = Node::new("describer", &RosArgs::default()).unwrap();
-        let latched = a.publisher::<std_msgs::String>("robot_description", qos::latched()).unwrap();
-        latched.publish(std_msgs::String { data: "<robot name='digit'/>".into() }).unwrap();
+        let latched = a
+            .publisher::<std_msgs::String>("robot_description", qos::latched())
+            .unwrap();
+        latched
+            .publish(std_msgs::String {
+                data: "<robot name='digit'/>".into(),
+            })
+            .unwrap();
         std::thread::sleep(Duration::from_millis(300));
         let mut b = Node::new("late", &RosArgs::default()).unwrap();
-        let sub = b.subscription::<std_msgs::String>("/robot_description", qos::latched()).unwrap();
+        let sub = b
+            .subscription::<std_msgs::String>("/robot_description", qos::latched())
+            .unwrap();
         let start = Instant::now();
         let mut got = None;
         while got.is_none() && start.elapsed() < T {
@@ -128,11 +247,35 @@ dds_test!(
 
 dds_test!(
     fn namespace_and_remapping_put_topics_where_ros_would() {
-        let (_, args) = RosArgs::split(["x", "--ros-args", "-r", "__ns:=/robot1", "-r", "command:=cmd"].map(String::from)).unwrap();
+        let (_, args) = RosArgs::split(
+            [
+                "x",
+                "--ros-args",
+                "-r",
+                "__ns:=/robot1",
+                "-r",
+                "command:=cmd",
+            ]
+            .map(String::from),
+        )
+        .unwrap();
         let mut node = Node::new("talker", &args).unwrap();
         assert_eq!(node.fully_qualified_name(), "/robot1/talker");
-        let p = node.publisher::<std_msgs::String>("command", qos::reliable()).unwrap();
-        let mut listen = Process::python("cyclone_peer.py", &["listen", "--topic", "/robot1/cmd", "--type", "std_msgs/msg/String", "--count", "1"]);
+        let p = node
+            .publisher::<std_msgs::String>("command", qos::reliable())
+            .unwrap();
+        let mut listen = Process::python(
+            "cyclone_peer.py",
+            &[
+                "listen",
+                "--topic",
+                "/robot1/cmd",
+                "--type",
+                "std_msgs/msg/String",
+                "--count",
+                "1",
+            ],
+        );
         listen.wait_json(T, "ready");
         let start = Instant::now();
         loop {
@@ -143,5 +286,85 @@ dds_test!(
             }
             assert!(start.elapsed() < T, "no message on /robot1/cmd");
         }
+    }
+);
+
+dds_test!(
+    fn digit_sim_node_is_driven_by_a_cyclone_peer() {
+        // The simulated Digit driver, in-process, with the shipped parameter file.
+        let shutdown = wia_runtime::shutdown::Shutdown::manual();
+        let sim_shutdown = shutdown.clone();
+        let params = end_to_end::repo_root().join("params/digit_sim.yaml");
+        let (_, args) = RosArgs::split(
+            [
+                "digit_sim",
+                "--ros-args",
+                "--params-file",
+                params.to_str().unwrap(),
+                "-p",
+                "max_sim_seconds:=60.0",
+            ]
+            .map(String::from),
+        )
+        .unwrap();
+        let sim = std::thread::spawn(move || digit_sim::node::run(&args, &sim_shutdown));
+        // Cyclone reads /joint_states (best effort, as sensor data is offered) …
+        let mut states = Process::python(
+            "cyclone_peer.py",
+            &[
+                "listen",
+                "--topic",
+                "/joint_states",
+                "--type",
+                "sensor_msgs/msg/JointState",
+                "--count",
+                "100000",
+                "--best-effort",
+                "--timeout",
+                "40",
+            ],
+        );
+        states.wait_json(T, "ready");
+        let first = states.wait_json(T, "message");
+        let names: Vec<String> = serde_json::from_value(first["name"].clone()).unwrap();
+        let k = names
+            .iter()
+            .position(|n| n == "left_shoulder_pitch")
+            .expect("left_shoulder_pitch in /joint_states");
+        assert_eq!(names.len(), 30, "all joints: {names:?}");
+        // … and its /joint_targets move the left arm.
+        let target = serde_json::json!({
+            "joint_names": ["left_shoulder_pitch"],
+            "points": [{"positions": [0.5]}],
+        });
+        let _targets = Process::python(
+            "cyclone_peer.py",
+            &[
+                "publish",
+                "--topic",
+                "/joint_targets",
+                "--type",
+                "trajectory_msgs/msg/JointTrajectory",
+                "--json",
+                &target.to_string(),
+                "--count",
+                "300",
+                "--rate",
+                "20",
+            ],
+        );
+        let start = Instant::now();
+        let mut position = first["position"][k].as_f64().unwrap();
+        while (position - 0.5).abs() > 0.05 && start.elapsed() < T {
+            if let Some(m) = states.poll_json(Duration::from_millis(500), "message") {
+                position = m["position"][k].as_f64().unwrap();
+            }
+        }
+        assert!(
+            (position - 0.5).abs() <= 0.05,
+            "left_shoulder_pitch at {position:.3}, target 0.5"
+        );
+        shutdown.request();
+        sim.join().unwrap().unwrap();
     }
 );

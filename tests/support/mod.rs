@@ -9,13 +9,20 @@ use std::time::{Duration, Instant};
 
 /// The repository root.
 pub fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ has a parent").to_path_buf()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_path_buf()
 }
 
 /// The Python of the test environment that `scripts/setup-test-env.sh` makes.
 pub fn python() -> PathBuf {
     let p = repo_root().join(".venv/bin/python");
-    assert!(p.exists(), "no test Python at {}; run scripts/setup-test-env.sh first", p.display());
+    assert!(
+        p.exists(),
+        "no test Python at {}; run scripts/setup-test-env.sh first",
+        p.display()
+    );
     p
 }
 
@@ -28,8 +35,16 @@ pub fn peer_script(name: &str) -> PathBuf {
 pub fn wia() -> PathBuf {
     let exe = std::env::current_exe().expect("test binary path");
     // target/<profile>/deps/<test> → target/<profile>/wia
-    let bin = exe.parent().and_then(|d| d.parent()).map(|d| d.join("wia")).expect("target directory");
-    assert!(bin.exists(), "no wia binary at {}; build the workspace (cargo build --release) first", bin.display());
+    let bin = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .map(|d| d.join("wia"))
+        .expect("target directory");
+    assert!(
+        bin.exists(),
+        "no wia binary at {}; build the workspace (cargo build --release) first",
+        bin.display()
+    );
     bin
 }
 
@@ -43,8 +58,12 @@ pub struct Process {
 impl Process {
     /// Starts `cmd` with piped output.
     pub fn spawn(mut cmd: Command) -> Process {
-        cmd.stdout(Stdio::piped()).stderr(Stdio::inherit()).stdin(Stdio::null());
-        let mut child = cmd.spawn().unwrap_or_else(|e| panic!("cannot start {cmd:?}: {e}"));
+        cmd.stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .stdin(Stdio::null());
+        let mut child = cmd
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start {cmd:?}: {e}"));
         let out = child.stdout.take().expect("piped stdout");
         let (tx, rx) = channel();
         std::thread::spawn(move || {
@@ -54,13 +73,19 @@ impl Process {
                 }
             }
         });
-        Process { child, lines: rx, seen: Vec::new() }
+        Process {
+            child,
+            lines: rx,
+            seen: Vec::new(),
+        }
     }
 
     /// A Python peer from tests/python with arguments.
     pub fn python(script: &str, args: &[&str]) -> Process {
         let mut cmd = Command::new(python());
-        cmd.arg(peer_script(script)).args(args).current_dir(repo_root().join("tests/python"));
+        cmd.arg(peer_script(script))
+            .args(args)
+            .current_dir(repo_root().join("tests/python"));
         Process::spawn(cmd)
     }
 
@@ -83,7 +108,10 @@ impl Process {
                         return line;
                     }
                 }
-                Err(_) => panic!("no matching line within {timeout:?}; output so far: {:#?}", self.seen),
+                Err(_) => panic!(
+                    "no matching line within {timeout:?}; output so far: {:#?}",
+                    self.seen
+                ),
             }
         }
     }
@@ -126,7 +154,10 @@ impl Process {
                 return (status.success(), std::mem::take(&mut self.seen));
             }
             if Instant::now() > end {
-                panic!("process did not exit within {timeout:?}; output: {:#?}", self.seen);
+                panic!(
+                    "process did not exit within {timeout:?}; output: {:#?}",
+                    self.seen
+                );
             }
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -151,6 +182,10 @@ impl Drop for Process {
 }
 
 fn signal(pid: u32, name: &str) {
-    let ok = Command::new("kill").arg(format!("-{name}")).arg(pid.to_string()).status().is_ok_and(|s| s.success());
+    let ok = Command::new("kill")
+        .arg(format!("-{name}"))
+        .arg(pid.to_string())
+        .status()
+        .is_ok_and(|s| s.success());
     assert!(ok, "kill -{name} {pid} failed");
 }
