@@ -14,7 +14,10 @@ ros_message!(Time, "builtin_interfaces/msg/Time");
 impl Time {
     /// From nanoseconds since the epoch.
     pub fn from_nanos(nanos: u64) -> Time {
-        Time { sec: (nanos / 1_000_000_000) as i32, nanosec: (nanos % 1_000_000_000) as u32 }
+        Time {
+            sec: (nanos / 1_000_000_000) as i32,
+            nanosec: (nanos % 1_000_000_000) as u32,
+        }
     }
     /// To nanoseconds since the epoch (negative times clamp to zero).
     pub fn as_nanos(&self) -> u64 {
@@ -41,7 +44,10 @@ impl Duration {
     /// From seconds (negative values clamp to zero).
     pub fn from_secs_f64(s: f64) -> Duration {
         let nanos = (s.max(0.0) * 1e9).round() as u64;
-        Duration { sec: (nanos / 1_000_000_000) as i32, nanosec: (nanos % 1_000_000_000) as u32 }
+        Duration {
+            sec: (nanos / 1_000_000_000) as i32,
+            nanosec: (nanos % 1_000_000_000) as u32,
+        }
     }
     /// To seconds.
     pub fn as_secs_f64(&self) -> f64 {

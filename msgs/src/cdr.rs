@@ -7,17 +7,28 @@ use crate::dynamic::CDR_LE_HEADER;
 #[derive(Debug, thiserror::Error)]
 pub enum CdrError {
     #[error("{type_name}: {source}")]
-    Codec { type_name: &'static str, source: cdr_encoding::Error },
+    Codec {
+        type_name: &'static str,
+        source: cdr_encoding::Error,
+    },
     #[error("{type_name}: message shorter than its 4-byte encapsulation header")]
     NoHeader { type_name: &'static str },
     #[error("{type_name}: unsupported CDR encapsulation {header:02x?}")]
-    Encapsulation { type_name: &'static str, header: [u8; 2] },
+    Encapsulation {
+        type_name: &'static str,
+        header: [u8; 2],
+    },
 }
 
 /// Serializes a message with the little-endian CDR encapsulation header.
 pub fn to_bytes<M: Message>(message: &M) -> Result<Vec<u8>, CdrError> {
-    let payload = cdr_encoding::to_vec::<M, byteorder::LittleEndian>(message)
-        .map_err(|source| CdrError::Codec { type_name: M::TYPE_NAME, source })?;
+    let payload =
+        cdr_encoding::to_vec::<M, byteorder::LittleEndian>(message).map_err(|source| {
+            CdrError::Codec {
+                type_name: M::TYPE_NAME,
+                source,
+            }
+        })?;
     let mut out = Vec::with_capacity(payload.len() + 4);
     out.extend_from_slice(&CDR_LE_HEADER);
     out.extend_from_slice(&payload);
@@ -27,13 +38,27 @@ pub fn to_bytes<M: Message>(message: &M) -> Result<Vec<u8>, CdrError> {
 /// Deserializes a message from bytes that start with the encapsulation header.
 pub fn from_bytes<M: Message>(bytes: &[u8]) -> Result<M, CdrError> {
     if bytes.len() < 4 {
-        return Err(CdrError::NoHeader { type_name: M::TYPE_NAME });
+        return Err(CdrError::NoHeader {
+            type_name: M::TYPE_NAME,
+        });
     }
-    let codec = |source| CdrError::Codec { type_name: M::TYPE_NAME, source };
+    let codec = |source| CdrError::Codec {
+        type_name: M::TYPE_NAME,
+        source,
+    };
     let (message, _) = match [bytes[0], bytes[1]] {
-        [0x00, 0x01] => cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(&bytes[4..]).map_err(codec)?,
-        [0x00, 0x00] => cdr_encoding::from_bytes::<M, byteorder::BigEndian>(&bytes[4..]).map_err(codec)?,
-        header => return Err(CdrError::Encapsulation { type_name: M::TYPE_NAME, header }),
+        [0x00, 0x01] => {
+            cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(&bytes[4..]).map_err(codec)?
+        }
+        [0x00, 0x00] => {
+            cdr_encoding::from_bytes::<M, byteorder::BigEndian>(&bytes[4..]).map_err(codec)?
+        }
+        header => {
+            return Err(CdrError::Encapsulation {
+                type_name: M::TYPE_NAME,
+                header,
+            });
+        }
     };
     Ok(message)
 }

@@ -14,7 +14,10 @@ macro_rules! standard {
 
 macro_rules! ours {
     ($ty:literal) => {
-        (concat!("wia_msgs/msg/", $ty), include_str!(concat!("../msg/", $ty, ".msg")))
+        (
+            concat!("wia_msgs/msg/", $ty),
+            include_str!(concat!("../msg/", $ty, ".msg")),
+        )
     };
 }
 

@@ -21,7 +21,11 @@ pub enum DynamicError {
     Schema(#[from] SchemaError),
     /// The bytes end before the message does.
     #[error("message truncated: {type_name} needs more than {len} bytes (at field '{field}')")]
-    Truncated { type_name: String, field: String, len: usize },
+    Truncated {
+        type_name: String,
+        field: String,
+        len: usize,
+    },
     /// An encapsulation this codec does not read.
     #[error("unsupported CDR encapsulation {0:02x?} (expected CDR little- or big-endian)")]
     Encapsulation([u8; 2]),
@@ -45,15 +49,26 @@ pub fn decode(set: &SchemaSet, type_name: &TypeName, bytes: &[u8]) -> Result<Val
         [0x00, 0x00] => false,
         other => return Err(DynamicError::Encapsulation(other)),
     };
-    let mut reader = Reader { buf: &bytes[4..], pos: 0, little_endian, type_name: type_name.to_string() };
+    let mut reader = Reader {
+        buf: &bytes[4..],
+        pos: 0,
+        little_endian,
+        type_name: type_name.to_string(),
+    };
     reader.message(set, type_name, "")
 }
 
 /// Encodes a YAML value as a message of `type_name`, with the little-endian encapsulation
 /// header. Fields the value leaves out take their defaults, as `ros2 topic pub` does;
 /// fields the type does not have are an error.
-pub fn encode(set: &SchemaSet, type_name: &TypeName, value: &Value) -> Result<Vec<u8>, DynamicError> {
-    let mut writer = Writer { buf: CDR_LE_HEADER.to_vec() };
+pub fn encode(
+    set: &SchemaSet,
+    type_name: &TypeName,
+    value: &Value,
+) -> Result<Vec<u8>, DynamicError> {
+    let mut writer = Writer {
+        buf: CDR_LE_HEADER.to_vec(),
+    };
     writer.message(set, type_name, value, "")?;
     Ok(writer.buf)
 }
@@ -86,7 +101,11 @@ impl Reader<'_> {
     fn u32(&mut self, field: &str) -> Result<u32, DynamicError> {
         self.align(4);
         let b: [u8; 4] = self.take(4, field)?.try_into().expect("4 bytes");
-        Ok(if self.little_endian { u32::from_le_bytes(b) } else { u32::from_be_bytes(b) })
+        Ok(if self.little_endian {
+            u32::from_le_bytes(b)
+        } else {
+            u32::from_be_bytes(b)
+        })
     }
 
     fn primitive(&mut self, p: Primitive, field: &str) -> Result<Value, DynamicError> {
@@ -96,7 +115,11 @@ impl Reader<'_> {
         macro_rules! num {
             ($t:ty) => {{
                 let arr = b.try_into().expect("sized");
-                if le { <$t>::from_le_bytes(arr) } else { <$t>::from_be_bytes(arr) }
+                if le {
+                    <$t>::from_le_bytes(arr)
+                } else {
+                    <$t>::from_be_bytes(arr)
+                }
             }};
         }
         Ok(match p {
@@ -119,13 +142,22 @@ impl Reader<'_> {
         let raw = self.take(len, field)?;
         let text = raw.strip_suffix(&[0]).unwrap_or(raw);
         if let Some(max) = bound.filter(|&m| text.len() > m) {
-            return Err(value_error(field, format!("string of {} bytes exceeds its bound {max}", text.len())));
+            return Err(value_error(
+                field,
+                format!("string of {} bytes exceeds its bound {max}", text.len()),
+            ));
         }
-        let s = std::str::from_utf8(text).map_err(|e| value_error(field, format!("string is not UTF-8: {e}")))?;
+        let s = std::str::from_utf8(text)
+            .map_err(|e| value_error(field, format!("string is not UTF-8: {e}")))?;
         Ok(Value::String(s.to_string()))
     }
 
-    fn element(&mut self, set: &SchemaSet, e: &ElementType, path: &str) -> Result<Value, DynamicError> {
+    fn element(
+        &mut self,
+        set: &SchemaSet,
+        e: &ElementType,
+        path: &str,
+    ) -> Result<Value, DynamicError> {
         match e {
             ElementType::Primitive(p) => self.primitive(*p, path),
             ElementType::String(bound) => self.string(*bound, path),
@@ -140,14 +172,19 @@ impl Reader<'_> {
             Multiplicity::Bounded(max) => {
                 let n = self.u32(path)? as usize;
                 if n > max {
-                    return Err(value_error(path, format!("{n} elements exceed the bound {max}")));
+                    return Err(value_error(
+                        path,
+                        format!("{n} elements exceed the bound {max}"),
+                    ));
                 }
                 n
             }
             Multiplicity::Unbounded => self.u32(path)? as usize,
         };
         // A corrupt count must not make us allocate gigabytes: every element takes a byte.
-        if count > self.buf.len().saturating_sub(self.pos) && !matches!(f.multiplicity, Multiplicity::Fixed(_)) {
+        if count > self.buf.len().saturating_sub(self.pos)
+            && !matches!(f.multiplicity, Multiplicity::Fixed(_))
+        {
             return Err(DynamicError::Truncated {
                 type_name: self.type_name.clone(),
                 field: path.to_string(),
@@ -161,7 +198,12 @@ impl Reader<'_> {
         Ok(Value::Sequence(items))
     }
 
-    fn message(&mut self, set: &SchemaSet, t: &TypeName, path: &str) -> Result<Value, DynamicError> {
+    fn message(
+        &mut self,
+        set: &SchemaSet,
+        t: &TypeName,
+        path: &str,
+    ) -> Result<Value, DynamicError> {
         let schema = set.get(t)?;
         let mut map = Mapping::new();
         for f in &schema.fields {
@@ -200,7 +242,12 @@ impl Writer {
                     Value::Bool(b) => Some(*b as u8 as $t),
                     _ => None,
                 };
-                let n = n.ok_or_else(|| value_error(path, format!("expected {} but got {}", stringify!($t), show(v))))?;
+                let n = n.ok_or_else(|| {
+                    value_error(
+                        path,
+                        format!("expected {} but got {}", stringify!($t), show(v)),
+                    )
+                })?;
                 self.buf.extend_from_slice(&n.to_le_bytes());
             }};
         }
@@ -208,8 +255,15 @@ impl Writer {
             Primitive::Bool => {
                 let b = match v {
                     Value::Bool(b) => *b,
-                    Value::Number(n) if n.as_u64() == Some(0) || n.as_u64() == Some(1) => n.as_u64() == Some(1),
-                    _ => return Err(value_error(path, format!("expected a bool but got {}", show(v)))),
+                    Value::Number(n) if n.as_u64() == Some(0) || n.as_u64() == Some(1) => {
+                        n.as_u64() == Some(1)
+                    }
+                    _ => {
+                        return Err(value_error(
+                            path,
+                            format!("expected a bool but got {}", show(v)),
+                        ));
+                    }
                 };
                 self.buf.push(b as u8);
             }
@@ -224,7 +278,12 @@ impl Writer {
             Primitive::Float32 | Primitive::Float64 => {
                 let x = match v {
                     Value::Number(n) => n.as_f64().expect("numbers convert to f64"),
-                    _ => return Err(value_error(path, format!("expected a number but got {}", show(v)))),
+                    _ => {
+                        return Err(value_error(
+                            path,
+                            format!("expected a number but got {}", show(v)),
+                        ));
+                    }
                 };
                 if p == Primitive::Float32 {
                     self.buf.extend_from_slice(&(x as f32).to_le_bytes());
@@ -236,16 +295,30 @@ impl Writer {
         Ok(())
     }
 
-    fn element(&mut self, set: &SchemaSet, e: &ElementType, v: &Value, path: &str) -> Result<(), DynamicError> {
+    fn element(
+        &mut self,
+        set: &SchemaSet,
+        e: &ElementType,
+        v: &Value,
+        path: &str,
+    ) -> Result<(), DynamicError> {
         match e {
             ElementType::Primitive(p) => self.primitive(*p, v, path),
             ElementType::String(bound) => {
                 let s = match v {
                     Value::String(s) => s.as_str(),
-                    _ => return Err(value_error(path, format!("expected a string but got {}", show(v)))),
+                    _ => {
+                        return Err(value_error(
+                            path,
+                            format!("expected a string but got {}", show(v)),
+                        ));
+                    }
                 };
                 if let Some(max) = bound.filter(|&m| s.len() > m) {
-                    return Err(value_error(path, format!("string of {} bytes exceeds its bound {max}", s.len())));
+                    return Err(value_error(
+                        path,
+                        format!("string of {} bytes exceeds its bound {max}", s.len()),
+                    ));
                 }
                 self.u32(s.len() as u32 + 1);
                 self.buf.extend_from_slice(s.as_bytes());
@@ -256,20 +329,37 @@ impl Writer {
         }
     }
 
-    fn field(&mut self, set: &SchemaSet, f: &Field, v: &Value, path: &str) -> Result<(), DynamicError> {
+    fn field(
+        &mut self,
+        set: &SchemaSet,
+        f: &Field,
+        v: &Value,
+        path: &str,
+    ) -> Result<(), DynamicError> {
         if f.multiplicity == Multiplicity::Single {
             return self.element(set, &f.element, v, path);
         }
         let items = match v {
             Value::Sequence(items) => items.as_slice(),
-            _ => return Err(value_error(path, format!("expected a list but got {}", show(v)))),
+            _ => {
+                return Err(value_error(
+                    path,
+                    format!("expected a list but got {}", show(v)),
+                ));
+            }
         };
         match f.multiplicity {
             Multiplicity::Fixed(n) if items.len() != n => {
-                return Err(value_error(path, format!("expected exactly {n} elements, got {}", items.len())));
+                return Err(value_error(
+                    path,
+                    format!("expected exactly {n} elements, got {}", items.len()),
+                ));
             }
             Multiplicity::Bounded(max) if items.len() > max => {
-                return Err(value_error(path, format!("{} elements exceed the bound {max}", items.len())));
+                return Err(value_error(
+                    path,
+                    format!("{} elements exceed the bound {max}", items.len()),
+                ));
             }
             Multiplicity::Fixed(_) => {}
             _ => self.u32(items.len() as u32),
@@ -280,16 +370,29 @@ impl Writer {
         Ok(())
     }
 
-    fn message(&mut self, set: &SchemaSet, t: &TypeName, v: &Value, path: &str) -> Result<(), DynamicError> {
+    fn message(
+        &mut self,
+        set: &SchemaSet,
+        t: &TypeName,
+        v: &Value,
+        path: &str,
+    ) -> Result<(), DynamicError> {
         let schema = set.get(t)?;
         let empty = Mapping::new();
         let map = match v {
             Value::Mapping(m) => m,
             Value::Null => &empty,
-            _ => return Err(value_error(path, format!("expected a {t} mapping but got {}", show(v)))),
+            _ => {
+                return Err(value_error(
+                    path,
+                    format!("expected a {t} mapping but got {}", show(v)),
+                ));
+            }
         };
         for key in map.keys() {
-            let known = key.as_str().is_some_and(|k| schema.fields.iter().any(|f| f.name == k));
+            let known = key
+                .as_str()
+                .is_some_and(|k| schema.fields.iter().any(|f| f.name == k));
             if !known {
                 let names: Vec<&str> = schema.fields.iter().map(|f| f.name.as_str()).collect();
                 return Err(value_error(
@@ -315,12 +418,15 @@ impl Writer {
 /// The value a field takes when a message leaves it out: its declared default, or zero.
 fn default_of(set: &SchemaSet, f: &Field, path: &str) -> Result<Value, DynamicError> {
     if let Some(text) = &f.default {
-        return serde_yaml::from_str(text).map_err(|e| value_error(path, format!("bad default '{text}': {e}")));
+        return serde_yaml::from_str(text)
+            .map_err(|e| value_error(path, format!("bad default '{text}': {e}")));
     }
     let one = |e: &ElementType| -> Result<Value, DynamicError> {
         Ok(match e {
             ElementType::Primitive(Primitive::Bool) => Value::Bool(false),
-            ElementType::Primitive(Primitive::Float32 | Primitive::Float64) => Value::Number(Number::from(0.0)),
+            ElementType::Primitive(Primitive::Float32 | Primitive::Float64) => {
+                Value::Number(Number::from(0.0))
+            }
             ElementType::Primitive(_) => Value::Number(0.into()),
             ElementType::String(_) => Value::String(String::new()),
             ElementType::Message(_) => Value::Null,
@@ -335,13 +441,22 @@ fn default_of(set: &SchemaSet, f: &Field, path: &str) -> Result<Value, DynamicEr
 }
 
 fn join(path: &str, name: &str) -> String {
-    if path.is_empty() { name.to_string() } else { format!("{path}.{name}") }
+    if path.is_empty() {
+        name.to_string()
+    } else {
+        format!("{path}.{name}")
+    }
 }
 
 fn value_error(path: &str, why: String) -> DynamicError {
-    DynamicError::Value { path: path.to_string(), why }
+    DynamicError::Value {
+        path: path.to_string(),
+        why,
+    }
 }
 
 fn show(v: &Value) -> String {
-    serde_yaml::to_string(v).map(|s| s.trim().to_string()).unwrap_or_else(|_| format!("{v:?}"))
+    serde_yaml::to_string(v)
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| format!("{v:?}"))
 }

@@ -34,7 +34,12 @@ ros_message!(Quaternion, "geometry_msgs/msg/Quaternion");
 
 impl Default for Quaternion {
     fn default() -> Self {
-        Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+        Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }
     }
 }
 
@@ -57,7 +62,10 @@ ros_message!(PoseWithCovariance, "geometry_msgs/msg/PoseWithCovariance");
 
 impl Default for PoseWithCovariance {
     fn default() -> Self {
-        PoseWithCovariance { pose: Pose::default(), covariance: [0.0; 36] }
+        PoseWithCovariance {
+            pose: Pose::default(),
+            covariance: [0.0; 36],
+        }
     }
 }
 
@@ -97,6 +105,9 @@ ros_message!(TwistWithCovariance, "geometry_msgs/msg/TwistWithCovariance");
 
 impl Default for TwistWithCovariance {
     fn default() -> Self {
-        TwistWithCovariance { twist: Twist::default(), covariance: [0.0; 36] }
+        TwistWithCovariance {
+            twist: Twist::default(),
+            covariance: [0.0; 36],
+        }
     }
 }

@@ -67,7 +67,10 @@ impl TypeName {
         if package.is_empty() || name.is_empty() {
             return Err(schema::SchemaError::BadTypeName(s.to_string()));
         }
-        Ok(TypeName { package: package.to_string(), name: name.to_string() })
+        Ok(TypeName {
+            package: package.to_string(),
+            name: name.to_string(),
+        })
     }
 
     /// Parses the DDS type name that ROS 2 uses on the wire: `pkg::msg::dds_::Type_`.

@@ -11,7 +11,11 @@ pub enum SchemaError {
     BadTypeName(String),
     /// A line of a `.msg` text that does not parse.
     #[error("{type_name}: cannot parse definition line '{line}': {why}")]
-    BadLine { type_name: String, line: String, why: String },
+    BadLine {
+        type_name: String,
+        line: String,
+        why: String,
+    },
     /// A type the schema set has no definition for.
     #[error("no definition known for message type '{0}'")]
     Unknown(String),
@@ -121,10 +125,14 @@ impl MessageSchema {
                 line: raw.to_string(),
                 why: why.to_string(),
             };
-            let (ty, rest) = line.split_once(char::is_whitespace).ok_or_else(|| bad("no field name"))?;
+            let (ty, rest) = line
+                .split_once(char::is_whitespace)
+                .ok_or_else(|| bad("no field name"))?;
             let rest = rest.trim();
             // Constants (`int32 FOO=1`) are not part of the wire format.
-            let name_end = rest.find(|c: char| c.is_whitespace() || c == '=').unwrap_or(rest.len());
+            let name_end = rest
+                .find(|c: char| c.is_whitespace() || c == '=')
+                .unwrap_or(rest.len());
             if rest[name_end..].trim_start().starts_with('=') {
                 continue;
             }
@@ -133,8 +141,10 @@ impl MessageSchema {
             if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
                 return Err(bad("bad field name"));
             }
-            let (base, multiplicity) = parse_multiplicity(ty).ok_or_else(|| bad("bad array suffix"))?;
-            let element = parse_element(type_name, base).ok_or_else(|| bad("unknown field type"))?;
+            let (base, multiplicity) =
+                parse_multiplicity(ty).ok_or_else(|| bad("bad array suffix"))?;
+            let element =
+                parse_element(type_name, base).ok_or_else(|| bad("unknown field type"))?;
             fields.push(Field {
                 name: name.to_string(),
                 element,
@@ -142,7 +152,10 @@ impl MessageSchema {
                 default: (!default.is_empty()).then(|| default.to_string()),
             });
         }
-        Ok(MessageSchema { type_name: type_name.clone(), fields })
+        Ok(MessageSchema {
+            type_name: type_name.clone(),
+            fields,
+        })
     }
 }
 
@@ -272,7 +285,9 @@ impl SchemaSet {
 
     /// The schema of one type in the set.
     pub fn get(&self, name: &TypeName) -> Result<&MessageSchema, SchemaError> {
-        self.schemas.get(name).ok_or_else(|| SchemaError::Unknown(name.to_string()))
+        self.schemas
+            .get(name)
+            .ok_or_else(|| SchemaError::Unknown(name.to_string()))
     }
 }
 
@@ -291,11 +306,15 @@ impl MessageSchema {
 /// `MSG: pkg/Type` header).
 pub fn concatenated_definition(type_name: &str) -> Result<String, SchemaError> {
     let root = TypeName::parse(type_name)?;
-    let text = crate::definitions::lookup(type_name).ok_or_else(|| SchemaError::Unknown(type_name.into()))?;
+    let text = crate::definitions::lookup(type_name)
+        .ok_or_else(|| SchemaError::Unknown(type_name.into()))?;
     let mut out = text.trim_end().to_string();
     out.push('\n');
     let mut seen = vec![root.clone()];
-    let mut stack: Vec<TypeName> = MessageSchema::parse(&root, text)?.nested_types().cloned().collect();
+    let mut stack: Vec<TypeName> = MessageSchema::parse(&root, text)?
+        .nested_types()
+        .cloned()
+        .collect();
     stack.reverse();
     while let Some(name) = stack.pop() {
         if seen.contains(&name) {
@@ -307,7 +326,10 @@ pub fn concatenated_definition(type_name: &str) -> Result<String, SchemaError> {
         out.push_str(&format!("\nMSG: {}/{}\n", name.package, name.name));
         out.push_str(text.trim_end());
         out.push('\n');
-        let mut nested: Vec<TypeName> = MessageSchema::parse(&name, text)?.nested_types().cloned().collect();
+        let mut nested: Vec<TypeName> = MessageSchema::parse(&name, text)?
+            .nested_types()
+            .cloned()
+            .collect();
         nested.reverse();
         stack.extend(nested);
         seen.push(name);

@@ -15,7 +15,10 @@ pub struct JointTrajectoryPoint {
     pub effort: Vec<f64>,
     pub time_from_start: Duration,
 }
-ros_message!(JointTrajectoryPoint, "trajectory_msgs/msg/JointTrajectoryPoint");
+ros_message!(
+    JointTrajectoryPoint,
+    "trajectory_msgs/msg/JointTrajectoryPoint"
+);
 
 /// trajectory_msgs/msg/JointTrajectory.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -34,7 +37,10 @@ pub struct MultiDOFJointTrajectoryPoint {
     pub accelerations: Vec<Twist>,
     pub time_from_start: Duration,
 }
-ros_message!(MultiDOFJointTrajectoryPoint, "trajectory_msgs/msg/MultiDOFJointTrajectoryPoint");
+ros_message!(
+    MultiDOFJointTrajectoryPoint,
+    "trajectory_msgs/msg/MultiDOFJointTrajectoryPoint"
+);
 
 /// trajectory_msgs/msg/MultiDOFJointTrajectory.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -43,4 +49,7 @@ pub struct MultiDOFJointTrajectory {
     pub joint_names: Vec<String>,
     pub points: Vec<MultiDOFJointTrajectoryPoint>,
 }
-ros_message!(MultiDOFJointTrajectory, "trajectory_msgs/msg/MultiDOFJointTrajectory");
+ros_message!(
+    MultiDOFJointTrajectory,
+    "trajectory_msgs/msg/MultiDOFJointTrajectory"
+);

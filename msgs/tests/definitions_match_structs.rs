@@ -2,9 +2,9 @@
 //! for every type, a sample message with distinct values in every field must encode to
 //! the same bytes through the struct (serde CDR) and through the definition (dynamic).
 
-use serde_yaml::{Mapping, Number, Value};
 use msgs::schema::{ElementType, Multiplicity, Primitive, SchemaSet};
 use msgs::{Message, TypeName, cdr, dynamic};
+use serde_yaml::{Mapping, Number, Value};
 
 /// A value for every field, each different, so that a swapped or missing field shows.
 fn sample(set: &SchemaSet, t: &TypeName, counter: &mut u32) -> Value {
@@ -38,17 +38,41 @@ fn check<M: Message>() {
     let set = SchemaSet::builtin(M::TYPE_NAME).unwrap();
     let t = TypeName::parse(M::TYPE_NAME).unwrap();
     let value = sample(&set, &t, &mut 0);
-    let typed: M = serde_yaml::from_value(value.clone())
-        .unwrap_or_else(|e| panic!("{}: struct does not accept the definition's fields: {e}", M::TYPE_NAME));
+    let typed: M = serde_yaml::from_value(value.clone()).unwrap_or_else(|e| {
+        panic!(
+            "{}: struct does not accept the definition's fields: {e}",
+            M::TYPE_NAME
+        )
+    });
     let typed_bytes = cdr::to_bytes(&typed).unwrap();
     let dynamic_bytes = dynamic::encode(&set, &t, &value).unwrap();
-    assert_eq!(typed_bytes, dynamic_bytes, "{}: struct and definition encode differently", M::TYPE_NAME);
+    assert_eq!(
+        typed_bytes,
+        dynamic_bytes,
+        "{}: struct and definition encode differently",
+        M::TYPE_NAME
+    );
     let decoded = dynamic::decode(&set, &t, &typed_bytes).unwrap();
-    assert_eq!(decoded, value, "{}: dynamic decode does not round-trip", M::TYPE_NAME);
-    assert_eq!(cdr::from_bytes::<M>(&dynamic_bytes).unwrap(), typed, "{}", M::TYPE_NAME);
+    assert_eq!(
+        decoded,
+        value,
+        "{}: dynamic decode does not round-trip",
+        M::TYPE_NAME
+    );
+    assert_eq!(
+        cdr::from_bytes::<M>(&dynamic_bytes).unwrap(),
+        typed,
+        "{}",
+        M::TYPE_NAME
+    );
     // The default message also agrees (declared defaults such as Quaternion.w = 1).
     let default_bytes = dynamic::encode(&set, &t, &Value::Null).unwrap();
-    assert_eq!(cdr::to_bytes(&M::default()).unwrap(), default_bytes, "{}: defaults differ", M::TYPE_NAME);
+    assert_eq!(
+        cdr::to_bytes(&M::default()).unwrap(),
+        default_bytes,
+        "{}: defaults differ",
+        M::TYPE_NAME
+    );
 }
 
 macro_rules! check_all {
@@ -113,7 +137,10 @@ fn interface_package_lists_exactly_the_registered_own_messages() {
         .collect();
     on_disk.sort();
     registered.sort();
-    assert_eq!(on_disk, registered, "msgs/msg/*.msg and definitions::ALL disagree");
+    assert_eq!(
+        on_disk, registered,
+        "msgs/msg/*.msg and definitions::ALL disagree"
+    );
 }
 
 #[test]
@@ -127,7 +154,10 @@ fn yaml_from_the_command_line_fills_defaults_and_rejects_unknown_fields() {
     assert_eq!(pose.orientation.w, 1.0, "declared default w = 1");
     let bad: Value = serde_yaml::from_str("{position: {q: 1}}").unwrap();
     let err = dynamic::encode(&set, &t, &bad).unwrap_err().to_string();
-    assert!(err.contains("position.q") && err.contains("no such field"), "{err}");
+    assert!(
+        err.contains("position.q") && err.contains("no such field"),
+        "{err}"
+    );
     let wrong: Value = serde_yaml::from_str("{position: {x: 'far'}}").unwrap();
     assert!(dynamic::encode(&set, &t, &wrong).is_err());
 }
@@ -146,7 +176,10 @@ fn truncated_and_corrupt_bytes_are_errors_not_panics() {
     };
     let bytes = cdr::to_bytes(&msg).unwrap();
     for cut in 0..bytes.len() {
-        assert!(dynamic::decode(&set, &t, &bytes[..cut]).is_err(), "cut at {cut} decoded");
+        assert!(
+            dynamic::decode(&set, &t, &bytes[..cut]).is_err(),
+            "cut at {cut} decoded"
+        );
     }
     let mut corrupt = bytes.clone();
     corrupt[12..16].copy_from_slice(&u32::MAX.to_le_bytes()); // absurd frame_id length (after the stamp)
@@ -158,7 +191,11 @@ fn truncated_and_corrupt_bytes_are_errors_not_panics() {
 fn concatenated_definition_parses_back_as_rosbag2_writes_it() {
     let text = msgs::schema::concatenated_definition("nav_msgs/msg/Odometry").unwrap();
     assert!(text.contains("\nMSG: geometry_msgs/PoseWithCovariance\n"));
-    assert_eq!(text.matches("MSG: std_msgs/Header").count(), 1, "each dependency once");
+    assert_eq!(
+        text.matches("MSG: std_msgs/Header").count(),
+        1,
+        "each dependency once"
+    );
     let set = SchemaSet::from_concatenated("nav_msgs/msg/Odometry", &text).unwrap();
     let t = TypeName::parse("nav_msgs/msg/Odometry").unwrap();
     let bytes = cdr::to_bytes(&msgs::nav_msgs::Odometry::default()).unwrap();
