@@ -650,7 +650,9 @@ pub fn play(
     }
     shutdown.sleep(options.delay);
     let mut sent = 0;
-    let Some(first) = messages.first() else { return Ok(0) };
+    let Some(first) = messages.first() else {
+        return Ok(0);
+    };
     loop {
         let wall_start = Instant::now();
         for m in &messages {

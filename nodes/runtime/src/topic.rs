@@ -346,7 +346,11 @@ pub fn hz(
     report: &mut dyn FnMut(&RateStats),
     shutdown: &Shutdown,
 ) -> Result<Option<RateStats>, TopicError> {
-    let HzOptions { window, duration, discovery_timeout } = *options;
+    let HzOptions {
+        window,
+        duration,
+        discovery_timeout,
+    } = *options;
     let topic = absolute(topic);
     let (ty, qos) = discover(context, &topic, type_name, discovery_timeout, shutdown)?;
     let mut reader = raw::reader(context, &topic, &ty, &qos)?;

@@ -157,7 +157,14 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
                 duration: duration.map(Duration::from_secs_f64),
                 discovery_timeout: Duration::from_secs(10),
             };
-            let stats = topic::hz(&context, &name, message_type.as_deref(), &options, &mut report, &shutdown)
+            let stats = topic::hz(
+                &context,
+                &name,
+                message_type.as_deref(),
+                &options,
+                &mut report,
+                &shutdown,
+            )
             .with_context(|| format!("wia topic hz {name}"))?;
             if json {
                 println!("{}", serde_json::to_string(&stats)?);
