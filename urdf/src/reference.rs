@@ -21,7 +21,9 @@ pub enum ReferenceError {
     Io { path: String, why: String },
     #[error("{path}: not a reference motion file: {why}")]
     Format { path: String, why: String },
-    #[error("reference motion schema version {found} is not supported (this build reads {SCHEMA_VERSION})")]
+    #[error(
+        "reference motion schema version {found} is not supported (this build reads {SCHEMA_VERSION})"
+    )]
     Version { found: u32 },
     #[error("invalid reference motion: {0}")]
     Invalid(String),
@@ -80,7 +82,12 @@ impl ReferenceMotion {
     /// A reference motion from kinematic states of `model` (all of its joints, model order).
     /// Root and joint velocities are taken from the states as given; see
     /// [`ReferenceMotion::fill_velocities`] to compute them by finite differences.
-    pub fn from_states(model: &RobotModel, fps: f64, states: &[KinematicState], contacts: &[[bool; 2]]) -> Self {
+    pub fn from_states(
+        model: &RobotModel,
+        fps: f64,
+        states: &[KinematicState],
+        contacts: &[[bool; 2]],
+    ) -> Self {
         let frames = states
             .iter()
             .enumerate()
@@ -101,7 +108,9 @@ impl ReferenceMotion {
             schema_version: SCHEMA_VERSION,
             robot: model.name().to_string(),
             fps,
-            joint_names: (0..model.dof()).map(|j| model.joint(j).name.clone()).collect(),
+            joint_names: (0..model.dof())
+                .map(|j| model.joint(j).name.clone())
+                .collect(),
             frames,
             prompt: None,
             provenance: Provenance::default(),
@@ -129,10 +138,15 @@ impl ReferenceMotion {
             let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
             let span = (b - a) as f64 * dt;
             let (fa, fb) = (&self.frames[a], &self.frames[b]);
-            let lin: Vector3<f64> = (Vector3::from(fb.root_position) - Vector3::from(fa.root_position)) / span;
+            let lin: Vector3<f64> =
+                (Vector3::from(fb.root_position) - Vector3::from(fa.root_position)) / span;
             let rel = pose(fb) * pose(fa).inverse();
             let ang = rel.scaled_axis() / span;
-            let qd: Vec<f64> = fb.q.iter().zip(&fa.q).map(|(qb, qa)| (qb - qa) / span).collect();
+            let qd: Vec<f64> =
+                fb.q.iter()
+                    .zip(&fa.q)
+                    .map(|(qb, qa)| (qb - qa) / span)
+                    .collect();
             let f = &mut self.frames[i];
             f.root_linear_velocity = lin.into();
             f.root_angular_velocity = ang.into();
@@ -145,26 +159,42 @@ impl ReferenceMotion {
     pub fn validate(&self, model: &RobotModel) -> Result<(), ReferenceError> {
         let bad = |s: String| Err(ReferenceError::Invalid(s));
         if self.schema_version != SCHEMA_VERSION {
-            return Err(ReferenceError::Version { found: self.schema_version });
+            return Err(ReferenceError::Version {
+                found: self.schema_version,
+            });
         }
         if self.robot != model.name() {
-            return bad(format!("made for robot '{}', not '{}'", self.robot, model.name()));
+            return bad(format!(
+                "made for robot '{}', not '{}'",
+                self.robot,
+                model.name()
+            ));
         }
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return bad(format!("fps must be positive, got {}", self.fps));
         }
         if self.frames.len() < 2 {
-            return bad(format!("needs at least 2 frames, has {}", self.frames.len()));
+            return bad(format!(
+                "needs at least 2 frames, has {}",
+                self.frames.len()
+            ));
         }
         for name in &self.joint_names {
             if model.joint_index(name).is_err() {
-                return bad(format!("unknown joint '{name}' for robot '{}'", model.name()));
+                return bad(format!(
+                    "unknown joint '{name}' for robot '{}'",
+                    model.name()
+                ));
             }
         }
         let n = self.joint_names.len();
         for (i, f) in self.frames.iter().enumerate() {
             if f.q.len() != n || f.qd.len() != n {
-                return bad(format!("frame {i}: {} positions and {} velocities for {n} joints", f.q.len(), f.qd.len()));
+                return bad(format!(
+                    "frame {i}: {} positions and {} velocities for {n} joints",
+                    f.q.len(),
+                    f.qd.len()
+                ));
             }
             let numbers = f
                 .root_position
@@ -179,7 +209,9 @@ impl ReferenceMotion {
             }
             let norm = f.root_orientation.iter().map(|x| x * x).sum::<f64>().sqrt();
             if (norm - 1.0).abs() > 1e-3 {
-                return bad(format!("frame {i}: root orientation is not a unit quaternion (norm {norm:.4})"));
+                return bad(format!(
+                    "frame {i}: root orientation is not a unit quaternion (norm {norm:.4})"
+                ));
             }
         }
         Ok(())
@@ -187,7 +219,10 @@ impl ReferenceMotion {
 
     /// Frame `i` as a kinematic state of `model`; joints the file lacks stay at 0.
     pub fn state(&self, model: &RobotModel, i: usize) -> Result<KinematicState, ReferenceError> {
-        let f = self.frames.get(i).ok_or_else(|| ReferenceError::Invalid(format!("no frame {i}")))?;
+        let f = self
+            .frames
+            .get(i)
+            .ok_or_else(|| ReferenceError::Invalid(format!("no frame {i}")))?;
         let mut s = KinematicState::zero(model.dof());
         let [x, y, z, w] = f.root_orientation;
         s.root_pose = Isometry3::from_parts(
@@ -197,7 +232,9 @@ impl ReferenceMotion {
         s.root_linear_velocity = Vector3::from(f.root_linear_velocity);
         s.root_angular_velocity = Vector3::from(f.root_angular_velocity);
         for (k, name) in self.joint_names.iter().enumerate() {
-            let j = model.joint_index(name).map_err(|e| ReferenceError::Invalid(e.to_string()))?;
+            let j = model
+                .joint_index(name)
+                .map_err(|e| ReferenceError::Invalid(e.to_string()))?;
             s.q[j] = f.q[k];
             s.qd[j] = f.qd[k];
         }
@@ -206,8 +243,12 @@ impl ReferenceMotion {
 
     /// Writes the file atomically (temporary file, fsync, rename).
     pub fn save(&self, path: &Path) -> Result<(), ReferenceError> {
-        let io = |e: std::io::Error| ReferenceError::Io { path: path.display().to_string(), why: e.to_string() };
-        let text = serde_json::to_string(self).map_err(|e| ReferenceError::Invalid(e.to_string()))?;
+        let io = |e: std::io::Error| ReferenceError::Io {
+            path: path.display().to_string(),
+            why: e.to_string(),
+        };
+        let text =
+            serde_json::to_string(self).map_err(|e| ReferenceError::Invalid(e.to_string()))?;
         let tmp = path.with_extension("tmp");
         {
             use std::io::Write;
@@ -221,16 +262,30 @@ impl ReferenceMotion {
     /// Reads a file and checks its schema version (not the robot: see [`Self::validate`]).
     pub fn load(path: &Path) -> Result<ReferenceMotion, ReferenceError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ReferenceError::Io { path: shown.clone(), why: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ReferenceError::Io {
+            path: shown.clone(),
+            why: e.to_string(),
+        })?;
         let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| ReferenceError::Format { path: shown.clone(), why: e.to_string() })?;
+            serde_json::from_str(&text).map_err(|e| ReferenceError::Format {
+                path: shown.clone(),
+                why: e.to_string(),
+            })?;
         let version = value.get("schema_version").and_then(|v| v.as_u64());
         match version {
             Some(v) if v as u32 == SCHEMA_VERSION => {}
             Some(v) => return Err(ReferenceError::Version { found: v as u32 }),
-            None => return Err(ReferenceError::Format { path: shown, why: "no schema_version".into() }),
+            None => {
+                return Err(ReferenceError::Format {
+                    path: shown,
+                    why: "no schema_version".into(),
+                });
+            }
         }
-        serde_json::from_value(value).map_err(|e| ReferenceError::Format { path: shown, why: e.to_string() })
+        serde_json::from_value(value).map_err(|e| ReferenceError::Format {
+            path: shown,
+            why: e.to_string(),
+        })
     }
 }
 
@@ -276,21 +331,44 @@ mod tests {
         let (model, r) = sample();
         let mut nan = r.clone();
         nan.frames[3].q[0] = f64::NAN;
-        assert!(nan.validate(&model).unwrap_err().to_string().contains("frame 3"));
+        assert!(
+            nan.validate(&model)
+                .unwrap_err()
+                .to_string()
+                .contains("frame 3")
+        );
         let mut short = r.clone();
         short.frames.truncate(1);
-        assert!(short.validate(&model).unwrap_err().to_string().contains("at least 2 frames"));
+        assert!(
+            short
+                .validate(&model)
+                .unwrap_err()
+                .to_string()
+                .contains("at least 2 frames")
+        );
         let mut unknown = r.clone();
         unknown.joint_names[0] = "tail".into();
-        assert!(unknown.validate(&model).unwrap_err().to_string().contains("unknown joint 'tail'"));
+        assert!(
+            unknown
+                .validate(&model)
+                .unwrap_err()
+                .to_string()
+                .contains("unknown joint 'tail'")
+        );
         let mut other = r.clone();
         other.robot = "cassie".into();
         assert!(other.validate(&model).is_err());
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.ref.json");
         std::fs::write(&path, "{\"schema_version\": 99}").unwrap();
-        assert!(matches!(ReferenceMotion::load(&path), Err(ReferenceError::Version { found: 99 })));
+        assert!(matches!(
+            ReferenceMotion::load(&path),
+            Err(ReferenceError::Version { found: 99 })
+        ));
         std::fs::write(&path, "{\"schema_version\": 1, \"robot\": ").unwrap();
-        assert!(matches!(ReferenceMotion::load(&path), Err(ReferenceError::Format { .. })));
+        assert!(matches!(
+            ReferenceMotion::load(&path),
+            Err(ReferenceError::Format { .. })
+        ));
     }
 }

@@ -61,7 +61,13 @@ pub enum BagCommand {
 /// Runs a `wia bag` subcommand.
 pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
     match cmd {
-        BagCommand::Record { output, topics, all, duration, max_messages } => {
+        BagCommand::Record {
+            output,
+            topics,
+            all,
+            duration,
+            max_messages,
+        } => {
             anyhow::ensure!(all || !topics.is_empty(), "name topics to record, or --all");
             let shutdown = Shutdown::install()?;
             let context = wia_runtime::node::context_from_env()?;
@@ -74,13 +80,23 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
                 .with_context(|| format!("wia bag record -o {}", output.display()))?;
             eprintln!("recorded {n} messages to {}", output.display());
         }
-        BagCommand::Play { bag: path, rate, repeat, delay } => {
+        BagCommand::Play {
+            bag: path,
+            rate,
+            repeat,
+            delay,
+        } => {
             // Refuse a damaged or foreign file before joining the network.
             bag::info(&path)?;
             let shutdown = Shutdown::install()?;
             let context = wia_runtime::node::context_from_env()?;
-            let options = bag::PlayOptions { rate, repeat, delay: Duration::from_secs_f64(delay) };
-            let n = bag::play(&context, &path, &options, &shutdown).with_context(|| format!("wia bag play {}", path.display()))?;
+            let options = bag::PlayOptions {
+                rate,
+                repeat,
+                delay: Duration::from_secs_f64(delay),
+            };
+            let n = bag::play(&context, &path, &options, &shutdown)
+                .with_context(|| format!("wia bag play {}", path.display()))?;
             eprintln!("played {n} messages");
         }
         BagCommand::Info { bag: path, json } => {
@@ -89,7 +105,10 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
                 println!("{}", serde_json::to_string_pretty(&info)?);
             } else {
                 println!("Files:             {}", info.path);
-                println!("Bag size:          {:.1} KiB", info.size_bytes as f64 / 1024.0);
+                println!(
+                    "Bag size:          {:.1} KiB",
+                    info.size_bytes as f64 / 1024.0
+                );
                 println!("Storage id:        mcap (profile {})", info.profile);
                 println!("Duration:          {:.3}s", info.duration_s);
                 println!("Start:             {:.9}", info.start_time_ns as f64 * 1e-9);
@@ -97,7 +116,11 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
                 println!("Messages:          {}", info.message_count);
                 println!("Chunks:            {}", info.chunk_count);
                 for (i, t) in info.topics.iter().enumerate() {
-                    let label = if i == 0 { "Topic information: " } else { "                   " };
+                    let label = if i == 0 {
+                        "Topic information: "
+                    } else {
+                        "                   "
+                    };
                     println!(
                         "{label}Topic: {} | Type: {} | Count: {} | Serialization Format: {}",
                         t.name, t.type_name, t.message_count, t.serialization_format
