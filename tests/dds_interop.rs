@@ -368,3 +368,47 @@ dds_test!(
         sim.join().unwrap().unwrap();
     }
 );
+
+dds_test!(
+    fn wia_topic_list_and_hz_see_a_cyclone_publisher() {
+        let _publisher = Process::python(
+            "cyclone_peer.py",
+            &[
+                "publish",
+                "--topic",
+                "/command",
+                "--type",
+                "std_msgs/msg/String",
+                "--json",
+                r#"{"data": "tick"}"#,
+                "--count",
+                "400",
+                "--rate",
+                "20",
+                "--timeout",
+                "0",
+            ],
+        );
+        let list = Process::wia(&["topic", "list", "--json", "--wait", "3"]);
+        let (ok, lines) = list.finish(T);
+        assert!(ok);
+        let topics: serde_json::Value = serde_json::from_str(&lines.join("\n")).unwrap();
+        let command = topics
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["name"] == "/command")
+            .expect("/command listed");
+        assert_eq!(command["types"], serde_json::json!(["std_msgs/msg/String"]));
+        let hz = Process::wia(&["topic", "hz", "/command", "--duration", "4", "--json"]);
+        let (ok, lines) = hz.finish(T);
+        assert!(ok);
+        let stats: serde_json::Value = serde_json::from_str(lines.last().unwrap()).unwrap();
+        let rate = stats["average_hz"].as_f64().unwrap();
+        // The peer sleeps 1/20 s after each write, so it publishes a little under 20 Hz.
+        assert!(
+            (15.0..21.0).contains(&rate),
+            "measured {rate:.2} Hz for a 20 Hz publisher"
+        );
+    }
+);
