@@ -1,0 +1,78 @@
+//! `wia retarget MOTION.npy --out REF [--json] [--frames-png FILE]`: human motion (float32
+//! (T, 22, 3) .npy, z up, as `wia motion --out` writes) → Digit reference motion file.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use robot_model::RobotModel;
+use robot_model::reference::Provenance;
+
+/// Retarget a human motion onto Digit and write the reference motion.
+#[derive(clap::Args)]
+pub struct RetargetArgs {
+    /// Human motion, float32 (T, 22, 3) .npy in metres, z up.
+    motion: PathBuf,
+    /// Output reference motion (*.ref.json).
+    #[arg(long)]
+    out: PathBuf,
+    /// Frame rate of the input motion.
+    #[arg(long, default_value_t = 20.0)]
+    input_fps: f32,
+    /// Reference rate, Hz.
+    #[arg(long, default_value_t = 50.0)]
+    fps: f64,
+    /// The prompt the motion came from (stored in the file).
+    #[arg(long)]
+    prompt: Option<String>,
+    /// Print the quality report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Draw human and robot side by side for a few frames into this PNG.
+    #[arg(long)]
+    frames_png: Option<PathBuf>,
+    /// Number of frames drawn with --frames-png.
+    #[arg(long, default_value_t = 5)]
+    png_frames: usize,
+}
+
+/// Runs `wia retarget`.
+pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
+    let bytes = std::fs::read(&args.motion)
+        .with_context(|| format!("reading {}", args.motion.display()))?;
+    let motion = retarget::Motion::load_npy(&args.motion, args.input_fps)?;
+    let model = RobotModel::digit();
+    let config = retarget::RetargetConfig {
+        fps: args.fps,
+        ..Default::default()
+    };
+    let r = retarget::Retargeter::new(&model, config)?;
+    let provenance = Provenance {
+        created_by: format!("wia retarget {}", env!("CARGO_PKG_VERSION")),
+        source: Some(args.motion.display().to_string()),
+        source_sha256: Some(retarget::sha256_hex(&bytes)),
+        notes: Vec::new(),
+    };
+    let out = r.retarget(&motion, args.prompt.as_deref(), provenance)?;
+    out.reference.save(&args.out)?;
+    if let Some(png) = &args.frames_png {
+        retarget::draw::draw_frames(&model, &out, args.png_frames, png)?;
+    }
+    let rep = &out.report;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(rep)?);
+    } else {
+        println!(
+            "{}: {} frames at {} Hz; end-effector error mean {:.2} cm, max {:.2} cm; {} joint-limit violations; loop error {:.1e} m; foot slide {:.2} cm; {:.0} frames/s",
+            args.out.display(),
+            rep.frames,
+            args.fps,
+            100.0 * rep.ee_error_mean_m,
+            100.0 * rep.ee_error_max_m,
+            rep.joint_limit_violations,
+            rep.loop_error_max_m,
+            100.0 * rep.foot_slide_m,
+            rep.frames_per_s
+        );
+    }
+    Ok(())
+}

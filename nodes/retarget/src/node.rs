@@ -1,0 +1,276 @@
+//! The `retarget` ROS 2 node.
+//!
+//! Subscribes `human_motion` (wia_msgs/HumanMotion); for each clip, off the message thread,
+//! retargets it, writes `<output_dir>/<prompt slug>.ref.json` and publishes
+//! `reference_trajectory` (trajectory_msgs/JointTrajectory) and `reference_base_trajectory`
+//! (trajectory_msgs/MultiDOFJointTrajectory, joint `base`), both reliable and latched so a
+//! trainer that starts later still gets the last reference. Bad clips are logged with the
+//! reason and skipped; the node keeps running. Topic names are relative (namespaces work).
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use msgs::builtin_interfaces::Time;
+use msgs::trajectory_msgs::{JointTrajectory, MultiDOFJointTrajectory};
+use msgs::wia_msgs::HumanMotion;
+use robot_model::RobotModel;
+use robot_model::reference::Provenance;
+use serde::{Deserialize, Serialize};
+use wia_runtime::shutdown::Shutdown;
+use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, qos};
+
+use crate::error::RetargetError;
+use crate::input::motion_from_msg;
+use crate::pipeline::{RetargetConfig, RetargetReport, Retargeter};
+use crate::ros::{base_trajectory, joint_trajectory};
+
+/// Input topic.
+pub const HUMAN_MOTION_TOPIC: &str = "human_motion";
+/// Joint reference output topic.
+pub const REFERENCE_TOPIC: &str = "reference_trajectory";
+/// Base reference output topic.
+pub const BASE_TOPIC: &str = "reference_base_trajectory";
+
+/// Parameters of the `retarget` node (`params/retarget.yaml`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RetargetParams {
+    /// Where reference files are written (created if missing).
+    pub output_dir: String,
+    /// Reference rate, Hz.
+    pub fps: f64,
+    /// SQP iterations per frame.
+    pub max_iterations: i64,
+    /// World frame of the base trajectory.
+    pub world_frame: String,
+    /// End-effector error above which a frame counts as unreachable (warned), m.
+    pub unreachable_error_m: f64,
+}
+
+impl Default for RetargetParams {
+    fn default() -> Self {
+        RetargetParams {
+            output_dir: "references".into(),
+            fps: 50.0,
+            max_iterations: 3,
+            world_frame: "world".into(),
+            unreachable_error_m: 0.05,
+        }
+    }
+}
+
+impl Parameters for RetargetParams {
+    fn validate(&self) -> Result<(), String> {
+        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
+            return Err(format!("fps must be in (0, 1000], got {}", self.fps));
+        }
+        if !(1..=100).contains(&self.max_iterations) {
+            return Err(format!(
+                "max_iterations must be 1..=100, got {}",
+                self.max_iterations
+            ));
+        }
+        if self.output_dir.trim().is_empty() {
+            return Err("output_dir must not be empty".into());
+        }
+        if !(self.unreachable_error_m.is_finite() && self.unreachable_error_m > 0.0) {
+            return Err(format!(
+                "unreachable_error_m must be positive, got {}",
+                self.unreachable_error_m
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl RetargetParams {
+    /// The retargeting settings these parameters select.
+    pub fn config(&self) -> RetargetConfig {
+        let mut c = RetargetConfig {
+            fps: self.fps,
+            unreachable_error_m: self.unreachable_error_m,
+            ..Default::default()
+        };
+        c.solver.max_iterations = self.max_iterations as usize;
+        c
+    }
+}
+
+/// Errors that stop the node (bad clips do not).
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The node runtime failed.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    /// Retargeting could not be set up.
+    #[error(transparent)]
+    Retarget(#[from] RetargetError),
+    /// Publishing failed.
+    #[error("publishing {topic}: {why}")]
+    Publish {
+        /// The topic.
+        topic: String,
+        /// The DDS error.
+        why: String,
+    },
+    /// The output directory cannot be made.
+    #[error("output_dir {path}: {why}")]
+    OutputDir {
+        /// The directory.
+        path: String,
+        /// The I/O error.
+        why: String,
+    },
+}
+
+/// What one clip produced.
+#[derive(Debug, Clone)]
+pub struct ClipOutput {
+    /// The reference file written.
+    pub path: PathBuf,
+    /// The joint trajectory to publish.
+    pub joints: JointTrajectory,
+    /// The base trajectory to publish.
+    pub base: MultiDOFJointTrajectory,
+    /// Quality and speed.
+    pub report: RetargetReport,
+}
+
+/// A file name from a prompt: lowercase letters, digits and `_`, at most 60 characters.
+pub fn slug(prompt: &str) -> String {
+    let mut s = String::new();
+    for c in prompt.trim().chars() {
+        if c.is_ascii_alphanumeric() {
+            s.push(c.to_ascii_lowercase());
+        } else if !s.ends_with('_') && !s.is_empty() {
+            s.push('_');
+        }
+        if s.len() >= 60 {
+            break;
+        }
+    }
+    let s = s.trim_end_matches('_').to_string();
+    if s.is_empty() { "motion".into() } else { s }
+}
+
+/// Handles one `/human_motion` message: checks it, retargets, writes the reference file
+/// into `output_dir` and builds the two messages. Errors name what is wrong with the clip.
+pub fn handle_clip(
+    r: &Retargeter,
+    msg: &HumanMotion,
+    output_dir: &Path,
+    world_frame: &str,
+) -> Result<ClipOutput, RetargetError> {
+    let motion = motion_from_msg(msg)?;
+    let provenance = Provenance {
+        created_by: format!("retarget node {}", env!("CARGO_PKG_VERSION")),
+        source: Some(format!(
+            "/{HUMAN_MOTION_TOPIC} ({} frames at {} fps)",
+            msg.frame_count, msg.fps
+        )),
+        source_sha256: None,
+        notes: Vec::new(),
+    };
+    let prompt = (!msg.prompt.is_empty()).then_some(msg.prompt.as_str());
+    let out = r.retarget(&motion, prompt, provenance)?;
+    let path = output_dir.join(format!("{}.ref.json", slug(&msg.prompt)));
+    out.reference.save(&path)?;
+    let stamp = if msg.header.stamp == Time::default() {
+        Time::now()
+    } else {
+        msg.header.stamp
+    };
+    Ok(ClipOutput {
+        joints: joint_trajectory(&out.reference, stamp),
+        base: base_trajectory(&out.reference, stamp, world_frame),
+        path,
+        report: out.report,
+    })
+}
+
+/// Runs the node until `shutdown` is requested.
+pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
+    let (mut node, params) = Node::with_parameters::<RetargetParams>("retarget", args)?;
+    let output_dir = PathBuf::from(&params.output_dir);
+    std::fs::create_dir_all(&output_dir).map_err(|e| NodeError::OutputDir {
+        path: params.output_dir.clone(),
+        why: e.to_string(),
+    })?;
+    let retargeter = Retargeter::new(&RobotModel::digit(), params.config())?;
+    let sub = node.subscription::<HumanMotion>(HUMAN_MOTION_TOPIC, qos::reliable())?;
+    let joints_pub = node.publisher::<JointTrajectory>(REFERENCE_TOPIC, qos::latched())?;
+    let base_pub = node.publisher::<MultiDOFJointTrajectory>(BASE_TOPIC, qos::latched())?;
+    tracing::info!(node = node.fully_qualified_name(), output_dir = %output_dir.display(), "retarget ready");
+
+    // Solving runs on its own thread so the subscription keeps draining while a long clip
+    // is solved; clips queue in order.
+    let (clip_tx, clip_rx) = mpsc::channel::<HumanMotion>();
+    let (out_tx, out_rx) = mpsc::channel::<ClipOutput>();
+    let world_frame = params.world_frame.clone();
+    let worker_dir = output_dir.clone();
+    let worker = std::thread::Builder::new()
+        .name("retarget solver".into())
+        .spawn(move || {
+            for msg in clip_rx {
+                let prompt = msg.prompt.clone();
+                match handle_clip(&retargeter, &msg, &worker_dir, &world_frame) {
+                    Ok(out) => {
+                        if out_tx.send(out).is_err() {
+                            break;
+                        }
+                    }
+                    Err(e) => {
+                        tracing::error!(prompt = %prompt, "cannot retarget this human motion: {e}")
+                    }
+                }
+            }
+        })
+        .map_err(|e| NodeError::Runtime(RuntimeError::Dds(e.to_string())))?;
+
+    while !shutdown.is_requested() {
+        loop {
+            match sub.take() {
+                Ok(Some((msg, _))) => {
+                    tracing::info!(prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
+                    if clip_tx.send(msg).is_err() {
+                        break;
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    // A sample that does not deserialize is a bad input, not a reason to stop.
+                    tracing::error!("cannot read a /{HUMAN_MOTION_TOPIC} sample: {e:?}");
+                    break;
+                }
+            }
+        }
+        while let Ok(out) = out_rx.try_recv() {
+            let r = &out.report;
+            let log = format!(
+                "reference written to {} ({} frames, ee error mean {:.3} m / max {:.3} m, loop {:.1e} m, {:.0} frames/s)",
+                out.path.display(),
+                r.frames,
+                r.ee_error_mean_m,
+                r.ee_error_max_m,
+                r.loop_error_max_m,
+                r.frames_per_s
+            );
+            joints_pub
+                .publish(out.joints)
+                .map_err(|e| NodeError::Publish {
+                    topic: REFERENCE_TOPIC.into(),
+                    why: format!("{e:?}"),
+                })?;
+            base_pub.publish(out.base).map_err(|e| NodeError::Publish {
+                topic: BASE_TOPIC.into(),
+                why: format!("{e:?}"),
+            })?;
+            tracing::info!("{log}");
+        }
+        shutdown.sleep(Duration::from_millis(10));
+    }
+    drop(clip_tx);
+    let _ = worker.join();
+    Ok(())
+}

@@ -1,0 +1,79 @@
+//! The retarget node over DDS (inside a private network namespace): a HumanMotion in,
+//! the JointTrajectory and the base trajectory out, and the reference file written.
+
+use std::time::{Duration, Instant};
+
+use human_motion::corpus::Skill;
+use msgs::trajectory_msgs::{JointTrajectory, MultiDOFJointTrajectory};
+use msgs::wia_msgs::HumanMotion;
+use retarget::input::msg_from_motion;
+use retarget::skill_motion;
+use wia_runtime::shutdown::Shutdown;
+use wia_runtime::{Node, RosArgs, qos};
+
+const T: Duration = Duration::from_secs(60);
+
+wia_runtime::dds_test!(
+    fn node_turns_a_human_motion_into_a_reference_trajectory() {
+        let dir = tempfile::tempdir().unwrap();
+        let out_dir = dir.path().join("refs");
+        let line = [
+            "retarget",
+            "--ros-args",
+            "-p",
+            &format!("output_dir:={}", out_dir.display()),
+        ];
+        let (_, args) = RosArgs::split(line.map(String::from)).unwrap();
+        let shutdown = Shutdown::manual();
+        let stop = shutdown.clone();
+        let node_thread = std::thread::spawn(move || retarget::node::run(&args, &stop));
+
+        let mut node = Node::new("retarget_test", &RosArgs::default()).unwrap();
+        let motions = node
+            .publisher::<HumanMotion>("/human_motion", qos::reliable())
+            .unwrap();
+        let joints = node
+            .subscription::<JointTrajectory>("/reference_trajectory", qos::latched())
+            .unwrap();
+        let base = node
+            .subscription::<MultiDOFJointTrajectory>("/reference_base_trajectory", qos::latched())
+            .unwrap();
+        let mut bad = msg_from_motion(&skill_motion(Skill::Wave, 0), "broken");
+        bad.joint_names[0] = "tail".into();
+        let good = msg_from_motion(&skill_motion(Skill::Wave, 0), "wave hello");
+        let start = Instant::now();
+        let (mut got_j, mut got_b) = (None, None);
+        let mut last_pub = None::<Instant>;
+        while (got_j.is_none() || got_b.is_none()) && start.elapsed() < T {
+            // Volatile samples before discovery are lost: send again until answered (each
+            // resend is a new clip, so wait long enough for one to be solved).
+            if last_pub.is_none_or(|t| t.elapsed() > Duration::from_secs(3)) {
+                motions.publish(bad.clone()).unwrap();
+                motions.publish(good.clone()).unwrap();
+                last_pub = Some(Instant::now());
+            }
+            if got_j.is_none() {
+                got_j = joints.take().ok().flatten().map(|(m, _)| m);
+            }
+            if got_b.is_none() {
+                got_b = base.take().ok().flatten().map(|(m, _)| m);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        shutdown.request();
+        node_thread.join().unwrap().unwrap();
+        let j = got_j.expect("no /reference_trajectory");
+        let b = got_b.expect("no /reference_base_trajectory");
+        let file = out_dir.join("wave_hello.ref.json");
+        let reference = robot_model::reference::ReferenceMotion::load(&file).unwrap();
+        assert_eq!(j.joint_names, reference.joint_names);
+        assert_eq!(j.points.len(), reference.frames.len());
+        assert!(j.points.len() > 100);
+        assert_eq!(j.points[3].positions, reference.frames[3].q);
+        assert_eq!(b.joint_names, vec!["base".to_string()]);
+        assert_eq!(b.points.len(), j.points.len());
+        assert_eq!(reference.prompt.as_deref(), Some("wave hello"));
+        // The bad clip was refused without a file; the node kept running.
+        assert!(!out_dir.join("broken.ref.json").exists());
+    }
+);

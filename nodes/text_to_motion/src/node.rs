@@ -1,0 +1,242 @@
+//! The `text_to_motion` ROS 2 node (feature `node`): subscribes `motion_prompt`
+//! (std_msgs/String), generates on a worker thread (so the node keeps taking messages
+//! while a motion is generated), publishes `human_motion` (wia_msgs/HumanMotion) and
+//! writes each motion as `.npy` (float32 (frames, 22, 3), z up) in `output_dir`.
+//! Empty or whitespace prompts are rejected with an error; prompts longer than
+//! `max_prompt_tokens` are truncated with a warning.
+
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::Duration;
+
+use burn::tensor::Device;
+use human_motion::Motion;
+use human_motion::skeleton::JOINT_NAMES;
+use msgs::geometry_msgs::Point;
+use msgs::std_msgs;
+use msgs::wia_msgs::HumanMotion;
+use serde::{Deserialize, Serialize};
+use wia_runtime::shutdown::Shutdown;
+use wia_runtime::{Node, RosArgs, params::Parameters, qos};
+
+use crate::model::{GenerateOptions, T2m, default_model_dir};
+
+/// Parameters of the node (`--ros-args -p name:=value`, `params/text_to_motion.yaml`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TextToMotionParams {
+    /// Model directory ("" = the shipped `models/t2m`).
+    pub model_dir: String,
+    /// all-MiniLM-L6-v2 directory ("" = `$WIA_TEXT_ENCODER_DIR` or the cache).
+    pub text_encoder_dir: String,
+    /// Where motion files go.
+    pub output_dir: String,
+    /// Seed of the first generation (incremented per prompt).
+    pub seed: i64,
+    /// Motion length in seconds; 0 lets the model end the motion.
+    pub seconds: f64,
+    /// Sampling temperature.
+    pub temperature: f64,
+    /// Sampling top-k.
+    pub top_k: i64,
+    /// Longer prompts are cut to this many tokens (with a warning).
+    pub max_prompt_tokens: i64,
+}
+
+impl Default for TextToMotionParams {
+    fn default() -> Self {
+        TextToMotionParams {
+            model_dir: String::new(),
+            text_encoder_dir: String::new(),
+            output_dir: "/tmp/wia/motions".into(),
+            seed: 0,
+            seconds: 0.0,
+            temperature: 1.0,
+            top_k: 10,
+            max_prompt_tokens: 64,
+        }
+    }
+}
+
+impl Parameters for TextToMotionParams {
+    fn validate(&self) -> Result<(), String> {
+        if !(self.seconds >= 0.0 && self.seconds <= 10.0) {
+            return Err(format!("seconds must be in [0, 10], got {}", self.seconds));
+        }
+        if !(self.temperature > 0.0) {
+            return Err(format!("temperature must be > 0, got {}", self.temperature));
+        }
+        if self.top_k < 0 {
+            return Err(format!("top_k must be ≥ 0, got {}", self.top_k));
+        }
+        if self.max_prompt_tokens < 3 {
+            return Err(format!(
+                "max_prompt_tokens must be ≥ 3, got {}",
+                self.max_prompt_tokens
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Errors of the node.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// DDS, names, parameters.
+    #[error(transparent)]
+    Runtime(#[from] wia_runtime::RuntimeError),
+    /// The model could not be loaded.
+    #[error("loading the model: {0}")]
+    Model(#[from] crate::Error),
+    /// Publishing failed.
+    #[error("publishing {0}: {1}")]
+    Publish(&'static str, String),
+}
+
+/// Rejects empty prompts; returns the trimmed prompt.
+pub fn check_prompt(prompt: &str) -> Result<&str, crate::Error> {
+    let p = prompt.trim();
+    if p.is_empty() {
+        Err(crate::Error::InvalidPrompt(
+            "empty or whitespace-only prompt on motion_prompt; send a description such as \"a person waves with the right hand\"".into(),
+        ))
+    } else {
+        Ok(p)
+    }
+}
+
+/// The message for a motion.
+pub fn to_message(prompt: &str, motion: &Motion) -> HumanMotion {
+    HumanMotion {
+        header: std_msgs::Header {
+            stamp: msgs::builtin_interfaces::Time::now(),
+            frame_id: "world".into(),
+        },
+        prompt: prompt.into(),
+        fps: motion.fps,
+        frame_count: motion.num_frames() as u32,
+        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        positions: motion
+            .frames
+            .iter()
+            .flat_map(|f| {
+                f.iter().map(|p| Point {
+                    x: p[0] as f64,
+                    y: p[1] as f64,
+                    z: p[2] as f64,
+                })
+            })
+            .collect(),
+    }
+}
+
+struct Job {
+    prompt: String,
+    seed: u64,
+    index: usize,
+}
+
+type Done = Result<(String, Motion, PathBuf, f64), String>;
+
+/// Runs the node until `shutdown`.
+pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
+    let (mut node, p): (Node, TextToMotionParams) = Node::with_parameters("text_to_motion", args)?;
+    let prompts = node.subscription::<std_msgs::String>("motion_prompt", qos::reliable())?;
+    let out = node.publisher::<HumanMotion>("human_motion", qos::reliable())?;
+    let model_dir = if p.model_dir.is_empty() {
+        default_model_dir()
+    } else {
+        PathBuf::from(&p.model_dir)
+    };
+    let text_dir = if p.text_encoder_dir.is_empty() {
+        crate::text::default_dir()
+    } else {
+        PathBuf::from(&p.text_encoder_dir)
+    };
+    // Load before serving so a missing model is a start-up error, not a silent node.
+    let t2m = T2m::load(&model_dir, &text_dir, &Device::flex())?;
+    let out_dir = PathBuf::from(&p.output_dir);
+    let (job_tx, job_rx) = mpsc::channel::<Job>();
+    let (done_tx, done_rx) = mpsc::channel::<Done>();
+    let params = p.clone();
+    let worker = std::thread::Builder::new()
+        .name("t2m worker".into())
+        .spawn(move || {
+            for job in job_rx {
+                let r = generate(&t2m, &params, &out_dir, job);
+                if done_tx.send(r).is_err() {
+                    break;
+                }
+            }
+        })
+        .map_err(|e| wia_runtime::RuntimeError::Dds(e.to_string()))?;
+    tracing::info!(node = node.fully_qualified_name(), model = %model_dir.display(), "text_to_motion running");
+    let mut index = 0usize;
+    while !shutdown.is_requested() {
+        loop {
+            match prompts.take() {
+                Ok(Some((msg, _))) => match check_prompt(&msg.data) {
+                    Ok(prompt) => {
+                        tracing::info!(prompt, "prompt queued");
+                        let _ = job_tx.send(Job {
+                            prompt: prompt.to_string(),
+                            seed: p.seed as u64 + index as u64,
+                            index,
+                        });
+                        index += 1;
+                    }
+                    Err(e) => tracing::error!("rejected prompt: {e}"),
+                },
+                Ok(None) => break,
+                Err(e) => {
+                    tracing::error!("reading motion_prompt: {e:?}");
+                    break;
+                }
+            }
+        }
+        while let Ok(done) = done_rx.try_recv() {
+            match done {
+                Ok((prompt, motion, path, ms)) => {
+                    out.publish(to_message(&prompt, &motion))
+                        .map_err(|e| NodeError::Publish("human_motion", format!("{e:?}")))?;
+                    tracing::info!(prompt, frames = motion.num_frames(), ms, file = %path.display(), "motion published");
+                }
+                Err(e) => tracing::error!("generation failed: {e}"),
+            }
+        }
+        shutdown.sleep(Duration::from_millis(10));
+    }
+    drop(job_tx);
+    let _ = worker.join();
+    Ok(())
+}
+
+fn generate(t2m: &T2m, p: &TextToMotionParams, out_dir: &std::path::Path, job: Job) -> Done {
+    let max = p.max_prompt_tokens as usize;
+    let (prompt, cut) = t2m
+        .text
+        .truncate(&job.prompt, max)
+        .map_err(|e| e.to_string())?;
+    if cut {
+        tracing::warn!(
+            tokens = max,
+            kept = prompt,
+            "prompt longer than max_prompt_tokens; truncated"
+        );
+    }
+    let g = t2m
+        .generate(
+            prompt,
+            &GenerateOptions {
+                seed: job.seed,
+                seconds: (p.seconds > 0.0).then_some(p.seconds as f32),
+                temperature: p.temperature as f32,
+                top_k: p.top_k as usize,
+            },
+        )
+        .map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let path = out_dir.join(format!("motion_{:04}.npy", job.index));
+    g.motion.save_npy(&path).map_err(|e| e.to_string())?;
+    Ok((prompt.to_string(), g.motion.clone(), path, g.total_ms()))
+}

@@ -1,0 +1,75 @@
+//! The text_to_motion node over DDS, inside a private network namespace: a prompt on
+//! `motion_prompt` yields a `human_motion` message and a motion file; an empty prompt
+//! is rejected (no message) without stopping the node. Needs the shipped model and the
+//! text encoder (scripts/setup-test-env.sh).
+
+use std::time::{Duration, Instant};
+
+use msgs::std_msgs;
+use msgs::wia_msgs::HumanMotion;
+use wia_runtime::shutdown::Shutdown;
+use wia_runtime::{Node, RosArgs, qos};
+
+wia_runtime::dds_test!(
+    fn prompt_in_motion_out() {
+        let out = tempfile::tempdir().unwrap();
+        let shutdown = Shutdown::manual();
+        let node_shutdown = shutdown.clone();
+        let out_dir = out.path().display().to_string();
+        let node = std::thread::spawn(move || {
+            let (_, args) = RosArgs::split([
+                "text_to_motion".to_string(),
+                "--ros-args".into(),
+                "-p".into(),
+                format!("output_dir:={out_dir}"),
+                "-p".into(),
+                "seconds:=2.0".into(),
+            ])
+            .unwrap();
+            text_to_motion::node::run(&args, &node_shutdown)
+        });
+        let mut peer = Node::new("peer", &RosArgs::default()).unwrap();
+        let motions = peer
+            .subscription::<HumanMotion>("human_motion", qos::reliable())
+            .unwrap();
+        let prompts = peer
+            .publisher::<std_msgs::String>("motion_prompt", qos::reliable())
+            .unwrap();
+        let deadline = Instant::now() + Duration::from_secs(60);
+        let mut got: Option<HumanMotion> = None;
+        let mut sent_at: Option<Instant> = None;
+        while Instant::now() < deadline && got.is_none() {
+            if node.is_finished() {
+                break;
+            }
+            // Re-sent until matched (volatile QoS drops what precedes matching); an empty
+            // prompt first, which the node must reject without publishing.
+            if sent_at.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
+                prompts
+                    .publish(std_msgs::String { data: "   ".into() })
+                    .unwrap();
+                prompts
+                    .publish(std_msgs::String {
+                        data: "a person waves with the right hand".into(),
+                    })
+                    .unwrap();
+                sent_at = Some(Instant::now());
+            }
+            if let Ok(Some((m, _))) = motions.take() {
+                got = Some(m);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        shutdown.request();
+        let result = node.join().unwrap();
+        result.expect("node ran");
+        let m = got.expect("no human_motion received");
+        assert_eq!(m.prompt, "a person waves with the right hand");
+        assert_eq!(m.joint_names.len(), 22);
+        assert_eq!(m.frame_count, 40, "2 s at 20 fps");
+        assert_eq!(m.positions.len(), 40 * 22);
+        assert!((m.fps - 20.0).abs() < 1e-6);
+        let files: Vec<_> = std::fs::read_dir(out.path()).unwrap().collect();
+        assert!(!files.is_empty(), "no motion file written");
+    }
+);

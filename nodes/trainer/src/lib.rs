@@ -1,0 +1,26 @@
+//! `trainer`: motion-imitation training for Digit — PPO with Adversarial Motion Priors in
+//! burn (flex CPU backend), over `digit_sim`'s vectorised environments.
+//!
+//! Layout (as rsl_rl / MimicKit): [`env`] (imitation environment: reference-state
+//! initialisation, early termination, actions → PD targets), [`networks`] (actor-critic,
+//! discriminator), [`storage`] (rollouts, GAE), [`ppo`], [`amp`] (discriminator objective,
+//! gradient penalty, style reward), [`normalizer`], [`checkpoint`], [`runner`] (the loop),
+//! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`] and [`skills`] (the skill
+//! library), [`reference`] (prepared reference motions and the raise-hand generator).
+
+pub mod amp;
+pub mod checkpoint;
+pub mod env;
+pub mod error;
+pub mod eval;
+pub mod log;
+pub mod networks;
+pub mod normalizer;
+pub mod ppo;
+pub mod reference;
+pub mod runner;
+pub mod skills;
+pub mod storage;
+
+pub use error::{Result, TrainError};
+pub use runner::{TrainConfig, Trainer};

@@ -1,0 +1,512 @@
+//! The training loop: rollouts on the imitation environment, style rewards from the
+//! discriminator, GAE, PPO and discriminator updates, logs and periodic checkpoints.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::tensor::Device;
+use digit_sim::{SimConfig, SimShared};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot_model::RobotModel;
+use serde::{Deserialize, Serialize};
+
+use crate::amp::{Amp, AmpConfig};
+use crate::checkpoint::{self, Manifest, RngState, TrainState};
+use crate::env::{ImitationConfig, ImitationEnv};
+use crate::error::{Result, TrainError};
+use crate::networks::{tensor2, to_vec};
+use crate::normalizer::Normalizer;
+use crate::ppo::{Ppo, PpoConfig};
+use crate::reference::PreparedReference;
+use crate::storage::RolloutStorage;
+
+/// Everything that defines a training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrainConfig {
+    /// Parallel environments.
+    pub envs: usize,
+    /// Rollout length per environment and iteration.
+    pub rollout: usize,
+    /// Environment-step budget.
+    pub total_steps: u64,
+    /// Seed of networks, sampling and environments.
+    pub seed: u64,
+    /// Simulation worker threads.
+    pub threads: usize,
+    /// Seconds between checkpoints.
+    pub checkpoint_every_s: f64,
+    /// Imitation task.
+    pub imitation: ImitationConfig,
+    /// Learner.
+    pub ppo: PpoConfig,
+    /// Discriminator.
+    pub amp: AmpConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            envs: 32,
+            rollout: 32,
+            total_steps: 1_000_000,
+            seed: 1,
+            threads: 2,
+            checkpoint_every_s: 60.0,
+            imitation: ImitationConfig::default(),
+            ppo: PpoConfig::default(),
+            amp: AmpConfig::default(),
+        }
+    }
+}
+
+/// Metrics of one iteration (one CSV row).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct IterationMetrics {
+    /// Iteration number (1-based).
+    pub iteration: u64,
+    /// Environment steps so far.
+    pub steps: u64,
+    /// Wall time so far (s).
+    pub wall_s: f64,
+    /// Collection speed (env steps per second of rollout time).
+    pub collect_steps_per_s: f64,
+    /// Learner speed (samples × epochs per second of PPO time).
+    pub learn_samples_per_s: f64,
+    /// Rollout time (s).
+    pub collect_s: f64,
+    /// PPO time (s).
+    pub learn_s: f64,
+    /// Discriminator time (s), style rewards included.
+    pub disc_s: f64,
+    /// Episodes finished in this iteration.
+    pub episodes: usize,
+    /// Mean length of those episodes (s).
+    pub mean_episode_len_s: f64,
+    /// Fraction of those that fell.
+    pub fall_frac: f64,
+    /// Mean style reward per step.
+    pub style_reward: f64,
+    /// Mean task reward per step.
+    pub task_reward: f64,
+    /// Mean D on reference transitions.
+    pub d_ref: f64,
+    /// Mean D on policy transitions.
+    pub d_pol: f64,
+    /// Discriminator LSQ loss.
+    pub disc_loss: f64,
+    /// Gradient penalty.
+    pub grad_penalty: f64,
+    /// Value loss.
+    pub value_loss: f64,
+    /// Surrogate loss.
+    pub surrogate: f64,
+    /// Approximate KL.
+    pub kl: f64,
+    /// Learning rate.
+    pub lr: f64,
+    /// Mean action std.
+    pub action_std: f64,
+}
+
+/// The simulation settings training and evaluation use for an episode length.
+pub fn sim_config(episode_s: f64) -> SimConfig {
+    let mut c = SimConfig::default();
+    c.termination.max_episode_steps =
+        (episode_s / (c.dt * c.control_decimation as f64)).round() as usize;
+    c
+}
+
+/// Standard normal draw (Box–Muller).
+pub fn normal(rng: &mut ChaCha8Rng) -> f32 {
+    let u1: f64 = rng.random::<f64>().max(1e-12);
+    let u2: f64 = rng.random();
+    ((-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()) as f32
+}
+
+/// A training run.
+pub struct Trainer {
+    /// Settings.
+    pub cfg: TrainConfig,
+    /// Environments.
+    pub env: ImitationEnv,
+    /// Learner.
+    pub ppo: Ppo,
+    /// Discriminator.
+    pub amp: Amp,
+    /// Policy observation normaliser.
+    pub obs_norm: Normalizer,
+    /// Learner generator (sampling, minibatches).
+    pub rng: ChaCha8Rng,
+    /// Run directory.
+    pub run_dir: PathBuf,
+    /// Manifest (history, counters).
+    pub manifest: Manifest,
+    storage: RolloutStorage,
+    last_checkpoint: Instant,
+    /// Where the last checkpoint went.
+    pub last_checkpoint_dir: Option<PathBuf>,
+}
+
+impl Trainer {
+    /// Starts or resumes a run. An existing `run_dir` with checkpoints resumes (its config
+    /// wins, except `total_steps`); otherwise `init` warm-starts from a checkpoint (weights and
+    /// normalisers, fresh optimisers), or training starts from scratch.
+    pub fn new(
+        mut cfg: TrainConfig,
+        reference: PreparedReference,
+        reference_path: &str,
+        run_dir: &Path,
+        init: Option<&Path>,
+        name: &str,
+    ) -> Result<Self> {
+        let resume = checkpoint::resolve(run_dir).ok();
+        let loaded = match &resume {
+            Some(dir) => Some(checkpoint::load(dir)?),
+            None => None,
+        };
+        if let Some(l) = &loaded {
+            let budget = cfg.total_steps;
+            cfg = l.manifest.config.clone();
+            cfg.total_steps = budget.max(cfg.total_steps);
+            if l.manifest.reference_sha256 != reference.sha256 {
+                return Err(TrainError::Config(format!(
+                    "{} was trained on another reference motion (sha256 {}), not {}",
+                    run_dir.display(),
+                    l.manifest.reference_sha256,
+                    reference.sha256
+                )));
+            }
+        }
+        let device = Device::flex().autodiff();
+        device.seed(cfg.seed);
+        let model = RobotModel::digit();
+        let shared = SimShared::new(model, sim_config(cfg.imitation.episode_s))?;
+        let env_seed = loaded
+            .as_ref()
+            .map(|l| l.state.env_seed)
+            .unwrap_or(cfg.seed);
+        let env = ImitationEnv::new(
+            shared.clone(),
+            reference.clone(),
+            cfg.imitation.clone(),
+            cfg.envs,
+            env_seed,
+            cfg.threads,
+        )?;
+        let (od, ad, sd) = (env.policy_obs_dim(), env.action_dim(), env.state_dim());
+        let mut ppo = Ppo::new(od, ad, cfg.ppo.clone(), &device);
+        let mut amp = Amp::new(sd, cfg.amp.clone(), &device);
+        let mut obs_norm = Normalizer::new(od);
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0xA11CE);
+        let mut manifest = Manifest {
+            name: name.to_owned(),
+            prompt: reference.motion.prompt.clone(),
+            robot: shared.model.name().to_owned(),
+            reference: reference_path.to_owned(),
+            reference_sha256: reference.sha256.clone(),
+            steps: 0,
+            iterations: 0,
+            wall_s: 0.0,
+            parent: None,
+            history: Vec::new(),
+            eval: None,
+            config: cfg.clone(),
+        };
+        if let Some(l) = loaded {
+            checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, true)?;
+            restore_state(
+                &l.state,
+                &mut ppo,
+                &mut amp,
+                &mut obs_norm,
+                &mut rng,
+                &l.dir,
+            )?;
+            manifest = l.manifest;
+            manifest.config = cfg.clone();
+            tracing::info!(dir = %l.dir.display(), steps = manifest.steps, "resuming");
+        } else if let Some(init) = init {
+            let l = checkpoint::load(init)?;
+            checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, false)?;
+            obs_norm = l.state.obs_norm.clone();
+            amp.norm = l.state.disc_norm.clone();
+            check_dims(&obs_norm, od, &l.dir)?;
+            manifest.parent = Some(l.dir.display().to_string());
+            tracing::info!(parent = %l.dir.display(), "warm start (weights and normalisers, fresh optimisers)");
+        }
+        std::fs::create_dir_all(run_dir).map_err(crate::error::io_err(run_dir))?;
+        let storage = RolloutStorage::new(cfg.envs, od, ad);
+        Ok(Self {
+            cfg,
+            env,
+            ppo,
+            amp,
+            obs_norm,
+            rng,
+            run_dir: run_dir.to_path_buf(),
+            manifest,
+            storage,
+            last_checkpoint: Instant::now(),
+            last_checkpoint_dir: None,
+        })
+    }
+
+    /// Environment steps so far.
+    pub fn steps(&self) -> u64 {
+        self.manifest.steps
+    }
+
+    /// The training state to checkpoint.
+    pub fn state(&self) -> TrainState {
+        TrainState {
+            obs_norm: self.obs_norm.clone(),
+            disc_norm: self.amp.norm.clone(),
+            rng: RngState::capture(&self.rng),
+            lr: self.ppo.lr,
+            env_seed: self
+                .cfg
+                .seed
+                .wrapping_add(self.manifest.iterations.wrapping_mul(7919)),
+        }
+    }
+
+    /// Writes a checkpoint, the CSV-independent curve PNG, and returns its directory.
+    pub fn checkpoint(&mut self) -> Result<PathBuf> {
+        let dir = checkpoint::save(
+            &self.run_dir,
+            &self.manifest,
+            &self.state(),
+            &self.ppo,
+            &self.amp,
+            2,
+        )?;
+        crate::log::plot(
+            &self.run_dir.join("reward_curve.png"),
+            &self.manifest.history,
+            self.cfg.imitation.episode_s,
+        )?;
+        self.last_checkpoint = Instant::now();
+        self.last_checkpoint_dir = Some(dir.clone());
+        Ok(dir)
+    }
+
+    /// One iteration: rollout, rewards, PPO update, discriminator update.
+    pub fn iterate(&mut self) -> Result<IterationMetrics> {
+        let t0 = Instant::now();
+        let (n, t_len) = (self.cfg.envs, self.cfg.rollout);
+        let (od, ad, sd) = (
+            self.env.policy_obs_dim(),
+            self.env.action_dim(),
+            self.env.state_dim(),
+        );
+        let infer = self.ppo.model.valid();
+        let dev = self.ppo.device.clone().inner();
+        let std = infer.std();
+        let log_std: Vec<f32> = std.iter().map(|s| s.ln()).collect();
+        let lp_const: f32 =
+            log_std.iter().sum::<f32>() + 0.5 * ad as f32 * (2.0 * std::f32::consts::PI).ln();
+        self.storage.clear();
+        let mut raw = Vec::new();
+        let mut norm = Vec::new();
+        let mut pol_s = Vec::with_capacity(n * t_len * sd);
+        let mut pol_next = Vec::with_capacity(n * t_len * sd);
+        let mut task = Vec::with_capacity(n * t_len);
+        let mut trunc_rows: Vec<usize> = Vec::new();
+        let mut trunc_obs: Vec<f32> = Vec::new();
+        let mut actions = vec![0.0f32; n * ad];
+        let mut sim_s = 0.0;
+        for t in 0..t_len {
+            self.env.policy_obs(&mut raw);
+            self.obs_norm.update(&raw);
+            self.obs_norm.normalize(&raw, &mut norm);
+            let mu = to_vec(infer.mean(tensor2(&norm, n, od, &dev)));
+            for i in 0..n * ad {
+                let eps = normal(&mut self.rng);
+                actions[i] = mu[i] + std[i % ad] * eps;
+            }
+            for e in 0..n {
+                let mut q = 0.0;
+                for k in 0..ad {
+                    let z = (actions[e * ad + k] - mu[e * ad + k]) / std[k];
+                    q += z * z;
+                }
+                self.storage.log_probs.push(-0.5 * q - lp_const);
+            }
+            self.storage.obs.extend_from_slice(&norm);
+            self.storage.actions.extend_from_slice(&actions);
+            self.storage.means.extend_from_slice(&mu);
+            let ts = Instant::now();
+            self.env.step(&actions)?;
+            sim_s += ts.elapsed().as_secs_f64();
+            let step = self.env.batch.last();
+            pol_s.extend_from_slice(&self.env.prev_obs);
+            pol_next.extend_from_slice(&step.terminal_observations);
+            task.extend(step.rewards.iter().map(|&r| r as f32));
+            self.storage.dones.extend_from_slice(&step.done);
+            if step.truncated.iter().any(|&x| x) {
+                let mut tobs = Vec::new();
+                self.env.terminal_policy_obs(&mut tobs);
+                let mut tn = Vec::new();
+                self.obs_norm.normalize(&tobs, &mut tn);
+                for e in 0..n {
+                    if step.truncated[e] {
+                        trunc_rows.push(t * n + e);
+                        trunc_obs.extend_from_slice(&tn[e * od..(e + 1) * od]);
+                    }
+                }
+            }
+        }
+        self.env.policy_obs(&mut raw);
+        self.obs_norm.normalize(&raw, &mut norm);
+        let last_values = to_vec(infer.value(tensor2(&norm, n, od, &dev)));
+        let values = to_vec(infer.value(tensor2(&self.storage.obs, n * t_len, od, &dev)));
+        let collect_s = t0.elapsed().as_secs_f64();
+        // Rewards: style (discriminator) and task, and the time-out bootstrap.
+        let td = Instant::now();
+        let (style, dvals) = if self.cfg.imitation.style_weight > 0.0 {
+            self.amp.style_rewards(&pol_s, &pol_next)
+        } else {
+            (vec![0.0; n * t_len], vec![0.0; n * t_len])
+        };
+        let (ws, wt) = (
+            self.cfg.imitation.style_weight as f32,
+            self.cfg.imitation.task_weight as f32,
+        );
+        self.storage.rewards = style
+            .iter()
+            .zip(&task)
+            .map(|(s, t)| ws * s + wt * t)
+            .collect();
+        if !trunc_rows.is_empty() {
+            let tv = to_vec(infer.value(tensor2(&trunc_obs, trunc_rows.len(), od, &dev)));
+            for (k, &i) in trunc_rows.iter().enumerate() {
+                self.storage.rewards[i] += self.cfg.ppo.gamma * tv[k];
+            }
+        }
+        self.storage.values = values;
+        let style_s = td.elapsed().as_secs_f64();
+        self.storage
+            .compute_returns(&last_values, self.cfg.ppo.gamma, self.cfg.ppo.lambda);
+        let tl = Instant::now();
+        let ps = self.ppo.update(&self.storage, &mut self.rng);
+        let learn_s = tl.elapsed().as_secs_f64();
+        let ta = Instant::now();
+        let amp_stats = if self.cfg.imitation.style_weight > 0.0 {
+            self.amp.update(
+                &pol_s,
+                &pol_next,
+                &self.env.reference.observations,
+                &mut self.rng,
+            )
+        } else {
+            Default::default()
+        };
+        let disc_s = ta.elapsed().as_secs_f64() + style_s;
+        if !ps.value_loss.is_finite() || !ps.surrogate.is_finite() {
+            return Err(TrainError::Diverged(format!("PPO losses {ps:?}")));
+        }
+        let finished = self.env.take_finished();
+        let ctrl_dt = self.env.shared.config.dt * self.env.shared.config.control_decimation as f64;
+        let samples = (n * t_len) as f64;
+        self.manifest.steps += (n * t_len) as u64;
+        self.manifest.iterations += 1;
+        let wall = t0.elapsed().as_secs_f64();
+        self.manifest.wall_s += wall;
+        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+        let m = IterationMetrics {
+            iteration: self.manifest.iterations,
+            steps: self.manifest.steps,
+            wall_s: self.manifest.wall_s,
+            collect_steps_per_s: samples / collect_s,
+            learn_samples_per_s: samples * self.cfg.ppo.epochs as f64 / learn_s,
+            collect_s,
+            learn_s,
+            disc_s,
+            episodes: finished.len(),
+            mean_episode_len_s: if finished.is_empty() {
+                0.0
+            } else {
+                finished.iter().map(|e| e.steps as f64).sum::<f64>() * ctrl_dt
+                    / finished.len() as f64
+            },
+            fall_frac: finished.iter().filter(|e| e.fell).count() as f64
+                / finished.len().max(1) as f64,
+            style_reward: mean(&style),
+            task_reward: mean(&task),
+            d_ref: amp_stats.d_ref as f64,
+            d_pol: mean(&dvals),
+            disc_loss: amp_stats.loss as f64,
+            grad_penalty: amp_stats.grad_penalty as f64,
+            value_loss: ps.value_loss as f64,
+            surrogate: ps.surrogate as f64,
+            kl: ps.kl as f64,
+            lr: ps.lr,
+            action_std: ps.action_std as f64,
+        };
+        tracing::debug!(sim_s, "iteration {}", m.iteration);
+        crate::log::append_csv(&self.run_dir.join("progress.csv"), &m)?;
+        self.manifest.history.push(m.clone());
+        Ok(m)
+    }
+
+    /// Trains until the step budget; checkpoints periodically and at the end.
+    pub fn train(&mut self, quiet: bool) -> Result<PathBuf> {
+        let pb = crate::log::progress_bar(self.cfg.total_steps, self.manifest.steps, quiet);
+        while self.manifest.steps < self.cfg.total_steps {
+            let m = self.iterate()?;
+            pb.set_position(m.steps);
+            pb.set_message(format!(
+                "len {:.1}s fall {:.2} style {:.3} task {:.3}",
+                m.mean_episode_len_s, m.fall_frac, m.style_reward, m.task_reward
+            ));
+            if self.last_checkpoint.elapsed().as_secs_f64() >= self.cfg.checkpoint_every_s {
+                self.checkpoint()?;
+            }
+        }
+        pb.finish();
+        self.checkpoint()
+    }
+}
+
+fn check_dims(norm: &Normalizer, od: usize, dir: &Path) -> Result<()> {
+    if norm.dim() != od {
+        return Err(TrainError::Checkpoint {
+            path: dir.display().to_string(),
+            why: format!(
+                "observation normaliser has {} dims, the environment {od}",
+                norm.dim()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Restores normalisers, generator and learning rate from a checkpoint's state.
+pub fn restore_state(
+    st: &TrainState,
+    ppo: &mut Ppo,
+    amp: &mut Amp,
+    obs_norm: &mut Normalizer,
+    rng: &mut ChaCha8Rng,
+    dir: &Path,
+) -> Result<()> {
+    check_dims(&st.obs_norm, obs_norm.dim(), dir)?;
+    *obs_norm = st.obs_norm.clone();
+    amp.norm = st.disc_norm.clone();
+    ppo.lr = st.lr;
+    *rng = st.rng.restore().ok_or_else(|| TrainError::Checkpoint {
+        path: dir.display().to_string(),
+        why: "bad generator state".into(),
+    })?;
+    Ok(())
+}
+
+/// The shared simulation for a config (evaluation uses it too).
+pub fn shared_for(cfg: &TrainConfig, episode_s: f64) -> Result<Arc<SimShared>> {
+    let _ = cfg;
+    Ok(SimShared::new(RobotModel::digit(), sim_config(episode_s))?)
+}

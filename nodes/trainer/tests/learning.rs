@@ -1,0 +1,218 @@
+//! Learner-level tests: checkpoint resume gives the same next update, warm start copies
+//! weights with a fresh optimiser, corrupt checkpoints are refused, and PPO learns an easy
+//! task (so these tests can fail when the learner is broken).
+
+use burn::module::Module;
+use burn::tensor::Device;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use trainer::amp::{Amp, AmpConfig};
+use trainer::checkpoint::{self, Manifest, RngState, TrainState};
+use trainer::networks::{tensor2, to_vec};
+use trainer::normalizer::Normalizer;
+use trainer::ppo::{Ppo, PpoConfig};
+use trainer::runner::{TrainConfig, normal};
+use trainer::storage::RolloutStorage;
+
+const OBS: usize = 3;
+const ACT: usize = 2;
+
+fn small() -> PpoConfig {
+    PpoConfig {
+        hidden: vec![16, 16],
+        init_std: 0.5,
+        lr: 3e-3,
+        desired_kl: None,
+        epochs: 4,
+        minibatches: 4,
+        ..Default::default()
+    }
+}
+
+/// Easy task: one-step episodes, reward −‖a − (o₀, −o₁)‖².
+fn target(o: &[f32]) -> [f32; 2] {
+    [o[0], -o[1]]
+}
+
+fn rollout(ppo: &Ppo, rng: &mut ChaCha8Rng, n: usize) -> (RolloutStorage, f32) {
+    let mut st = RolloutStorage::new(n, OBS, ACT);
+    let dev = ppo.device.clone().inner();
+    let m = ppo.model.valid();
+    let std = m.std();
+    let obs: Vec<f32> = (0..n * OBS).map(|_| normal(rng).clamp(-2.0, 2.0)).collect();
+    let mu = to_vec(m.mean(tensor2(&obs, n, OBS, &dev)));
+    let mut mean_r = 0.0;
+    for e in 0..n {
+        let t = target(&obs[e * OBS..]);
+        let mut r = 0.0;
+        let mut q = 0.0;
+        for k in 0..ACT {
+            let a = mu[e * ACT + k] + std[k] * normal(rng);
+            st.actions.push(a);
+            r -= (a - t[k]).powi(2);
+            let z = (a - mu[e * ACT + k]) / std[k];
+            q += -0.5 * z * z - std[k].ln() - 0.5 * (2.0 * std::f32::consts::PI).ln();
+        }
+        st.log_probs.push(q);
+        st.rewards.push(r);
+        st.dones.push(true);
+        mean_r += r / n as f32;
+    }
+    st.obs = obs;
+    st.means = mu;
+    st.values = to_vec(m.value(tensor2(&st.obs, n, OBS, &dev)));
+    st.compute_returns(&vec![0.0; n], 0.99, 0.95);
+    (st, mean_r)
+}
+
+fn params(p: &Ppo) -> Vec<f32> {
+    let mut v = to_vec(p.model.actor.layers[0].weight.val());
+    v.extend(to_vec(p.model.critic.layers[1].weight.val()));
+    v.extend(to_vec(p.model.log_std.val()));
+    v
+}
+
+#[test]
+fn ppo_learns_an_easy_task() {
+    let dev = Device::flex().autodiff();
+    dev.seed(7);
+    let mut ppo = Ppo::new(OBS, ACT, small(), &dev);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (_, first) = rollout(&ppo, &mut rng, 256);
+    let mut last = first;
+    for _ in 0..60 {
+        let (st, r) = rollout(&ppo, &mut rng, 256);
+        ppo.update(&st, &mut rng);
+        last = r;
+    }
+    // Initial mean reward is about −(‖target‖² + 2·0.25) ≈ −2.5; a learner must get most of it.
+    assert!(last > 0.3 * first, "reward {first:.3} -> {last:.3}");
+}
+
+fn manifest() -> Manifest {
+    Manifest {
+        name: "t".into(),
+        prompt: None,
+        robot: "digit".into(),
+        reference: "r".into(),
+        reference_sha256: "0".into(),
+        steps: 1,
+        iterations: 1,
+        wall_s: 0.0,
+        parent: None,
+        history: vec![],
+        eval: None,
+        config: TrainConfig::default(),
+    }
+}
+
+fn state(rng: &ChaCha8Rng, lr: f64) -> TrainState {
+    TrainState {
+        obs_norm: Normalizer::new(OBS),
+        disc_norm: Normalizer::new(OBS),
+        rng: RngState::capture(rng),
+        lr,
+        env_seed: 1,
+    }
+}
+
+fn amp(dev: &Device) -> Amp {
+    Amp::new(
+        OBS,
+        AmpConfig {
+            hidden: vec![8],
+            ..Default::default()
+        },
+        dev,
+    )
+}
+
+#[test]
+fn resume_gives_the_same_next_update_and_warm_start_resets_the_optimiser() {
+    let dev = Device::flex().autodiff();
+    dev.seed(11);
+    let mut a = Ppo::new(OBS, ACT, small(), &dev);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (st, _) = rollout(&a, &mut rng, 64);
+    a.update(&st, &mut rng);
+    let amp_a = amp(&dev);
+    let dir = tempfile::tempdir().unwrap();
+    let ck = checkpoint::save(dir.path(), &manifest(), &state(&rng, a.lr), &a, &amp_a, 2).unwrap();
+    // Resume into freshly initialised networks (other weights, other parameter ids).
+    let mut b = Ppo::new(OBS, ACT, small(), &dev);
+    let mut amp_b = amp(&dev);
+    assert_ne!(params(&a), params(&b));
+    let loaded = checkpoint::load(dir.path()).unwrap();
+    assert_eq!(loaded.dir, ck);
+    checkpoint::load_networks(&loaded.dir, &mut b, &mut amp_b, true).unwrap();
+    let mut rng_b = loaded.state.rng.restore().unwrap();
+    assert_eq!(params(&a), params(&b));
+    // Warm start: same weights, fresh optimiser.
+    let mut w = Ppo::new(OBS, ACT, small(), &dev);
+    let mut amp_w = amp(&dev);
+    checkpoint::load_networks(&loaded.dir, &mut w, &mut amp_w, false).unwrap();
+    assert_eq!(params(&a), params(&w));
+    let mut rng_w = rng_b.clone();
+    // The same next update.
+    let (st2, _) = rollout(&a, &mut rng, 64);
+    let (st2b, _) = rollout(&b, &mut rng_b, 64);
+    let (st2w, _) = rollout(&w, &mut rng_w, 64);
+    assert_eq!(st2.actions, st2b.actions);
+    a.update(&st2, &mut rng);
+    b.update(&st2b, &mut rng_b);
+    w.update(&st2w, &mut rng_w);
+    let (pa, pb, pw) = (params(&a), params(&b), params(&w));
+    let diff = pa
+        .iter()
+        .zip(&pb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(diff < 1e-6, "resumed update differs by {diff}");
+    // Adam's first step from fresh moments moves every weight by about lr; the resumed one
+    // does not, so the warm-started update must differ.
+    let diff_w = pa
+        .iter()
+        .zip(&pw)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(diff_w > 1e-5, "warm start kept the optimiser state");
+}
+
+#[test]
+fn corrupt_checkpoints_are_refused_with_a_reason() {
+    let dev = Device::flex().autodiff();
+    let a = Ppo::new(OBS, ACT, small(), &dev);
+    let amp_a = amp(&dev);
+    let rng = ChaCha8Rng::seed_from_u64(5);
+    let dir = tempfile::tempdir().unwrap();
+    let ck = checkpoint::save(dir.path(), &manifest(), &state(&rng, 1e-3), &a, &amp_a, 2).unwrap();
+    // Truncated weights.
+    let p = ck.join(checkpoint::POLICY);
+    let bytes = std::fs::read(&p).unwrap();
+    std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+    let mut b = Ppo::new(OBS, ACT, small(), &dev);
+    let mut amp_b = amp(&dev);
+    let err = checkpoint::load_networks(&ck, &mut b, &mut amp_b, true)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("policy.bpk"), "{err}");
+    // Networks of another size.
+    std::fs::write(&p, &bytes).unwrap();
+    let mut big = Ppo::new(
+        OBS,
+        ACT,
+        PpoConfig {
+            hidden: vec![32, 32],
+            ..small()
+        },
+        &dev,
+    );
+    assert!(checkpoint::load_networks(&ck, &mut big, &mut amp_b, false).is_err());
+    // Broken manifest.
+    std::fs::write(ck.join(checkpoint::MANIFEST), "{\"name\": ").unwrap();
+    let err = checkpoint::load(dir.path()).err().unwrap().to_string();
+    assert!(err.contains("manifest.json"), "{err}");
+    // Not a checkpoint at all.
+    let empty = tempfile::tempdir().unwrap();
+    assert!(checkpoint::load(empty.path()).is_err());
+}
