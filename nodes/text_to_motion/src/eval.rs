@@ -552,8 +552,8 @@ pub fn bench(model: &Path, seconds: f32, prompts: usize) -> Result<Bench> {
         let t = Instant::now();
         let g = t2m.generate(cap, &opts(i as u64))?;
         tot.push(t.elapsed().as_secs_f64() * 1e3);
-        for k in 0..3 {
-            parts[k].push(g.ms[k]);
+        for (part, ms) in parts.iter_mut().zip(g.ms) {
+            part.push(ms);
         }
     }
     let pct = |v: &mut Vec<f64>, p: f64| {

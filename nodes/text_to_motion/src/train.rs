@@ -155,7 +155,7 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
         let loss = rec.clone()
             + v.mul_scalar(c.vel_weight)
             + out.commit.clone().mul_scalar(c.beta).reshape([1]).sum();
-        let lr = c.lr * (state.step as f64 / 200.0).min(1.0).max(0.05);
+        let lr = c.lr * (state.step as f64 / 200.0).clamp(0.05, 1.0);
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(lr, model, grads);
 
@@ -356,7 +356,7 @@ pub fn train_gpt(
         );
         let targets = int_tensor(tgt.clone(), [b, s], &device);
         let loss = Gpt::loss(logits.clone(), targets, tensor(w.clone(), [b, s], &device));
-        let lr = c.lr * (state.step as f64 / 200.0).min(1.0).max(0.05);
+        let lr = c.lr * (state.step as f64 / 200.0).clamp(0.05, 1.0);
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(lr, model, grads);
         state.step += 1;

@@ -327,6 +327,8 @@ impl ImitationEnv {
     }
 
     /// One control step of every env with policy actions; finished envs restart (RSI).
+    // Several per-env arrays share the index.
+    #[allow(clippy::needless_range_loop)]
     pub fn step(&mut self, actions: &[f32]) -> Result<&BatchStep> {
         self.prev_obs.clear();
         self.prev_obs

@@ -13,6 +13,9 @@ use crate::runner::IterationMetrics;
 /// CSV columns, in order.
 pub const CSV_HEADER: &str = "iteration,steps,wall_s,collect_steps_per_s,learn_samples_per_s,collect_s,learn_s,disc_s,episodes,mean_episode_len_s,fall_frac,style_reward,task_reward,d_ref,d_pol,disc_loss,grad_penalty,value_loss,surrogate,kl,lr,action_std";
 
+/// One curve of the reward plot: a metric of an iteration, given the episode length (s).
+type CurveOf = fn(&IterationMetrics, f64) -> f64;
+
 /// Appends one row (writes the header first when the file is new).
 pub fn append_csv(path: &Path, m: &IterationMetrics) -> Result<()> {
     let new = !path.exists();
@@ -75,7 +78,7 @@ pub fn plot(path: &Path, history: &[IterationMetrics], episode_s: f64) -> Result
             ))
             .map_err(|e| err(e.to_string()))?;
     }
-    let series: [(RGBColor, fn(&IterationMetrics, f64) -> f64); 4] = [
+    let series: [(RGBColor, CurveOf); 4] = [
         (BLUE, |m, _| m.style_reward),
         (RED, |m, _| m.task_reward),
         (GREEN, |m, ep| m.mean_episode_len_s / ep),

@@ -68,6 +68,8 @@ impl Normalizer {
     }
 
     /// Normalises rows into f32 (what the networks eat).
+    // mean, var and the row share the index.
+    #[allow(clippy::needless_range_loop)]
     pub fn normalize(&self, rows: &[f64], out: &mut Vec<f32>) {
         let d = self.dim();
         out.clear();

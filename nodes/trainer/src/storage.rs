@@ -84,6 +84,8 @@ impl RolloutStorage {
 /// `dones[t]` cuts the recursion after step t (the next state belongs to a new episode);
 /// time-outs are handled by the caller, which adds γ·V(terminal state) to the reward.
 /// Returns `(advantages, returns = advantages + values)`.
+// Rewards, values and dones are indexed by (step, env) together.
+#[allow(clippy::needless_range_loop)]
 pub fn gae(
     rewards: &[f32],
     values: &[f32],

@@ -4,9 +4,14 @@
 //! parses the command line and dispatches.
 
 mod bag;
+mod eval;
+mod motion;
+mod retarget;
 mod robot;
 mod sim;
+mod skills;
 mod topic;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +37,16 @@ enum Command {
     /// Run the Digit simulation: stand tests and benchmarks.
     #[command(subcommand)]
     Sim(sim::SimCommand),
+    /// Train a skill from a reference motion (PPO + AMP); an existing --out resumes.
+    Train(train::TrainArgs),
+    /// Evaluate a checkpoint or skill: fall rate, episode length, style reward, tracking error.
+    Eval(eval::EvalArgs),
+    /// List the trained skills shipped in the repository and trained locally.
+    Skills(skills::SkillsArgs),
+    /// Generate a human motion from text (T2M-GPT): float32 (frames, 22, 3) .npy, z up, 20 fps.
+    Motion(motion::MotionArgs),
+    /// Retarget a human motion (.npy) onto Digit: a reference motion file (*.ref.json).
+    Retarget(retarget::RetargetArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -42,5 +57,10 @@ fn main() -> anyhow::Result<()> {
         Command::Bag(cmd) => bag::run(cmd),
         Command::Robot(cmd) => robot::run(cmd),
         Command::Sim(cmd) => sim::run(cmd),
+        Command::Train(args) => train::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::Skills(args) => skills::run(args),
+        Command::Motion(args) => motion::run(args),
+        Command::Retarget(args) => retarget::run(args),
     }
 }
