@@ -1,5 +1,5 @@
 # Builds the project's ROS 2 interfaces for rclpy/rclcpp users: `colcon build --packages-select wia_msgs`.
-# The Rust twins of these messages live in src/wia.rs; a test keeps the two in sync.
+# The Rust twins of these messages live in src/wia_msgs.rs; a test keeps the two in sync.
 cmake_minimum_required(VERSION 3.8)
 project(wia_msgs)
 

@@ -48,7 +48,14 @@ pub const ALL: &[(&str, &str)] = &[
     standard!("sensor_msgs", "Imu"),
     standard!("nav_msgs", "Odometry"),
     standard!("tf2_msgs", "TFMessage"),
+    standard!("diagnostic_msgs", "KeyValue"),
+    standard!("diagnostic_msgs", "DiagnosticStatus"),
+    standard!("diagnostic_msgs", "DiagnosticArray"),
     ours!("HumanMotion"),
+    ours!("TrainRequest"),
+    ours!("TrainProgress"),
+    ours!("SkillReady"),
+    ours!("RefineResult"),
 ];
 
 /// The definition text of a type given as `pkg/msg/Type` or `pkg/Type`.

@@ -18,6 +18,7 @@ pub mod schema;
 mod fixed_array;
 
 pub mod builtin_interfaces;
+pub mod diagnostic_msgs;
 pub mod geometry_msgs;
 pub mod nav_msgs;
 pub mod sensor_msgs;

@@ -17,3 +17,60 @@ pub struct HumanMotion {
     pub positions: Vec<Point>,
 }
 ros_message!(HumanMotion, "wia_msgs/msg/HumanMotion");
+
+/// wia_msgs/msg/TrainRequest: train (or continue) a skill; empty strings mean "not given".
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainRequest {
+    pub header: Header,
+    pub request_id: String,
+    pub skill_name: String,
+    pub prompt: String,
+    pub reference_path: String,
+    pub init_checkpoint: String,
+    pub budget_steps: u64,
+}
+ros_message!(TrainRequest, "wia_msgs/msg/TrainRequest");
+
+/// wia_msgs/msg/TrainProgress: one training request's state and latest metrics.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainProgress {
+    pub header: Header,
+    pub request_id: String,
+    pub skill_name: String,
+    pub state: String,
+    pub steps: u64,
+    pub budget_steps: u64,
+    pub mean_reward: f64,
+    pub tracking_error_m: f64,
+    pub fall_fraction: f64,
+    pub message: String,
+}
+ros_message!(TrainProgress, "wia_msgs/msg/TrainProgress");
+
+/// wia_msgs/msg/SkillReady: a trained skill joined the skill library.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SkillReady {
+    pub header: Header,
+    pub request_id: String,
+    pub skill_name: String,
+    pub prompt: String,
+    pub checkpoint: String,
+    pub steps: u64,
+    pub fall_rate: f64,
+    pub tracking_error_m: f64,
+}
+ros_message!(SkillReady, "wia_msgs/msg/SkillReady");
+
+/// wia_msgs/msg/RefineResult: refine_chat's answer to one command.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RefineResult {
+    pub header: Header,
+    pub command: String,
+    pub prompt: String,
+    pub has_closest: bool,
+    pub closest_prompt_in_history: String,
+    pub init_checkpoint: String,
+    pub motion_history: Vec<String>,
+    pub backend: String,
+}
+ros_message!(RefineResult, "wia_msgs/msg/RefineResult");

@@ -112,7 +112,14 @@ fn every_struct_matches_its_definition() {
         sensor_msgs::Imu,
         nav_msgs::Odometry,
         tf2_msgs::TFMessage,
+        diagnostic_msgs::KeyValue,
+        diagnostic_msgs::DiagnosticStatus,
+        diagnostic_msgs::DiagnosticArray,
         wia_msgs::HumanMotion,
+        wia_msgs::TrainRequest,
+        wia_msgs::TrainProgress,
+        wia_msgs::SkillReady,
+        wia_msgs::RefineResult,
     );
     // Every definition has a struct, and every struct a definition.
     let mut defined: Vec<&str> = definitions::ALL.iter().map(|(n, _)| *n).collect();
