@@ -62,6 +62,7 @@ pub struct SimDriver {
     time_s: f64,
     prev_linear_velocity: Vector3<f64>,
     linear_acceleration: Vector3<f64>,
+    resets: u64,
 }
 
 impl SimDriver {
@@ -78,7 +79,24 @@ impl SimDriver {
             time_s: 0.0,
             prev_linear_velocity: Vector3::zeros(),
             linear_acceleration: Vector3::zeros(),
+            resets: 0,
         })
+    }
+
+    /// Puts the robot in `state` (e.g. a reference motion's first frame) with the motors
+    /// targeting where they are.
+    pub fn reset_to(&mut self, state: &robot_model::KinematicState) -> Result<(), SimError> {
+        self.env.reset_to(state)?;
+        self.targets = self.env.shared().motor_positions(self.env.state());
+        self.prev_linear_velocity = self.env.state().root_linear_velocity;
+        self.since_targets_s = 0.0;
+        self.holding = false;
+        Ok(())
+    }
+
+    /// How often the robot fell (or the simulation blew up) and was reset to standing.
+    pub fn resets(&self) -> u64 {
+        self.resets
     }
 
     /// The simulated environment.
@@ -163,6 +181,7 @@ impl SimDriver {
             );
             self.env.reset()?;
             self.targets = self.env.targets().to_vec();
+            self.resets += 1;
         }
         let v = self.env.state().root_linear_velocity;
         self.linear_acceleration = (v - self.prev_linear_velocity) / control_dt;

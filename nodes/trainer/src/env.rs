@@ -13,6 +13,7 @@ use robot_model::KinematicState;
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
+use crate::policy::ActionMap;
 use crate::reference::{PreparedReference, right_hand_obs_slot};
 
 /// How a policy action becomes the 20 motor position targets.
@@ -154,9 +155,7 @@ pub struct ImitationEnv {
     pub cfg: ImitationConfig,
     start: Vec<AtomicUsize>,
     motor_slots: Vec<usize>,
-    leg: Vec<bool>,
-    centre: Vec<f64>,
-    half: Vec<f64>,
+    actions: ActionMap,
     hand_slot: usize,
     targets: Vec<f64>,
     /// Current episode statistics per env.
@@ -181,22 +180,7 @@ impl ImitationEnv {
     ) -> Result<Self> {
         let mut batch = BatchEnv::new(shared.clone(), n, seed, threads)?;
         let motor_slots = shared.motors.state_index.clone();
-        let names = &shared.mechanism.motor_names;
-        let leg = names
-            .iter()
-            .map(|m| !(m.contains("shoulder") || m.contains("elbow")))
-            .collect();
-        let stand = shared.motor_positions(&shared.standing);
-        let (mut centre, mut half) = (vec![0.0; motor_slots.len()], vec![0.0; motor_slots.len()]);
-        for (m, &(lo, hi)) in shared.motors.limits.iter().enumerate() {
-            if lo.is_finite() && hi.is_finite() {
-                centre[m] = 0.5 * (lo + hi);
-                half[m] = 0.5 * (hi - lo);
-            } else {
-                centre[m] = stand[m];
-                half[m] = 1.0;
-            }
-        }
+        let actions = ActionMap::new(&shared, &cfg);
         let hand_slot = right_hand_obs_slot(&shared.model)?;
         let start: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
         {
@@ -218,9 +202,7 @@ impl ImitationEnv {
             cfg,
             start,
             motor_slots,
-            leg,
-            centre,
-            half,
+            actions,
             hand_slot,
             targets: Vec::new(),
             current: vec![EpisodeStats::default(); n],
@@ -307,21 +289,11 @@ impl ImitationEnv {
         self.targets.clear();
         for (e, f) in frames.into_iter().enumerate() {
             let next = &self.reference.motor_q[self.reference.clamp(f + 1)];
-            for m in 0..a_dim {
-                let a = actions[e * a_dim + m] as f64;
-                let t = match self.cfg.action_mode {
-                    ActionMode::Residual => {
-                        let s = if self.leg[m] {
-                            self.cfg.leg_scale
-                        } else {
-                            self.cfg.arm_scale
-                        };
-                        next[m] + s * a.clamp(-self.cfg.action_clip, self.cfg.action_clip)
-                    }
-                    ActionMode::Absolute => self.centre[m] + self.half[m] * a.clamp(-1.0, 1.0),
-                };
-                self.targets.push(t);
-            }
+            self.actions.targets(
+                &actions[e * a_dim..(e + 1) * a_dim],
+                next,
+                &mut self.targets,
+            );
         }
         &self.targets
     }

@@ -5,8 +5,8 @@
 //! initialisation, early termination, actions → PD targets), [`networks`] (actor-critic,
 //! discriminator), [`storage`] (rollouts, GAE), [`ppo`], [`amp`] (discriminator objective,
 //! gradient penalty, style reward), [`normalizer`], [`checkpoint`], [`runner`] (the loop),
-//! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`] and [`skills`] (the skill
-//! library), [`reference`] (prepared reference motions and the raise-hand generator).
+//! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`], [`policy`] (a trained policy
+//! for inference) and [`skills`] (the skill library), [`reference`] (prepared reference motions and the raise-hand generator).
 
 pub mod amp;
 pub mod checkpoint;
@@ -15,7 +15,10 @@ pub mod error;
 pub mod eval;
 pub mod log;
 pub mod networks;
+#[cfg(feature = "node")]
+pub mod node;
 pub mod normalizer;
+pub mod policy;
 pub mod ppo;
 pub mod reference;
 pub mod runner;

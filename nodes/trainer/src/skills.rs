@@ -25,6 +25,23 @@ pub struct SkillInfo {
     pub metrics: serde_json::Value,
 }
 
+/// The skill roots: `$WIA_SKILLS` or `./skills` (shipped with the repository),
+/// `$WIA_LOCAL_SKILLS` or `~/.local/share/wia/skills` (trained locally).
+pub fn default_roots() -> Vec<(PathBuf, &'static str)> {
+    let shipped = std::env::var_os("WIA_SKILLS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("skills"));
+    let local = std::env::var_os("WIA_LOCAL_SKILLS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            std::env::var_os("HOME")
+                .map(PathBuf::from)
+                .unwrap_or_default()
+                .join(".local/share/wia/skills")
+        });
+    vec![(shipped, "shipped"), (local, "local")]
+}
+
 /// Lists skills under each root (a skill: a directory with a checkpoint manifest, or a run
 /// directory with `latest`). Unreadable entries are skipped with a warning.
 pub fn list(roots: &[(PathBuf, &str)]) -> Vec<SkillInfo> {

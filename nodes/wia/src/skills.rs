@@ -12,21 +12,9 @@ pub struct SkillsArgs {
     pub json: bool,
 }
 
-/// Skill roots: `$WIA_SKILLS` or `./skills` (shipped), `$WIA_LOCAL_SKILLS` or
-/// `~/.local/share/wia/skills` (trained locally).
+/// Skill roots (see [`trainer::skills::default_roots`]).
 pub fn roots() -> Vec<(PathBuf, &'static str)> {
-    let shipped = std::env::var_os("WIA_SKILLS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("skills"));
-    let local = std::env::var_os("WIA_LOCAL_SKILLS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            std::env::var_os("HOME")
-                .map(PathBuf::from)
-                .unwrap_or_default()
-                .join(".local/share/wia/skills")
-        });
-    vec![(shipped, "shipped"), (local, "local")]
+    trainer::skills::default_roots()
 }
 
 /// Runs `wia skills`.

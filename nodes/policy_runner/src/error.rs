@@ -1,0 +1,35 @@
+//! Errors of the policy runner.
+
+use thiserror::Error;
+
+/// What can go wrong.
+#[derive(Debug, Error)]
+pub enum RunnerError {
+    /// Loading the policy failed.
+    #[error(transparent)]
+    Policy(#[from] trainer::TrainError),
+    /// The simulation failed.
+    #[error(transparent)]
+    Sim(#[from] digit_sim::SimError),
+    /// The driver refused the targets.
+    #[error("driver rejected targets: {0}")]
+    Driver(String),
+    /// Writing or reading a bag failed.
+    #[error(transparent)]
+    BagIo(#[from] wia_runtime::bag::BagError),
+    /// A bag's content is not what the replay needs.
+    #[error("bag: {0}")]
+    Bag(String),
+    /// Encoding a message failed.
+    #[error("encoding: {0}")]
+    Encode(String),
+    /// The node runtime failed.
+    #[error(transparent)]
+    Runtime(#[from] wia_runtime::RuntimeError),
+    /// A skill name or path that is not in the library.
+    #[error("unknown skill or checkpoint '{0}' (see `wia skills`)")]
+    UnknownSkill(String),
+}
+
+/// Result with [`RunnerError`].
+pub type Result<T> = std::result::Result<T, RunnerError>;

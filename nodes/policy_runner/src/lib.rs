@@ -1,0 +1,18 @@
+//! `policy_runner`: a trained skill in closed loop on the topics a Digit driver consumes.
+//!
+//! - [`state`]: JointState + Odometry → the robot state (then THE observation);
+//! - [`controller`]: skills, blending, hold on stale state, refusal on bad state;
+//! - [`safety`]: joint limits and a per-period bound on every published target;
+//! - [`local`]: policy and simulation in one process (`wia run`) and bag replay;
+//! - [`node`]: the ROS 2 node; [`topics`]: its topic names.
+
+pub mod controller;
+pub mod error;
+pub mod local;
+pub mod node;
+pub mod safety;
+pub mod state;
+pub mod topics;
+
+pub use controller::{Controller, ControllerConfig, Mode};
+pub use error::{Result, RunnerError};

@@ -1,0 +1,268 @@
+//! Policy and simulated Digit in one process, without DDS (`wia run`), and the replay of a
+//! recorded bag through the controller. Both go through the same messages, state assembly,
+//! controller and safety filter as the node, so what they measure is what the node does.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use digit_sim::SimShared;
+use digit_sim::driver::{DriverConfig, SimDriver};
+use msgs::Message;
+use msgs::builtin_interfaces::Time;
+use msgs::diagnostic_msgs::DiagnosticArray;
+use msgs::nav_msgs::Odometry;
+use msgs::sensor_msgs::JointState;
+use msgs::trajectory_msgs::JointTrajectory;
+use serde::{Deserialize, Serialize};
+use trainer::policy::Policy;
+use wia_runtime::bag::BagWriter;
+use wia_runtime::raw::SerializedMessage;
+
+use crate::controller::{Controller, ControllerConfig, joint_targets};
+use crate::error::{Result, RunnerError};
+use crate::state::StateAssembler;
+use crate::topics;
+
+/// What `wia run --json` prints.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct RunReport {
+    /// The robot fell (or the simulation blew up) at least once.
+    pub fell: bool,
+    /// Falls (each resets the simulated robot to standing).
+    pub falls: u64,
+    /// Mean pelvis (base) height over the run (m).
+    pub mean_pelvis_height_m: f64,
+    /// Control periods per second of simulated time.
+    pub control_rate_hz: f64,
+    /// Median time from observation to filtered targets (µs): observation, policy, blend,
+    /// safety filter.
+    pub inference_us_p50: f64,
+    /// 99th percentile of the same (µs).
+    pub inference_us_p99: f64,
+    /// Target sets published.
+    pub targets_published: u64,
+    /// Simulated seconds.
+    pub seconds: f64,
+    /// Skill that ran.
+    pub skill: String,
+    /// Wall-clock seconds the run took.
+    pub wall_s: f64,
+    /// Mean distance (m) of the simulated right hand from the reference, relative to the
+    /// pelvis in the heading frame (as `wia eval` measures it), while the reference lasts.
+    pub tracking_error_m: f64,
+}
+
+/// Percentile `p` (0..100) of `v` (sorted copy; NaN when empty).
+pub fn percentile(v: &[f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let k = ((p / 100.0) * (s.len() - 1) as f64).round() as usize;
+    s[k]
+}
+
+struct Recorder {
+    bag: BagWriter,
+    epoch_ns: u64,
+}
+
+impl Recorder {
+    fn new(path: &Path) -> Result<Self> {
+        let mut bag = BagWriter::create(path)?;
+        for (topic, ty, qos) in topics::recorded() {
+            bag.add_topic(topic, &msgs::TypeName::parse(ty).expect("known type"), &qos)?;
+        }
+        let epoch_ns = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos() as u64)
+            .unwrap_or(0);
+        Ok(Self { bag, epoch_ns })
+    }
+
+    fn write<M: Message>(&mut self, topic: &str, m: &M, sim_ns: u64) -> Result<()> {
+        let bytes = msgs::cdr::to_bytes(m).map_err(|e| RunnerError::Encode(e.to_string()))?;
+        let t = self.epoch_ns + sim_ns;
+        self.bag.write(topic, &SerializedMessage(bytes), t, t)?;
+        Ok(())
+    }
+}
+
+/// Runs `policy` on a simulated Digit for `seconds` of simulated time, starting from the
+/// reference's first frame; `bag` records `/joint_states`, `/odom`, `/imu`,
+/// `/joint_targets` and `/diagnostics` as a user would see them over DDS.
+pub fn run_local(
+    shared: Arc<SimShared>,
+    policy: Policy,
+    cfg: ControllerConfig,
+    seconds: f64,
+    bag: Option<&Path>,
+) -> Result<RunReport> {
+    let wall = std::time::Instant::now();
+    let mut rec = bag.map(Recorder::new).transpose()?;
+    let mut driver = SimDriver::new(shared.clone(), DriverConfig::default())?;
+    driver.reset_to(&policy.reference.states[0])?;
+    let reference = policy.reference.observations.clone();
+    let fps = policy.reference.motion.fps;
+    let skill = policy.name.clone();
+    let hand = trainer::reference::right_hand_obs_slot(&shared.model)?;
+    let sim_cfg = &shared.config;
+    let control_dt = sim_cfg.dt * sim_cfg.control_decimation as f64;
+    let mut assembler = StateAssembler::new(&shared.model, 3.0 * control_dt);
+    let mut controller = Controller::new(shared.clone(), cfg);
+    controller.start(policy, 0.0);
+    let names = controller.motor_names().to_vec();
+    let steps = (seconds / control_dt).round() as usize;
+    let (mut height_sum, mut track_sum, mut track_n) = (0.0, 0.0, 0usize);
+    let (mut falls_seen, mut start_s) = (0u64, 0.0);
+    for _ in 0..steps {
+        let now = driver.time_s();
+        let stamp = driver.stamp();
+        let js = driver.joint_state(stamp);
+        let od = driver.odometry(stamp);
+        if let Some(r) = rec.as_mut() {
+            r.write(topics::JOINT_STATES, &js, stamp.as_nanos())?;
+            r.write(topics::ODOM, &od, stamp.as_nanos())?;
+            r.write(topics::IMU, &driver.imu(stamp), stamp.as_nanos())?;
+        }
+        assembler.joint_states(js, now);
+        assembler.odometry(od, now);
+        let state = assembler.state(now);
+        if let Ok(s) = &state {
+            height_sum += s.root_pose.translation.vector.z;
+            let f = ((now - start_s) * fps).round() as usize;
+            if f < reference.len() {
+                let o = robot_model::observe(&shared.model, s);
+                track_sum += (0..3)
+                    .map(|k| (o[hand + k] - reference[f][hand + k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                track_n += 1;
+            }
+        }
+        let tick = controller.tick(now, state);
+        if let Some(t) = &tick.targets {
+            let msg = joint_targets(&names, t, stamp);
+            if let Some(r) = rec.as_mut() {
+                r.write(topics::JOINT_TARGETS, &msg, stamp.as_nanos())?;
+            }
+            driver
+                .apply_targets(&msg)
+                .map_err(|e| RunnerError::Driver(e.to_string()))?;
+        }
+        if let Some(r) = rec.as_mut() {
+            if (driver.time_s() * fps).round() as u64 % fps.round().max(1.0) as u64 == 0 {
+                let status = DiagnosticArray {
+                    header: msgs::std_msgs::Header {
+                        stamp,
+                        frame_id: String::new(),
+                    },
+                    status: vec![controller.status(assembler.age_s(now))],
+                };
+                r.write(topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
+            }
+        }
+        driver.step()?;
+        if driver.resets() > falls_seen {
+            // The driver put the robot back standing; the skill keeps running (the safety
+            // filter's rate bound moves the targets over), tracking restarts its clock.
+            falls_seen = driver.resets();
+            start_s = driver.time_s();
+            tracing::warn!(t = driver.time_s(), "the robot fell");
+        }
+    }
+    if let Some(r) = rec {
+        r.bag.finish()?;
+    }
+    let inf = controller.inference_us();
+    Ok(RunReport {
+        fell: driver.resets() > 0,
+        falls: driver.resets(),
+        mean_pelvis_height_m: height_sum / steps.max(1) as f64,
+        control_rate_hz: 1.0 / control_dt,
+        inference_us_p50: percentile(inf, 50.0),
+        inference_us_p99: percentile(inf, 99.0),
+        targets_published: controller.published(),
+        seconds: steps as f64 * control_dt,
+        skill,
+        wall_s: wall.elapsed().as_secs_f64(),
+        tracking_error_m: track_sum / track_n.max(1) as f64,
+    })
+}
+
+/// Result of replaying a bag through the controller.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ReplayReport {
+    /// Recorded `/joint_targets` messages compared.
+    pub targets_compared: u64,
+    /// Largest difference between a recorded and a recomputed target (rad).
+    pub max_abs_diff_rad: f64,
+}
+
+/// Feeds the recorded `/joint_states` and `/odom` of `bag` (as `wia run --bag` writes it)
+/// to a fresh controller running `policy`, and compares its targets with the recorded
+/// `/joint_targets`. Deterministic inference makes them equal.
+pub fn replay(shared: Arc<SimShared>, policy: Policy, cfg: ControllerConfig, bag: &Path) -> Result<ReplayReport> {
+    let (messages, _) = wia_runtime::bag::read_messages(bag, false)?;
+    let control_dt = shared.config.dt * shared.config.control_decimation as f64;
+    let mut assembler = StateAssembler::new(&shared.model, 3.0 * control_dt);
+    let mut controller = Controller::new(shared, cfg);
+    let mut policy = Some(policy);
+    let (mut compared, mut max_diff) = (0u64, 0.0f64);
+    for m in &messages {
+        match m.topic.as_str() {
+            topics::JOINT_STATES => {
+                let js: JointState = msgs::cdr::from_bytes(&m.data)
+                    .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;
+                let now = stamp_s(&js.header.stamp);
+                assembler.joint_states(js, now);
+            }
+            topics::ODOM => {
+                let od: Odometry = msgs::cdr::from_bytes(&m.data)
+                    .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;
+                let now = stamp_s(&od.header.stamp);
+                assembler.odometry(od, now);
+            }
+            topics::JOINT_TARGETS => {
+                let rec: JointTrajectory = msgs::cdr::from_bytes(&m.data)
+                    .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;
+                let now = stamp_s(&rec.header.stamp);
+                if let Some(p) = policy.take() {
+                    // As run_local: the skill starts at t = 0 with the first targets.
+                    controller.start(p, 0.0);
+                }
+                let tick = controller.tick(now, assembler.state(now));
+                let Some(t) = tick.targets else {
+                    return Err(RunnerError::Bag(format!(
+                        "the controller published nothing at t = {now:.3} s where the bag has targets ({})",
+                        controller.detail()
+                    )));
+                };
+                let recorded = rec.points.first().ok_or_else(|| {
+                    RunnerError::Bag(format!("{}: a message without a point", m.topic))
+                })?;
+                for (a, b) in t.iter().zip(&recorded.positions) {
+                    max_diff = max_diff.max((a - b).abs());
+                }
+                compared += 1;
+            }
+            _ => {}
+        }
+    }
+    if compared == 0 {
+        return Err(RunnerError::Bag(format!(
+            "{} has no {} messages",
+            bag.display(),
+            topics::JOINT_TARGETS
+        )));
+    }
+    Ok(ReplayReport {
+        targets_compared: compared,
+        max_abs_diff_rad: max_diff,
+    })
+}
+
+fn stamp_s(t: &Time) -> f64 {
+    t.as_nanos() as f64 * 1e-9
+}

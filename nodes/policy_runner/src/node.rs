@@ -1,0 +1,273 @@
+//! The `policy_runner` ROS 2 node: a trained skill in closed loop on a Digit driver's
+//! topics. Subscribes `joint_states`, `odom` and `policy_command`; publishes
+//! `joint_targets` (trajectory_msgs/JointTrajectory), optionally the same targets as
+//! std_msgs/Float64MultiArray on `command_topic` (a ros2_control forward command
+//! controller), and `diagnostics` (diagnostic_msgs/DiagnosticArray).
+//!
+//! The loop runs on its own clock at `control_rate_hz`; skills load on a worker thread, so a
+//! `start`/`switch` never stalls control or message handling.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use digit_sim::{SimConfig, SimShared};
+use msgs::diagnostic_msgs::DiagnosticArray;
+use msgs::std_msgs;
+use robot_model::RobotModel;
+use serde::{Deserialize, Serialize};
+use trainer::policy::Policy;
+use wia_runtime::shutdown::Shutdown;
+use wia_runtime::{Node, RosArgs, params::Parameters, qos};
+
+use crate::controller::{Controller, ControllerConfig, joint_targets};
+use crate::error::{Result, RunnerError};
+use crate::local::percentile;
+use crate::state::StateAssembler;
+use crate::topics;
+
+/// Parameters of the node (`--ros-args -p name:=value`, `params/policy_runner.yaml`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PolicyRunnerParams {
+    /// Skill (name in the skill library, or a checkpoint/skill directory) started at once;
+    /// empty: wait for a `start` command.
+    pub skill: String,
+    /// Control rate (Hz).
+    pub control_rate_hz: f64,
+    /// State older than this (s) makes the runner hold the last targets.
+    pub max_state_age_s: f64,
+    /// Seconds to blend into a new skill.
+    pub blend_s: f64,
+    /// Largest change of a motor target per control period (rad).
+    pub max_step_rad: f64,
+    /// Also publish the targets as std_msgs/Float64MultiArray here (empty: off), e.g.
+    /// `forward_position_controller/commands`.
+    pub command_topic: String,
+    /// Rate of `diagnostics` (Hz).
+    pub status_rate_hz: f64,
+    /// Stop after this many seconds (0: run until shut down).
+    pub max_seconds: f64,
+}
+
+impl Default for PolicyRunnerParams {
+    fn default() -> Self {
+        Self {
+            skill: String::new(),
+            control_rate_hz: 50.0,
+            max_state_age_s: 0.1,
+            blend_s: 0.5,
+            max_step_rad: 0.1,
+            command_topic: String::new(),
+            status_rate_hz: 2.0,
+            max_seconds: 0.0,
+        }
+    }
+}
+
+impl Parameters for PolicyRunnerParams {
+    fn validate(&self) -> std::result::Result<(), String> {
+        for (name, v) in [
+            ("control_rate_hz", self.control_rate_hz),
+            ("max_state_age_s", self.max_state_age_s),
+            ("max_step_rad", self.max_step_rad),
+            ("status_rate_hz", self.status_rate_hz),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} must be positive, got {v}"));
+            }
+        }
+        if !(self.blend_s.is_finite() && self.blend_s >= 0.0) {
+            return Err(format!("blend_s must be ≥ 0, got {}", self.blend_s));
+        }
+        if self.control_rate_hz > 1000.0 {
+            return Err(format!(
+                "control_rate_hz {} is above 1000",
+                self.control_rate_hz
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A parsed `policy_command`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PolicyCommand {
+    /// Start (or switch to) a skill.
+    Start(String),
+    /// Stop publishing.
+    Stop,
+}
+
+impl PolicyCommand {
+    /// Parses `start NAME`, `switch NAME` or `stop`.
+    pub fn parse(text: &str) -> std::result::Result<Self, String> {
+        let mut words = text.split_whitespace();
+        match (words.next(), words.next(), words.next()) {
+            (Some("stop"), None, _) => Ok(PolicyCommand::Stop),
+            (Some("start" | "switch"), Some(name), None) => Ok(PolicyCommand::Start(name.into())),
+            _ => Err(format!(
+                "unknown policy command '{text}' (expected 'start SKILL', 'switch SKILL' or 'stop')"
+            )),
+        }
+    }
+}
+
+/// Finds a skill by library name or path.
+pub fn resolve_skill(name_or_path: &str) -> Result<PathBuf> {
+    trainer::skills::find(name_or_path, &trainer::skills::default_roots())
+        .ok_or_else(|| RunnerError::UnknownSkill(name_or_path.into()))
+}
+
+/// What the node measured while it ran.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct NodeStats {
+    /// Control periods run.
+    pub periods: u64,
+    /// Periods that started more than one period late.
+    pub missed_periods: u64,
+    /// Target sets published.
+    pub targets_published: u64,
+    /// Time from the start of a period to the targets' publication (µs), p50.
+    pub latency_us_p50: f64,
+    /// The same, p99.
+    pub latency_us_p99: f64,
+    /// Mode at the end.
+    pub final_mode: String,
+}
+
+/// Runs the node until `shutdown` (or `max_seconds`).
+pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
+    let (mut node, p): (Node, PolicyRunnerParams) = Node::with_parameters("policy_runner", args)?;
+    let shared = SimShared::new(RobotModel::digit(), SimConfig::default())?;
+    let states = node.subscription::<msgs::sensor_msgs::JointState>(
+        topics::JOINT_STATES,
+        qos::sensor_data(),
+    )?;
+    let odom = node.subscription::<msgs::nav_msgs::Odometry>(topics::ODOM, qos::reliable())?;
+    let commands =
+        node.subscription::<std_msgs::String>(topics::POLICY_COMMAND, qos::reliable())?;
+    let targets_pub = node.publisher::<msgs::trajectory_msgs::JointTrajectory>(
+        topics::JOINT_TARGETS,
+        qos::reliable(),
+    )?;
+    let forward = if p.command_topic.is_empty() {
+        None
+    } else {
+        Some(node.publisher::<std_msgs::Float64MultiArray>(&p.command_topic, qos::reliable())?)
+    };
+    let status_pub = node.publisher::<DiagnosticArray>(topics::DIAGNOSTICS, qos::reliable())?;
+
+    let mut controller = Controller::new(
+        shared.clone(),
+        ControllerConfig {
+            blend_s: p.blend_s,
+            max_step_rad: p.max_step_rad,
+        },
+    );
+    let names = controller.motor_names().to_vec();
+    let mut assembler = StateAssembler::new(&shared.model, p.max_state_age_s);
+    let (load_tx, load_rx) = mpsc::channel::<std::result::Result<Policy, String>>();
+    let load = |name: String, tx: mpsc::Sender<std::result::Result<Policy, String>>, sh: Arc<SimShared>| {
+        std::thread::spawn(move || {
+            let r = resolve_skill(&name)
+                .and_then(|dir| Policy::load(&dir, None, &sh).map_err(RunnerError::from))
+                .map_err(|e| e.to_string());
+            let _ = tx.send(r);
+        });
+    };
+    if !p.skill.is_empty() {
+        load(p.skill.clone(), load_tx.clone(), shared.clone());
+    }
+    tracing::info!(node = node.fully_qualified_name(), "policy_runner running");
+
+    let period = Duration::from_secs_f64(1.0 / p.control_rate_hz);
+    let status_every = (p.control_rate_hz / p.status_rate_hz).round().max(1.0) as u64;
+    let start = Instant::now();
+    let mut next = start;
+    let mut stats = NodeStats::default();
+    let mut latency = Vec::new();
+    let now_s = |t: Instant| t.duration_since(start).as_secs_f64();
+    while !shutdown.is_requested() {
+        let ahead = next.saturating_duration_since(Instant::now());
+        if !ahead.is_zero() && !shutdown.sleep(ahead) {
+            break;
+        }
+        let t0 = Instant::now();
+        if t0.duration_since(next) > period {
+            stats.missed_periods += 1;
+            next = t0;
+        }
+        next += period;
+        let now = now_s(t0);
+        while let Ok(Some((m, _))) = states.take() {
+            assembler.joint_states(m, now);
+        }
+        while let Ok(Some((m, _))) = odom.take() {
+            assembler.odometry(m, now);
+        }
+        while let Ok(Some((m, _))) = commands.take() {
+            match PolicyCommand::parse(&m.data) {
+                Ok(PolicyCommand::Stop) => {
+                    tracing::info!("stop");
+                    controller.stop();
+                }
+                Ok(PolicyCommand::Start(name)) => {
+                    tracing::info!("loading skill {name}");
+                    load(name, load_tx.clone(), shared.clone());
+                }
+                Err(e) => tracing::error!("{e}"),
+            }
+        }
+        while let Ok(r) = load_rx.try_recv() {
+            match r {
+                Ok(policy) => {
+                    tracing::info!(skill = policy.name, "skill started");
+                    controller.start(policy, now);
+                }
+                Err(e) => tracing::error!("cannot start skill: {e}"),
+            }
+        }
+        let tick = controller.tick(now, assembler.state(now));
+        if let Some(t) = &tick.targets {
+            let stamp = msgs::builtin_interfaces::Time::now();
+            targets_pub
+                .publish(joint_targets(&names, t, stamp))
+                .map_err(|e| RunnerError::Encode(format!("joint_targets: {e:?}")))?;
+            if let Some(f) = &forward {
+                f.publish(std_msgs::Float64MultiArray {
+                    data: t.clone(),
+                    ..Default::default()
+                })
+                .map_err(|e| RunnerError::Encode(format!("{}: {e:?}", p.command_topic)))?;
+            }
+            latency.push(t0.elapsed().as_secs_f64() * 1e6);
+            if latency.len() > 100_000 {
+                latency.drain(..50_000);
+            }
+        }
+        stats.periods += 1;
+        if stats.periods % status_every == 1 || status_every == 1 {
+            let status = DiagnosticArray {
+                header: msgs::std_msgs::Header {
+                    stamp: msgs::builtin_interfaces::Time::now(),
+                    frame_id: String::new(),
+                },
+                status: vec![controller.status(assembler.age_s(now))],
+            };
+            status_pub
+                .publish(status)
+                .map_err(|e| RunnerError::Encode(format!("diagnostics: {e:?}")))?;
+        }
+        if p.max_seconds > 0.0 && now >= p.max_seconds {
+            break;
+        }
+    }
+    stats.targets_published = controller.published();
+    stats.latency_us_p50 = percentile(&latency, 50.0);
+    stats.latency_us_p99 = percentile(&latency, 99.0);
+    stats.final_mode = controller.mode().name().into();
+    tracing::info!(?stats, "policy_runner stopped");
+    Ok(stats)
+}

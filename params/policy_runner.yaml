@@ -1,0 +1,13 @@
+# Parameters of the policy_runner node (nodes/policy_runner/src/node.rs): a trained skill in
+# closed loop on a Digit driver's topics.
+#   cargo run --release -p policy_runner -- --ros-args --params-file params/policy_runner.yaml -p skill:=raise_right_hand
+policy_runner:
+  ros__parameters:
+    skill: ""                 # started at once (library name or directory); "" waits for 'start NAME' on /policy_command
+    control_rate_hz: 50.0     # the policy's rate (it was trained at 50 Hz)
+    max_state_age_s: 0.1      # older /joint_states or /odom: hold the last targets, report STALE
+    blend_s: 0.5              # smooth blend into a new skill (and back from a hold)
+    max_step_rad: 0.1         # largest change of a motor target per period
+    command_topic: ""         # e.g. forward_position_controller/commands (std_msgs/Float64MultiArray)
+    status_rate_hz: 2.0       # /diagnostics (diagnostic_msgs/DiagnosticArray)
+    max_seconds: 0.0          # 0: run until shut down
