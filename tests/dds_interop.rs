@@ -412,3 +412,141 @@ dds_test!(
         );
     }
 );
+
+dds_test!(
+    fn shipped_skill_runs_in_closed_loop_over_dds_and_cyclone_sees_it() {
+        // digit_sim (the simulated driver) and policy_runner (the shipped raise-hand skill)
+        // as two DDS participants, with their parameter files; Cyclone DDS listens to both
+        // directions of the loop.
+        let root = end_to_end::repo_root();
+        let shutdown = wia_runtime::shutdown::Shutdown::manual();
+        let args = |name: &str, extra: &[&str]| {
+            let params = root.join(format!("params/{name}.yaml"));
+            let mut v = vec![
+                name.to_string(),
+                "--ros-args".into(),
+                "--params-file".into(),
+                params.display().to_string(),
+            ];
+            for e in extra {
+                v.push("-p".into());
+                v.push(e.to_string());
+            }
+            RosArgs::split(v).unwrap().1
+        };
+        let sim_args = args("digit_sim", &["max_sim_seconds:=40.0"]);
+        let skill = root.join("skills/raise_right_hand");
+        let runner_args = args(
+            "policy_runner",
+            &[&format!("skill:={}", skill.display()), "max_seconds:=40.0"],
+        );
+        let (s1, s2) = (shutdown.clone(), shutdown.clone());
+        let sim = std::thread::spawn(move || digit_sim::node::run(&sim_args, &s1));
+        let runner = std::thread::spawn(move || policy_runner::node::run(&runner_args, &s2));
+        let listen = |topic: &str, ty: &str, best_effort: bool| {
+            let mut a = vec![
+                "listen", "--topic", topic, "--type", ty, "--count", "100000", "--timeout", "40",
+            ];
+            if best_effort {
+                a.push("--best-effort");
+            }
+            let mut p = Process::python("cyclone_peer.py", &a);
+            p.wait_json(T, "ready");
+            p
+        };
+        let mut targets = listen("/joint_targets", "trajectory_msgs/msg/JointTrajectory", false);
+        let mut states = listen("/joint_states", "sensor_msgs/msg/JointState", true);
+        let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
+        let odom = peer
+            .subscription::<msgs::nav_msgs::Odometry>("odom", qos::reliable())
+            .unwrap();
+        // The skill raises the right hand: the right shoulder's target leaves its standing
+        // value while the robot keeps its pelvis up.
+        let first = targets.wait_json(T, "message");
+        let names: Vec<String> = serde_json::from_value(first["joint_names"].clone()).unwrap();
+        assert_eq!(names.len(), 20, "one target per motor: {names:?}");
+        let k = names
+            .iter()
+            .position(|n| n == "right_shoulder_pitch")
+            .expect("right_shoulder_pitch targeted");
+        let start_target = first["points"][0]["positions"][k].as_f64().unwrap();
+        let (mut received, mut moved, mut min_height) = (1usize, 0.0f64, f64::INFINITY);
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_secs(8) {
+            if let Some(m) = targets.poll_json(Duration::from_millis(100), "message") {
+                received += 1;
+                let t = m["points"][0]["positions"][k].as_f64().unwrap();
+                moved = moved.max((t - start_target).abs());
+            }
+            while let Ok(Some((o, _))) = odom.take() {
+                min_height = min_height.min(o.pose.pose.position.z);
+            }
+        }
+        let state = states.wait_json(T, "message");
+        assert!(state["name"].as_array().unwrap().len() >= 22);
+        shutdown.request();
+        sim.join().unwrap().unwrap();
+        let stats = runner.join().unwrap().unwrap();
+        assert!(received >= 100, "Cyclone saw {received} joint_targets in 8 s");
+        assert!(moved > 0.3, "right shoulder target moved only {moved:.3} rad");
+        assert!(min_height > 0.8, "pelvis dropped to {min_height:.3} m: the robot fell");
+        assert!(
+            stats.targets_published >= 300,
+            "runner published {}",
+            stats.targets_published
+        );
+        eprintln!("policy_runner over DDS: {stats:?}, Cyclone saw {received} targets");
+    }
+);
+
+dds_test!(
+    fn wia_launch_makes_the_simulated_digit_perform_a_skill() {
+        let root = end_to_end::repo_root();
+        let skill = root.join("skills/raise_right_hand");
+        let params = root.join("params");
+        let launch = Process::wia(&[
+            "launch",
+            "--nodes",
+            "digit_sim,policy_runner",
+            "--skill",
+            skill.to_str().unwrap(),
+            "--params-dir",
+            params.to_str().unwrap(),
+            "--seconds",
+            "25",
+        ]);
+        let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
+        let status = peer
+            .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
+            .unwrap();
+        let targets = peer
+            .subscription::<JointTrajectory>("joint_targets", qos::reliable())
+            .unwrap();
+        let odom = peer
+            .subscription::<msgs::nav_msgs::Odometry>("odom", qos::reliable())
+            .unwrap();
+        let start = Instant::now();
+        let (mut running, mut n_targets, mut height) = (false, 0usize, 0.0);
+        while start.elapsed() < T && !(running && n_targets >= 100) {
+            while let Ok(Some((m, _))) = status.take() {
+                let s = &m.status[0];
+                let mode = s.values.iter().find(|kv| kv.key == "mode").unwrap();
+                let name = s.values.iter().find(|kv| kv.key == "skill").unwrap();
+                running |= mode.value == "running" && name.value == "raise_right_hand";
+            }
+            while let Ok(Some(_)) = targets.take() {
+                n_targets += 1;
+            }
+            while let Ok(Some((o, _))) = odom.take() {
+                height = o.pose.pose.position.z;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        launch.interrupt();
+        let (ok, lines) = launch.finish(T);
+        assert!(running, "no 'running raise_right_hand' on /diagnostics: {lines:?}");
+        assert!(n_targets >= 100, "{n_targets} joint_targets");
+        assert!(height > 0.8, "pelvis at {height:.3} m");
+        assert!(ok, "wia launch exited with an error: {lines:?}");
+    }
+);

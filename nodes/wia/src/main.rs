@@ -5,9 +5,11 @@
 
 mod bag;
 mod eval;
+mod launch;
 mod motion;
 mod retarget;
 mod robot;
+mod run;
 mod sim;
 mod skills;
 mod topic;
@@ -47,6 +49,10 @@ enum Command {
     Motion(motion::MotionArgs),
     /// Retarget a human motion (.npy) onto Digit: a reference motion file (*.ref.json).
     Retarget(retarget::RetargetArgs),
+    /// Run a trained skill on the simulated Digit in one process (no DDS), or replay a bag.
+    Run(run::RunArgs),
+    /// Start the project's nodes (each its own DDS participant) with their parameter files.
+    Launch(launch::LaunchArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -62,5 +68,7 @@ fn main() -> anyhow::Result<()> {
         Command::Skills(args) => skills::run(args),
         Command::Motion(args) => motion::run(args),
         Command::Retarget(args) => retarget::run(args),
+        Command::Run(args) => run::run(args),
+        Command::Launch(args) => launch::run(args),
     }
 }
