@@ -445,7 +445,15 @@ dds_test!(
         let runner = std::thread::spawn(move || policy_runner::node::run(&runner_args, &s2));
         let listen = |topic: &str, ty: &str, best_effort: bool| {
             let mut a = vec![
-                "listen", "--topic", topic, "--type", ty, "--count", "100000", "--timeout", "40",
+                "listen",
+                "--topic",
+                topic,
+                "--type",
+                ty,
+                "--count",
+                "100000",
+                "--timeout",
+                "40",
             ];
             if best_effort {
                 a.push("--best-effort");
@@ -454,7 +462,11 @@ dds_test!(
             p.wait_json(T, "ready");
             p
         };
-        let mut targets = listen("/joint_targets", "trajectory_msgs/msg/JointTrajectory", false);
+        let mut targets = listen(
+            "/joint_targets",
+            "trajectory_msgs/msg/JointTrajectory",
+            false,
+        );
         let mut states = listen("/joint_states", "sensor_msgs/msg/JointState", true);
         let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
         let odom = peer
@@ -487,9 +499,18 @@ dds_test!(
         shutdown.request();
         sim.join().unwrap().unwrap();
         let stats = runner.join().unwrap().unwrap();
-        assert!(received >= 100, "Cyclone saw {received} joint_targets in 8 s");
-        assert!(moved > 0.3, "right shoulder target moved only {moved:.3} rad");
-        assert!(min_height > 0.8, "pelvis dropped to {min_height:.3} m: the robot fell");
+        assert!(
+            received >= 100,
+            "Cyclone saw {received} joint_targets in 8 s"
+        );
+        assert!(
+            moved > 0.3,
+            "right shoulder target moved only {moved:.3} rad"
+        );
+        assert!(
+            min_height > 0.8,
+            "pelvis dropped to {min_height:.3} m: the robot fell"
+        );
         assert!(
             stats.targets_published >= 300,
             "runner published {}",
@@ -544,7 +565,10 @@ dds_test!(
         }
         launch.interrupt();
         let (ok, lines) = launch.finish(T);
-        assert!(running, "no 'running raise_right_hand' on /diagnostics: {lines:?}");
+        assert!(
+            running,
+            "no 'running raise_right_hand' on /diagnostics: {lines:?}"
+        );
         assert!(n_targets >= 100, "{n_targets} joint_targets");
         assert!(height > 0.8, "pelvis at {height:.3} m");
         assert!(ok, "wia launch exited with an error: {lines:?}");

@@ -116,7 +116,7 @@ pub fn run_local(
     let steps = (seconds / control_dt).round() as usize;
     let (mut height_sum, mut track_sum, mut track_n) = (0.0, 0.0, 0usize);
     let (mut falls_seen, mut start_s) = (0u64, 0.0);
-    for _ in 0..steps {
+    for step in 0..steps {
         let now = driver.time_s();
         let stamp = driver.stamp();
         let js = driver.joint_state(stamp);
@@ -151,17 +151,16 @@ pub fn run_local(
                 .apply_targets(&msg)
                 .map_err(|e| RunnerError::Driver(e.to_string()))?;
         }
-        if let Some(r) = rec.as_mut() {
-            if (driver.time_s() * fps).round() as u64 % fps.round().max(1.0) as u64 == 0 {
-                let status = DiagnosticArray {
-                    header: msgs::std_msgs::Header {
-                        stamp,
-                        frame_id: String::new(),
-                    },
-                    status: vec![controller.status(assembler.age_s(now))],
-                };
-                r.write(topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
-            }
+        // /diagnostics at 2 Hz, as the node's default.
+        if let Some(r) = rec.as_mut().filter(|_| step % 25 == 0) {
+            let status = DiagnosticArray {
+                header: msgs::std_msgs::Header {
+                    stamp,
+                    frame_id: String::new(),
+                },
+                status: vec![controller.status(assembler.age_s(now))],
+            };
+            r.write(topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
         }
         driver.step()?;
         if driver.resets() > falls_seen {
@@ -203,7 +202,12 @@ pub struct ReplayReport {
 /// Feeds the recorded `/joint_states` and `/odom` of `bag` (as `wia run --bag` writes it)
 /// to a fresh controller running `policy`, and compares its targets with the recorded
 /// `/joint_targets`. Deterministic inference makes them equal.
-pub fn replay(shared: Arc<SimShared>, policy: Policy, cfg: ControllerConfig, bag: &Path) -> Result<ReplayReport> {
+pub fn replay(
+    shared: Arc<SimShared>,
+    policy: Policy,
+    cfg: ControllerConfig,
+    bag: &Path,
+) -> Result<ReplayReport> {
     let (messages, _) = wia_runtime::bag::read_messages(bag, false)?;
     let control_dt = shared.config.dt * shared.config.control_decimation as f64;
     let mut assembler = StateAssembler::new(&shared.model, 3.0 * control_dt);

@@ -129,7 +129,8 @@ pub struct NodeStats {
     pub missed_periods: u64,
     /// Target sets published.
     pub targets_published: u64,
-    /// Time from the start of a period to the targets' publication (µs), p50.
+    /// Time from the newest state (taken from DDS) to the targets' publication (µs):
+    /// observation, policy, safety filter, serialisation and the DDS write; p50.
     pub latency_us_p50: f64,
     /// The same, p99.
     pub latency_us_p99: f64,
@@ -141,10 +142,8 @@ pub struct NodeStats {
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     let (mut node, p): (Node, PolicyRunnerParams) = Node::with_parameters("policy_runner", args)?;
     let shared = SimShared::new(RobotModel::digit(), SimConfig::default())?;
-    let states = node.subscription::<msgs::sensor_msgs::JointState>(
-        topics::JOINT_STATES,
-        qos::sensor_data(),
-    )?;
+    let states = node
+        .subscription::<msgs::sensor_msgs::JointState>(topics::JOINT_STATES, qos::sensor_data())?;
     let odom = node.subscription::<msgs::nav_msgs::Odometry>(topics::ODOM, qos::reliable())?;
     let commands =
         node.subscription::<std_msgs::String>(topics::POLICY_COMMAND, qos::reliable())?;
@@ -169,7 +168,9 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     let names = controller.motor_names().to_vec();
     let mut assembler = StateAssembler::new(&shared.model, p.max_state_age_s);
     let (load_tx, load_rx) = mpsc::channel::<std::result::Result<Policy, String>>();
-    let load = |name: String, tx: mpsc::Sender<std::result::Result<Policy, String>>, sh: Arc<SimShared>| {
+    let load = |name: String,
+                tx: mpsc::Sender<std::result::Result<Policy, String>>,
+                sh: Arc<SimShared>| {
         std::thread::spawn(move || {
             let r = resolve_skill(&name)
                 .and_then(|dir| Policy::load(&dir, None, &sh).map_err(RunnerError::from))
@@ -229,6 +230,8 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 Err(e) => tracing::error!("cannot start skill: {e}"),
             }
         }
+        // Latency is measured from here: the newest state is in, the observation is next.
+        let t_obs = Instant::now();
         let tick = controller.tick(now, assembler.state(now));
         if let Some(t) = &tick.targets {
             let stamp = msgs::builtin_interfaces::Time::now();
@@ -242,7 +245,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 })
                 .map_err(|e| RunnerError::Encode(format!("{}: {e:?}", p.command_topic)))?;
             }
-            latency.push(t0.elapsed().as_secs_f64() * 1e6);
+            latency.push(t_obs.elapsed().as_secs_f64() * 1e6);
             if latency.len() > 100_000 {
                 latency.drain(..50_000);
             }

@@ -227,7 +227,8 @@ impl StateAssembler {
         for (k, name) in self.joint_names.iter().enumerate() {
             let (lo, hi) = self.limits[k];
             let q = s.q[k];
-            if (lo.is_finite() && q < lo - l.joint_margin) || (hi.is_finite() && q > hi + l.joint_margin)
+            if (lo.is_finite() && q < lo - l.joint_margin)
+                || (hi.is_finite() && q > hi + l.joint_margin)
             {
                 problems.push(format!("{name} at {q:.3} outside [{lo:.3}, {hi:.3}]"));
             }

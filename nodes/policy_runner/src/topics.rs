@@ -19,10 +19,22 @@ pub const POLICY_COMMAND: &str = "policy_command";
 /// What `wia run --bag` records: (topic, type, QoS offered).
 pub fn recorded() -> Vec<(&'static str, &'static str, QosProfile)> {
     vec![
-        (JOINT_STATES, "sensor_msgs/msg/JointState", qos::sensor_data()),
+        (
+            JOINT_STATES,
+            "sensor_msgs/msg/JointState",
+            qos::sensor_data(),
+        ),
         (ODOM, "nav_msgs/msg/Odometry", qos::reliable()),
         (IMU, "sensor_msgs/msg/Imu", qos::sensor_data()),
-        (JOINT_TARGETS, "trajectory_msgs/msg/JointTrajectory", qos::reliable()),
-        (DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", qos::reliable()),
+        (
+            JOINT_TARGETS,
+            "trajectory_msgs/msg/JointTrajectory",
+            qos::reliable(),
+        ),
+        (
+            DIAGNOSTICS,
+            "diagnostic_msgs/msg/DiagnosticArray",
+            qos::reliable(),
+        ),
     ]
 }

@@ -14,7 +14,10 @@ use robot_model::RobotModel;
 use trainer::policy::Policy;
 
 fn skill() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../skills/raise_right_hand"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../skills/raise_right_hand"
+    ))
 }
 
 fn setup() -> (Arc<SimShared>, Policy) {
@@ -58,7 +61,14 @@ fn shipped_skill_stays_up_and_replays_bit_for_bit() {
     let (shared, policy) = setup();
     let dir = tempfile::tempdir().unwrap();
     let bag = dir.path().join("run.mcap");
-    let r = run_local(shared.clone(), policy, ControllerConfig::default(), 10.0, Some(&bag)).unwrap();
+    let r = run_local(
+        shared.clone(),
+        policy,
+        ControllerConfig::default(),
+        10.0,
+        Some(&bag),
+    )
+    .unwrap();
     assert!(!r.fell, "{r:?}");
     assert!(r.mean_pelvis_height_m > 0.85, "{r:?}");
     assert!(r.tracking_error_m < 0.05, "{r:?}");
@@ -205,13 +215,22 @@ fn unknown_skills_and_commands_are_named() {
     assert!(PolicyCommand::parse("jump now please").is_err());
     // A corrupt checkpoint is an error naming the file, not a panic.
     let dir = tempfile::tempdir().unwrap();
-    for f in ["manifest.json", "state.json", "policy.bpk", "reference.ref.json"] {
+    for f in [
+        "manifest.json",
+        "state.json",
+        "policy.bpk",
+        "reference.ref.json",
+    ] {
         std::fs::copy(skill().join(f), dir.path().join(f)).unwrap();
     }
     std::fs::write(dir.path().join("policy.bpk"), b"not a record").unwrap();
     let shared = SimShared::new(RobotModel::digit(), SimConfig::default()).unwrap();
-    let e = Policy::load(dir.path(), Some(&skill().join("reference.ref.json")), &shared)
-        .err()
-        .expect("corrupt policy refused");
+    let e = Policy::load(
+        dir.path(),
+        Some(&skill().join("reference.ref.json")),
+        &shared,
+    )
+    .err()
+    .expect("corrupt policy refused");
     assert!(e.to_string().contains("policy.bpk"), "{e}");
 }

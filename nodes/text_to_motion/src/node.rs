@@ -63,7 +63,7 @@ impl Parameters for TextToMotionParams {
         if !(self.seconds >= 0.0 && self.seconds <= 10.0) {
             return Err(format!("seconds must be in [0, 10], got {}", self.seconds));
         }
-        if !(self.temperature > 0.0) {
+        if !(self.temperature.is_finite() && self.temperature > 0.0) {
             return Err(format!("temperature must be > 0, got {}", self.temperature));
         }
         if self.top_k < 0 {

@@ -145,13 +145,12 @@ impl Policy {
         // moved to the plain backend for inference.
         let train_device = Device::flex().autodiff();
         let device = train_device.clone().inner();
-        let rec =
-            burn::store::ModuleRecord::load(&l.dir.join(checkpoint::POLICY)).map_err(|e| {
-                TrainError::Checkpoint {
-                    path: l.dir.display().to_string(),
-                    why: format!("{}: {e}", checkpoint::POLICY),
-                }
-            })?;
+        let rec = burn::store::ModuleRecord::load(l.dir.join(checkpoint::POLICY)).map_err(|e| {
+            TrainError::Checkpoint {
+                path: l.dir.display().to_string(),
+                why: format!("{}: {e}", checkpoint::POLICY),
+            }
+        })?;
         let actor = ActorCritic::new(
             obs_dim,
             act_dim,

@@ -1,6 +1,7 @@
 //! The training loop: rollouts on the imitation environment, style rewards from the
 //! discriminator, GAE, PPO and discriminator updates, logs and periodic checkpoints.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -110,6 +111,15 @@ pub struct IterationMetrics {
     pub lr: f64,
     /// Mean action std.
     pub action_std: f64,
+}
+
+/// How [`Trainer::train_with`] ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainOutcome {
+    /// The final checkpoint's directory.
+    pub checkpoint: PathBuf,
+    /// True when the hook stopped training before the step budget was reached.
+    pub stopped: bool,
 }
 
 /// The simulation settings training and evaluation use for an episode length.
@@ -455,7 +465,22 @@ impl Trainer {
 
     /// Trains until the step budget; checkpoints periodically and at the end.
     pub fn train(&mut self, quiet: bool) -> Result<PathBuf> {
+        Ok(self
+            .train_with(quiet, &mut |_| ControlFlow::Continue(()))?
+            .checkpoint)
+    }
+
+    /// [`Trainer::train`] with a hook called after every iteration: it sees the iteration's
+    /// metrics, and [`ControlFlow::Break`] stops training at that iteration boundary. Either
+    /// way a final checkpoint is written, so a stopped run resumes later from the same run
+    /// directory (`Trainer::new` on it) where it stopped.
+    pub fn train_with(
+        &mut self,
+        quiet: bool,
+        hook: &mut dyn FnMut(&IterationMetrics) -> ControlFlow<()>,
+    ) -> Result<TrainOutcome> {
         let pb = crate::log::progress_bar(self.cfg.total_steps, self.manifest.steps, quiet);
+        let mut stopped = false;
         while self.manifest.steps < self.cfg.total_steps {
             let m = self.iterate()?;
             pb.set_position(m.steps);
@@ -463,12 +488,19 @@ impl Trainer {
                 "len {:.1}s fall {:.2} style {:.3} task {:.3}",
                 m.mean_episode_len_s, m.fall_frac, m.style_reward, m.task_reward
             ));
+            if hook(&m).is_break() {
+                stopped = self.manifest.steps < self.cfg.total_steps;
+                break;
+            }
             if self.last_checkpoint.elapsed().as_secs_f64() >= self.cfg.checkpoint_every_s {
                 self.checkpoint()?;
             }
         }
         pb.finish();
-        self.checkpoint()
+        Ok(TrainOutcome {
+            checkpoint: self.checkpoint()?,
+            stopped,
+        })
     }
 }
 

@@ -21,7 +21,9 @@ const NODES: &[(&str, NodeMain)] = &[
         policy_runner::node::run(a, s)?;
         Ok(())
     }),
-    ("text_to_motion", |a, s| Ok(text_to_motion::node::run(a, s)?)),
+    ("text_to_motion", |a, s| {
+        Ok(text_to_motion::node::run(a, s)?)
+    }),
     ("retarget", |a, s| Ok(retarget::node::run(a, s)?)),
     ("trainer", |a, s| Ok(trainer::node::run(a, s)?)),
 ];

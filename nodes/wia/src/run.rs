@@ -49,8 +49,8 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         robot_model::RobotModel::digit(),
         digit_sim::SimConfig::default(),
     )?;
-    let policy = Policy::load(&dir, None, &shared)
-        .with_context(|| format!("loading {}", dir.display()))?;
+    let policy =
+        Policy::load(&dir, None, &shared).with_context(|| format!("loading {}", dir.display()))?;
     let cfg = ControllerConfig {
         blend_s: a.blend_s,
         max_step_rad: a.max_step_rad,
