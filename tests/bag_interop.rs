@@ -2,22 +2,13 @@
 //! every message `wia bag record` writes, `wia bag play` replays what they write, and a
 //! recording killed with SIGKILL stays readable up to its last complete chunk.
 
-use end_to_end::Process;
+use end_to_end::{Process, read_with_python};
 use msgs::std_msgs;
 use msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use std::time::{Duration, Instant};
 use wia_runtime::{Node, RosArgs, dds_test, qos};
 
 const T: Duration = Duration::from_secs(60);
-
-fn read_with_python(path: &std::path::Path, linear: bool) -> serde_json::Value {
-    let mode = if linear { "read-linear" } else { "read" };
-    let mut p = Process::python("bag_tool.py", &[mode, path.to_str().unwrap()]);
-    let line = p.wait_line(T, |l| l.starts_with('{'));
-    let (ok, _) = p.finish(T);
-    assert!(ok, "the Python MCAP reader failed on {}", path.display());
-    serde_json::from_str(&line).unwrap()
-}
 
 /// Publishes `n` strings and `n` trajectories at `hz`, after the recorder has had time to
 /// discover the publishers.

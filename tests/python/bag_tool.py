@@ -16,6 +16,8 @@ def to_plain(msg):
         return {k: to_plain(getattr(msg, k)) for k in msg.__slots__}
     if isinstance(msg, bytes):
         return list(msg)
+    if isinstance(msg, float) and msg != msg:
+        return None  # NaN ("not measured") is not JSON
     return msg
 
 

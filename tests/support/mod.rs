@@ -189,3 +189,16 @@ fn signal(pid: u32, name: &str) {
         .is_ok_and(|s| s.success());
     assert!(ok, "kill -{name} {pid} failed");
 }
+
+/// Reads a bag with the Python `mcap` + `mcap-ros2-support` packages (tests/python/bag_tool.py):
+/// `{"profile", "messages": [{"topic", "type", "data", …}]}`; `linear` reads without the
+/// summary (as for a truncated file).
+pub fn read_with_python(path: &std::path::Path, linear: bool) -> serde_json::Value {
+    let t = Duration::from_secs(60);
+    let mode = if linear { "read-linear" } else { "read" };
+    let mut p = Process::python("bag_tool.py", &[mode, path.to_str().unwrap()]);
+    let line = p.wait_line(t, |l| l.starts_with('{'));
+    let (ok, _) = p.finish(t);
+    assert!(ok, "the Python MCAP reader failed on {}", path.display());
+    serde_json::from_str(&line).unwrap()
+}

@@ -372,3 +372,45 @@ mod tests {
         ));
     }
 }
+
+/// The name of a reference file or skill for a prompt: lower-case ASCII words joined by
+/// `_`, a leading "a person" dropped, at most 60 characters, `motion` when nothing is left
+/// ("A person waves to a friend!" → `waves_to_a_friend`). The retarget node names its
+/// files with it, the trainer node finds them with it, and skills are named with it.
+pub fn slug(prompt: &str) -> String {
+    let lower = prompt.to_ascii_lowercase();
+    let mut words: Vec<&str> = lower
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .collect();
+    if words.len() > 2 && words[0] == "a" && words[1] == "person" {
+        words.drain(..2);
+    }
+    let mut s = String::new();
+    for w in words {
+        if s.len() + w.len() + 1 > 60 {
+            break;
+        }
+        if !s.is_empty() {
+            s.push('_');
+        }
+        s.push_str(w);
+    }
+    if s.is_empty() { "motion".into() } else { s }
+}
+
+#[cfg(test)]
+mod slug_tests {
+    use super::slug;
+
+    #[test]
+    fn slugs() {
+        assert_eq!(
+            slug("a person walks forward slowly"),
+            "walks_forward_slowly"
+        );
+        assert_eq!(slug("Wave to a friend!"), "wave_to_a_friend");
+        assert_eq!(slug("   "), "motion");
+        assert!(slug(&"very ".repeat(40)).len() <= 60);
+    }
+}

@@ -137,23 +137,6 @@ pub struct ClipOutput {
     pub report: RetargetReport,
 }
 
-/// A file name from a prompt: lowercase letters, digits and `_`, at most 60 characters.
-pub fn slug(prompt: &str) -> String {
-    let mut s = String::new();
-    for c in prompt.trim().chars() {
-        if c.is_ascii_alphanumeric() {
-            s.push(c.to_ascii_lowercase());
-        } else if !s.ends_with('_') && !s.is_empty() {
-            s.push('_');
-        }
-        if s.len() >= 60 {
-            break;
-        }
-    }
-    let s = s.trim_end_matches('_').to_string();
-    if s.is_empty() { "motion".into() } else { s }
-}
-
 /// Handles one `/human_motion` message: checks it, retargets, writes the reference file
 /// into `output_dir` and builds the two messages. Errors name what is wrong with the clip.
 pub fn handle_clip(
@@ -174,7 +157,10 @@ pub fn handle_clip(
     };
     let prompt = (!msg.prompt.is_empty()).then_some(msg.prompt.as_str());
     let out = r.retarget(&motion, prompt, provenance)?;
-    let path = output_dir.join(format!("{}.ref.json", slug(&msg.prompt)));
+    let path = output_dir.join(format!(
+        "{}.ref.json",
+        robot_model::reference::slug(&msg.prompt)
+    ));
     out.reference.save(&path)?;
     let stamp = if msg.header.stamp == Time::default() {
         Time::now()

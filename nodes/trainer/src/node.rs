@@ -198,24 +198,6 @@ pub fn check_skill_name(name: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The retarget node's file name for a prompt (the same rule as `retarget::node::slug`):
-/// lowercase ASCII letters, digits and `_`, at most 60 characters, `motion` when empty.
-pub fn slug(prompt: &str) -> String {
-    let mut s = String::new();
-    for c in prompt.trim().chars() {
-        if c.is_ascii_alphanumeric() {
-            s.push(c.to_ascii_lowercase());
-        } else if !s.ends_with('_') && !s.is_empty() {
-            s.push('_');
-        }
-        if s.len() >= 60 {
-            break;
-        }
-    }
-    let s = s.trim_end_matches('_').to_string();
-    if s.is_empty() { "motion".into() } else { s }
-}
-
 fn same_prompt(a: &str, b: &str) -> bool {
     let norm = |s: &str| {
         s.split_whitespace()
@@ -232,7 +214,7 @@ pub fn find_reference(dir: &Path, prompt: &str) -> Result<PathBuf, String> {
     if prompt.trim().is_empty() {
         return Err("the request has neither reference_path nor prompt".into());
     }
-    let by_slug = dir.join(format!("{}.ref.json", slug(prompt)));
+    let by_slug = dir.join(format!("{}.ref.json", robot_model::reference::slug(prompt)));
     if by_slug.is_file() {
         return Ok(by_slug);
     }
@@ -537,7 +519,7 @@ fn accept(
     }
     let prompt = msg.prompt.trim().to_string();
     let skill_name = match msg.skill_name.trim() {
-        "" if !prompt.is_empty() => slug(&prompt),
+        "" if !prompt.is_empty() => robot_model::reference::slug(&prompt),
         s => s.to_string(),
     };
     Some(Job {

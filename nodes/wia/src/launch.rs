@@ -26,13 +26,14 @@ const NODES: &[(&str, NodeMain)] = &[
     }),
     ("retarget", |a, s| Ok(retarget::node::run(a, s)?)),
     ("trainer", |a, s| Ok(trainer::node::run(a, s)?)),
+    ("refine_chat", |a, s| Ok(refine_chat::node::run(a, s)?)),
 ];
 
 /// `wia launch` arguments.
 #[derive(Args)]
 pub struct LaunchArgs {
     /// Nodes to start, comma-separated (default: all of digit_sim, policy_runner,
-    /// text_to_motion, retarget, trainer).
+    /// text_to_motion, retarget, trainer, refine_chat).
     #[arg(long, value_delimiter = ',')]
     pub nodes: Vec<String>,
     /// Skill for policy_runner to start at once (name or directory).
@@ -80,11 +81,9 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
             argv.push("--params-file".into());
             argv.push(params.display().to_string());
         }
-        if name == "policy_runner" {
-            if let Some(s) = &a.skill {
-                argv.push("-p".into());
-                argv.push(format!("skill:={s}"));
-            }
+        if let (Some(s), "policy_runner") = (&a.skill, name) {
+            argv.push("-p".into());
+            argv.push(format!("skill:={s}"));
         }
         argv.extend(a.ros_args.iter().cloned());
         let (_, ros) = RosArgs::split(argv).with_context(|| format!("arguments of {name}"))?;

@@ -6,7 +6,9 @@
 mod bag;
 mod eval;
 mod launch;
+mod learn;
 mod motion;
+mod refine;
 mod retarget;
 mod robot;
 mod run;
@@ -53,6 +55,11 @@ enum Command {
     Run(run::RunArgs),
     /// Start the project's nodes (each its own DDS participant) with their parameter files.
     Launch(launch::LaunchArgs),
+    /// The main job: command → refined prompt → human motion → Digit reference → trained,
+    /// evaluated skill in the library (warm-started from the closest skill).
+    Learn(learn::LearnArgs),
+    /// Refine the motion prompt with a command ("walk forward", "slow down") and pick the closest trained skill.
+    Refine(refine::RefineArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -68,7 +75,9 @@ fn main() -> anyhow::Result<()> {
         Command::Skills(args) => skills::run(args),
         Command::Motion(args) => motion::run(args),
         Command::Retarget(args) => retarget::run(args),
+        Command::Refine(args) => refine::run(args),
         Command::Run(args) => run::run(args),
         Command::Launch(args) => launch::run(args),
+        Command::Learn(args) => learn::run(args),
     }
 }

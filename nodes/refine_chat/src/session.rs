@@ -1,0 +1,57 @@
+//! One turn of the conversation: the current prompt from the conversation file, the
+//! history from the skill library, the refinement, the closest skill's checkpoint, and
+//! the turn recorded.
+
+use std::path::{Path, PathBuf};
+
+use crate::conversation::{Conversation, Turn};
+use crate::library::{self, HistoryEntry};
+use crate::{RefineError, Refinement, Refiner, check_command};
+
+/// One finished turn.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The command.
+    pub command: String,
+    /// The answer.
+    pub refinement: Refinement,
+    /// The closest skill, if it maps to one.
+    pub closest: Option<HistoryEntry>,
+}
+
+/// Refines one command against the conversation at `conversation` and the skill library
+/// under `roots`; with `record`, appends the turn and saves the conversation (the node
+/// and `wia refine` do; `wia refine --dry-run` does not).
+pub fn turn(
+    refiner: &mut dyn Refiner,
+    command: &str,
+    conversation: &Path,
+    roots: &[(PathBuf, &str)],
+    record: bool,
+) -> Result<Outcome, RefineError> {
+    let command = check_command(command)?;
+    let mut conv = Conversation::load(conversation)?;
+    let entries = library::load(roots);
+    let history = library::prompts(&entries);
+    let current = conv.current_prompt.clone();
+    let r = refiner.refine(current.as_deref(), command, &history)?;
+    let closest = r
+        .closest_prompt_in_history
+        .as_deref()
+        .and_then(|p| library::checkpoint_for(&entries, p))
+        .cloned();
+    if record {
+        conv.push(Turn::new(
+            command,
+            current.as_deref(),
+            &r,
+            closest.as_ref().map(|e| e.checkpoint.display().to_string()),
+        ));
+        conv.save(conversation)?;
+    }
+    Ok(Outcome {
+        command: command.to_string(),
+        refinement: r,
+        closest,
+    })
+}

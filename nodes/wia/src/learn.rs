@@ -1,0 +1,509 @@
+//! `wia learn "COMMAND" [--budget-steps N] [--out DIR] [--json]`: the main job. One command
+//! goes through the whole pipeline — refine (the embedded refiner and the skill library) →
+//! text-to-motion → retarget → train (warm-started from the closest skill) → evaluate →
+//! run on the simulated Digit → add to the skill library — and leaves in DIR the
+//! checkpoint, reward_curve.png, motion_frames.png (human and robot, as the paper's
+//! figure), session.mcap (every topic the nodes would publish), rollout.mcap (the new skill
+//! on the simulated Digit) and summary.json.
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use human_motion::Motion;
+use indicatif::{ProgressBar, ProgressStyle};
+use msgs::Message;
+use msgs::builtin_interfaces::Time;
+use msgs::wia_msgs::{RefineResult, SkillReady, TrainProgress};
+use refine_chat::{EmbeddedRefiner, session};
+use robot_model::RobotModel;
+use robot_model::reference::Provenance;
+use serde_json::json;
+use trainer::reference::PreparedReference;
+use trainer::{TrainConfig, Trainer};
+use wia_runtime::bag::BagWriter;
+use wia_runtime::qos;
+use wia_runtime::raw::SerializedMessage;
+
+/// `wia learn` arguments.
+#[derive(Args)]
+pub struct LearnArgs {
+    /// What the robot should do, or how to change what it does ("walk forward", "wave to
+    /// a friend", then "slow down").
+    pub command: String,
+    /// Environment-step budget of the training stage.
+    #[arg(long, default_value_t = 40_000)]
+    pub budget_steps: u64,
+    /// Output directory (default: learn/<skill name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Where the human motion comes from: `t2m` (the text-to-motion model), `procedural`
+    /// (the corpus generator rendering the refined prompt's actions) or `auto` (t2m, and
+    /// procedural when the generated motion fails the prompt's semantic check).
+    #[arg(long, default_value = "auto")]
+    pub motion: String,
+    /// Conversation state (default: $WIA_CONVERSATION or ~/.local/share/wia/conversation.json).
+    #[arg(long)]
+    pub conversation: Option<PathBuf>,
+    /// Train from scratch even when the library has a close skill.
+    #[arg(long)]
+    pub no_warm_start: bool,
+    /// Do not add the trained skill to the local skill library.
+    #[arg(long)]
+    pub no_library: bool,
+    /// Parallel environments.
+    #[arg(long, default_value_t = 32)]
+    pub envs: usize,
+    /// Simulation threads.
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Seed (sampling, training).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print the summary as JSON (one object) instead of a progress display.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Records what the pipeline's nodes would publish, on their topics.
+struct Session {
+    bag: BagWriter,
+}
+
+impl Session {
+    fn new(path: &Path) -> anyhow::Result<Self> {
+        let mut bag = BagWriter::create(path)?;
+        for (topic, ty, q) in [
+            (
+                "/command",
+                msgs::std_msgs::String::TYPE_NAME,
+                qos::reliable(),
+            ),
+            (
+                "/motion_prompt",
+                msgs::std_msgs::String::TYPE_NAME,
+                qos::reliable(),
+            ),
+            ("/refine_status", RefineResult::TYPE_NAME, qos::reliable()),
+            (
+                "/human_motion",
+                msgs::wia_msgs::HumanMotion::TYPE_NAME,
+                qos::reliable(),
+            ),
+            (
+                "/reference_trajectory",
+                msgs::trajectory_msgs::JointTrajectory::TYPE_NAME,
+                qos::reliable(),
+            ),
+            ("/train_progress", TrainProgress::TYPE_NAME, qos::reliable()),
+            ("/skill_ready", SkillReady::TYPE_NAME, qos::latched()),
+        ] {
+            bag.add_topic(topic, &msgs::TypeName::parse(ty)?, &q)?;
+        }
+        Ok(Self { bag })
+    }
+
+    fn write<M: Message>(&mut self, topic: &str, m: &M) -> anyhow::Result<()> {
+        let t = Time::now().as_nanos();
+        self.bag
+            .write(topic, &SerializedMessage(msgs::cdr::to_bytes(m)?), t, t)?;
+        Ok(())
+    }
+}
+
+fn header() -> msgs::std_msgs::Header {
+    msgs::std_msgs::Header {
+        stamp: Time::now(),
+        frame_id: String::new(),
+    }
+}
+
+/// Copies a checkpoint directory into the library atomically (a temporary sibling, then a
+/// rename), replacing an older skill of the same name.
+fn add_to_library(checkpoint: &Path, library: &Path, name: &str) -> anyhow::Result<PathBuf> {
+    std::fs::create_dir_all(library)?;
+    let dest = library.join(name);
+    let tmp = library.join(format!(".{name}.part"));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp)?;
+    for e in std::fs::read_dir(checkpoint)? {
+        let e = e?;
+        if e.file_type()?.is_file() {
+            std::fs::copy(e.path(), tmp.join(e.file_name()))?;
+        }
+    }
+    if dest.exists() {
+        std::fs::remove_dir_all(&dest)?;
+    }
+    std::fs::rename(&tmp, &dest)?;
+    Ok(dest)
+}
+
+fn stage(pb: &ProgressBar, json: bool, n: u64, what: &str) {
+    pb.set_position(n * 100);
+    pb.set_message(what.to_string());
+    if json {
+        tracing::info!("stage {n}/6: {what}");
+    }
+}
+
+/// Runs `wia learn`.
+pub fn run(a: LearnArgs) -> anyhow::Result<()> {
+    let wall = Instant::now();
+    anyhow::ensure!(a.budget_steps > 0, "--budget-steps must be positive");
+    let source = a.motion.as_str();
+    if !matches!(source, "auto" | "t2m" | "procedural") {
+        bail!("--motion must be auto, t2m or procedural, got '{source}'");
+    }
+    let per_iteration = (a.envs * TrainConfig::default().rollout) as u64;
+    println!(
+        "wia learn \"{}\": training budget {} environment steps ({} PPO iterations of {} envs × {} steps; \
+         about {:.0} min at the ~300 steps/s of a 2-core CPU)",
+        a.command,
+        a.budget_steps,
+        a.budget_steps.div_ceil(per_iteration),
+        a.envs,
+        TrainConfig::default().rollout,
+        a.budget_steps as f64 / 300.0 / 60.0
+    );
+    let pb = if a.json {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(600)
+    };
+    pb.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+
+    // 1. Refine: the new prompt and the closest trained skill.
+    stage(&pb, a.json, 0, "refining the prompt");
+    let roots = trainer::skills::default_roots();
+    let conversation = a
+        .conversation
+        .clone()
+        .unwrap_or_else(refine_chat::conversation::default_path);
+    let mut refiner = EmbeddedRefiner::load_default()?;
+    let outcome = session::turn(&mut refiner, &a.command, &conversation, &roots, true)?;
+    let r = &outcome.refinement;
+    let init = if a.no_warm_start {
+        None
+    } else {
+        outcome.closest.as_ref().map(|e| e.checkpoint.clone())
+    };
+    let name = robot_model::reference::slug(&r.prompt);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("learn").join(&name));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let session_path = out.join("session.mcap");
+    let _ = std::fs::remove_file(&session_path);
+    let mut bag = Session::new(&session_path)?;
+    bag.write(
+        "/command",
+        &msgs::std_msgs::String {
+            data: a.command.clone(),
+        },
+    )?;
+    bag.write(
+        "/motion_prompt",
+        &msgs::std_msgs::String {
+            data: r.prompt.clone(),
+        },
+    )?;
+    bag.write(
+        "/refine_status",
+        &RefineResult {
+            header: header(),
+            command: a.command.clone(),
+            prompt: r.prompt.clone(),
+            has_closest: r.closest_prompt_in_history.is_some(),
+            closest_prompt_in_history: r.closest_prompt_in_history.clone().unwrap_or_default(),
+            init_checkpoint: init
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            motion_history: r.motion_history.clone(),
+            backend: r.backend.clone(),
+        },
+    )?;
+    pb.println(format!(
+        "prompt: \"{}\"; closest trained skill: {}",
+        r.prompt,
+        match (&outcome.closest, &init) {
+            (Some(e), Some(_)) => format!("\"{}\" ({}), warm start", e.prompt, e.name),
+            (Some(e), None) => format!("\"{}\" (not used: --no-warm-start)", e.prompt),
+            _ => "none, training from scratch".into(),
+        }
+    ));
+
+    // 2. Text to motion.
+    stage(&pb, a.json, 1, "generating the human motion");
+    let actions = refine_chat::actions_for_prompt(&r.prompt);
+    let (motion, motion_source) = human_motion_for(&r.prompt, actions.as_deref(), source, a.seed)?;
+    motion.save_npy(&out.join("human_motion.npy"))?;
+    bag.write(
+        "/human_motion",
+        &text_to_motion::node::to_message(&r.prompt, &motion),
+    )?;
+    pb.println(format!(
+        "human motion: {} frames ({:.1} s) from {motion_source}",
+        motion.num_frames(),
+        motion.duration_s()
+    ));
+
+    // 3. Retarget.
+    stage(&pb, a.json, 2, "retargeting onto Digit");
+    let model = RobotModel::digit();
+    let retargeter = retarget::Retargeter::new(&model, retarget::RetargetConfig::default())?;
+    let rt = retargeter.retarget(
+        &motion,
+        Some(&r.prompt),
+        Provenance {
+            created_by: format!("wia learn {}", env!("CARGO_PKG_VERSION")),
+            source: Some(motion_source.clone()),
+            source_sha256: None,
+            notes: vec![format!("command: {}", a.command)],
+        },
+    )?;
+    let ref_path = out.join("reference.ref.json");
+    rt.reference.save(&ref_path)?;
+    retarget::draw::draw_frames(&model, &rt, 5, &out.join("motion_frames.png"))?;
+    bag.write(
+        "/reference_trajectory",
+        &retarget::ros::joint_trajectory(&rt.reference, Time::now()),
+    )?;
+
+    // 4. Train.
+    stage(&pb, a.json, 3, "training");
+    let shared = digit_sim::SimShared::new(model.clone(), digit_sim::SimConfig::default())?;
+    let reference = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
+    let cfg = TrainConfig {
+        envs: a.envs,
+        threads: a.threads,
+        seed: a.seed,
+        total_steps: a.budget_steps,
+        ..TrainConfig::default()
+    };
+    let run_dir = out.join("run");
+    let mut trainer = Trainer::new(
+        cfg,
+        reference,
+        &ref_path.display().to_string(),
+        &run_dir,
+        init.as_deref(),
+        &name,
+    )?;
+    let budget = a.budget_steps;
+    let mut progress_err = None;
+    let outcome_train = trainer.train_with(true, &mut |m| {
+        pb.set_position(300 + (100 * m.steps / budget).min(100));
+        pb.set_message(format!(
+            "training: {} / {budget} steps, task reward {:.3}, style {:.3}, falls {:.2}",
+            m.steps, m.task_reward, m.style_reward, m.fall_frac
+        ));
+        if let Err(e) = bag.write(
+            "/train_progress",
+            &TrainProgress {
+                header: header(),
+                request_id: name.clone(),
+                skill_name: name.clone(),
+                state: "running".into(),
+                steps: m.steps,
+                budget_steps: budget,
+                mean_reward: m.task_reward,
+                tracking_error_m: f64::NAN,
+                fall_fraction: m.fall_frac,
+                message: String::new(),
+            },
+        ) {
+            progress_err.get_or_insert(e);
+        }
+        ControlFlow::Continue(())
+    })?;
+    if let Some(e) = progress_err {
+        return Err(e);
+    }
+    let checkpoint = outcome_train.checkpoint;
+    let curve = run_dir.join("reward_curve.png");
+    if curve.is_file() {
+        std::fs::copy(&curve, out.join("reward_curve.png"))?;
+    }
+
+    // 5. Evaluate.
+    stage(&pb, a.json, 4, "evaluating");
+    let seconds = (rt.reference.frames.len() as f64 / rt.reference.fps).clamp(2.0, 10.0);
+    let eval =
+        trainer::eval::evaluate(&checkpoint, Some(&ref_path), 4, seconds, a.threads, a.seed)?;
+
+    // 6. Run it on the simulated Digit (through the policy runner) and add it to the library.
+    stage(&pb, a.json, 5, "running on the simulated Digit");
+    let rollout_path = out.join("rollout.mcap");
+    let _ = std::fs::remove_file(&rollout_path);
+    let policy = trainer::policy::Policy::load(&checkpoint, Some(&ref_path), &shared)?;
+    let rollout = policy_runner::local::run_local(
+        shared.clone(),
+        policy,
+        policy_runner::ControllerConfig::default(),
+        seconds,
+        Some(&rollout_path),
+    )?;
+    let skill_dir = if a.no_library {
+        None
+    } else {
+        let local = roots
+            .iter()
+            .find(|(_, origin)| *origin == "local")
+            .map(|(p, _)| p.clone())
+            .context("no local skill root")?;
+        Some(add_to_library(&checkpoint, &local, &name)?)
+    };
+    bag.write(
+        "/skill_ready",
+        &SkillReady {
+            header: header(),
+            request_id: name.clone(),
+            skill_name: name.clone(),
+            prompt: r.prompt.clone(),
+            checkpoint: skill_dir
+                .as_ref()
+                .unwrap_or(&checkpoint)
+                .display()
+                .to_string(),
+            steps: trainer.steps(),
+            fall_rate: eval.fall_rate,
+            tracking_error_m: eval.tracking_error_m,
+        },
+    )?;
+    bag.bag.finish()?;
+    pb.set_position(600);
+    pb.finish_and_clear();
+
+    let summary = json!({
+        "command": a.command,
+        "prompt": r.prompt,
+        "closest_prompt_in_history": r.closest_prompt_in_history,
+        "init_checkpoint": init,
+        "motion_source": motion_source,
+        "retarget": {
+            "frames": rt.report.frames,
+            "ee_error_mean_m": rt.report.ee_error_mean_m,
+            "ee_error_max_m": rt.report.ee_error_max_m,
+            "joint_limit_violations": rt.report.joint_limit_violations,
+        },
+        "train": {
+            "steps": trainer.steps(),
+            "wall_s": trainer.manifest.wall_s,
+            "last": trainer.manifest.history.last(),
+        },
+        "eval": eval,
+        "rollout": rollout,
+        "skill": name,
+        "skill_dir": skill_dir,
+        "checkpoint": checkpoint,
+        "out": out,
+        "files": ["reference.ref.json", "human_motion.npy", "motion_frames.png", "reward_curve.png", "session.mcap", "rollout.mcap", "summary.json", "run/"],
+        "wall_s": wall.elapsed().as_secs_f64(),
+    });
+    wia_runtime::bag::write_atomically(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    if a.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "learned \"{}\" in {:.0} s: {} steps{}; evaluation: falls {:.0}%, right-hand tracking {:.1} cm, style {:.2}; \
+             on the simulated Digit: {}; files in {}",
+            r.prompt,
+            wall.elapsed().as_secs_f64(),
+            trainer.steps(),
+            if init.is_some() { " (warm start)" } else { "" },
+            100.0 * eval.fall_rate,
+            100.0 * eval.tracking_error_m,
+            eval.style_reward,
+            if rollout.fell { "fell" } else { "stayed up" },
+            out.display()
+        );
+        if let Some(d) = &skill_dir {
+            println!(
+                "added to the skill library: {} (see `wia skills`)",
+                d.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The human motion for `prompt`: from the text-to-motion model, or rendered by the corpus
+/// generator from the prompt's actions (`procedural`, or `auto` when the model's motion
+/// fails the prompt's semantic check). Returns the motion and where it came from.
+fn human_motion_for(
+    prompt: &str,
+    actions: Option<&[human_motion::corpus::Action]>,
+    source: &str,
+    seed: u64,
+) -> anyhow::Result<(Motion, String)> {
+    let procedural = |why: &str| -> anyhow::Result<(Motion, String)> {
+        let acts = actions.with_context(|| {
+            format!("no procedural motion for \"{prompt}\": the prompt names no known skill")
+        })?;
+        Ok((
+            human_motion::corpus::motion_of(acts, seed),
+            format!("procedural corpus generator{why}"),
+        ))
+    };
+    if source == "procedural" {
+        return procedural("");
+    }
+    let t2m = text_to_motion::T2m::load_cpu(
+        &text_to_motion::default_model_dir(),
+        &text_to_motion::text::default_dir(),
+    )
+    .context("loading the text-to-motion model")?;
+    let g = t2m.generate(
+        prompt,
+        &text_to_motion::GenerateOptions {
+            seed,
+            seconds: None,
+            temperature: 1.0,
+            top_k: 10,
+        },
+    )?;
+    if source == "t2m" {
+        return Ok((g.motion, "text-to-motion model".into()));
+    }
+    // auto: keep the model's motion only when it does what the prompt says.
+    let Some(acts) = actions else {
+        return Ok((
+            g.motion,
+            "text-to-motion model (no semantic check for this prompt)".into(),
+        ));
+    };
+    let check = if acts.len() == 1 {
+        human_motion::checks::check_action(&acts[0], &g.motion)
+    } else {
+        let parts: Vec<_> = acts.iter().map(|a| (a.skill(), a.side())).collect();
+        human_motion::checks::check_sequence(&parts, &g.motion)
+    };
+    if check.passed {
+        Ok((
+            g.motion,
+            format!("text-to-motion model (passed {})", check.name),
+        ))
+    } else {
+        tracing::warn!(
+            "the text-to-motion motion fails {} ({}); using the procedural generator",
+            check.name,
+            check.detail
+        );
+        procedural(&format!(
+            " (the text-to-motion model's motion failed {}: {})",
+            check.name, check.detail
+        ))
+    }
+}

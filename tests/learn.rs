@@ -1,0 +1,123 @@
+//! The main job end to end: `wia learn` from a command to a trained skill in the library,
+//! with its files; the bags it writes decode with the Python MCAP tools; the next command
+//! of the conversation refines the new skill's prompt and picks it as the closest skill.
+
+use std::process::Command;
+use std::time::Duration;
+
+use end_to_end::{Process, read_with_python, repo_root, wia};
+
+const T: Duration = Duration::from_secs(600);
+
+fn wia_in(dir: &std::path::Path, library: &std::path::Path, args: &[&str]) -> Process {
+    let mut cmd = Command::new(wia());
+    cmd.args(args)
+        .current_dir(repo_root())
+        .env("WIA_LOCAL_SKILLS", library)
+        .env("WIA_CONVERSATION", dir.join("conversation.json"));
+    Process::spawn(cmd)
+}
+
+#[test]
+fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
+    let tmp = tempfile::tempdir().unwrap();
+    let library = tmp.path().join("library");
+    let out = tmp.path().join("wave");
+    let mut p = wia_in(
+        tmp.path(),
+        &library,
+        &[
+            "learn",
+            "wave to a friend",
+            "--budget-steps",
+            "2048",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    let line = p.wait_line(T, |l| l.starts_with('{'));
+    let (ok, lines) = p.finish(T);
+    assert!(ok, "wia learn failed: {lines:?}");
+    let s: serde_json::Value = serde_json::from_str(&line).unwrap();
+    let prompt = s["prompt"].as_str().unwrap().to_string();
+    assert!(prompt.contains("wave"), "{prompt}");
+    // The shipped raise-hand skill is the closest: a warm start (as the paper's wave).
+    assert_eq!(
+        s["closest_prompt_in_history"],
+        "stand still and raise your right hand"
+    );
+    assert!(
+        s["init_checkpoint"]
+            .as_str()
+            .unwrap()
+            .contains("raise_right_hand")
+    );
+    assert_eq!(s["train"]["steps"], 2048);
+    assert!(s["eval"]["fall_rate"].as_f64().is_some());
+    assert!(s["rollout"]["targets_published"].as_u64().unwrap() > 0);
+    for f in [
+        "reference.ref.json",
+        "human_motion.npy",
+        "motion_frames.png",
+        "reward_curve.png",
+        "session.mcap",
+        "rollout.mcap",
+        "summary.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let skill = std::path::PathBuf::from(s["skill_dir"].as_str().unwrap());
+    assert!(skill.join("manifest.json").is_file());
+
+    // Every pipeline topic decodes with the Python MCAP tools, in order.
+    let bag = read_with_python(&out.join("session.mcap"), false);
+    let topics: Vec<&str> = bag["messages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["topic"].as_str().unwrap())
+        .collect();
+    for t in [
+        "/command",
+        "/motion_prompt",
+        "/refine_status",
+        "/human_motion",
+        "/reference_trajectory",
+        "/train_progress",
+        "/skill_ready",
+    ] {
+        assert!(topics.contains(&t), "{t} not in {topics:?}");
+    }
+    let refine = bag["messages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["topic"] == "/refine_status")
+        .unwrap();
+    assert_eq!(refine["data"]["prompt"], prompt.as_str());
+    let rollout = read_with_python(&out.join("rollout.mcap"), false);
+    let n_targets = rollout["messages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["topic"] == "joint_targets")
+        .count();
+    assert!(n_targets > 50, "{n_targets} joint_targets in rollout.mcap");
+
+    // `wia skills` lists it; the next command refines its prompt and picks it.
+    let p = wia_in(tmp.path(), &library, &["skills", "--json"]);
+    let (ok, lines) = p.finish(T);
+    assert!(ok);
+    assert!(lines.join("\n").contains(&prompt), "{lines:?}");
+    let p = wia_in(
+        tmp.path(),
+        &library,
+        &["refine", "slower", "--dry-run", "--json"],
+    );
+    let (ok, lines) = p.finish(T);
+    assert!(ok, "{lines:?}");
+    let r: serde_json::Value = serde_json::from_str(&lines.join("\n")).unwrap();
+    assert_eq!(r["closest_prompt_in_history"], prompt.as_str(), "{r}");
+    assert_ne!(r["prompt"], prompt.as_str(), "{r}");
+}
