@@ -574,3 +574,71 @@ dds_test!(
         assert!(ok, "wia launch exited with an error: {lines:?}");
     }
 );
+
+dds_test!(
+    fn refine_chat_answers_a_command_from_a_cyclone_peer() {
+        // Cyclone DDS stands in for `ros2 topic pub /command std_msgs/msg/String
+        // "{data: 'wave to a friend'}"`; the node answers on /motion_prompt and /refine_status.
+        let root = end_to_end::repo_root();
+        let tmp = tempfile::tempdir().unwrap();
+        let shutdown = wia_runtime::shutdown::Shutdown::manual();
+        let node_shutdown = shutdown.clone();
+        let params = root.join("params/refine_chat.yaml");
+        let (_, args) = RosArgs::split([
+            "refine_chat".to_string(),
+            "--ros-args".into(),
+            "--params-file".into(),
+            params.display().to_string(),
+            "-p".into(),
+            format!("conversation:={}", tmp.path().join("c.json").display()),
+            "-p".into(),
+            format!("skills_dir:={}", root.join("skills").display()),
+            "-p".into(),
+            format!("local_skills_dir:={}", tmp.path().join("local").display()),
+        ])
+        .unwrap();
+        let node = std::thread::spawn(move || refine_chat::node::run(&args, &node_shutdown));
+        let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
+        let prompts = peer
+            .subscription::<std_msgs::String>("motion_prompt", qos::reliable())
+            .unwrap();
+        let status = peer
+            .subscription::<msgs::wia_msgs::RefineResult>("refine_status", qos::reliable())
+            .unwrap();
+        let _cyclone = Process::python(
+            "cyclone_peer.py",
+            &[
+                "publish",
+                "--topic",
+                "/command",
+                "--type",
+                "std_msgs/msg/String",
+                "--json",
+                r#"{"data": "wave to a friend"}"#,
+                "--count",
+                "100",
+                "--rate",
+                "4",
+            ],
+        );
+        let start = Instant::now();
+        let (mut prompt, mut result) = (None, None);
+        while start.elapsed() < T && (prompt.is_none() || result.is_none()) {
+            if let Ok(Some((m, _))) = prompts.take() {
+                prompt = Some(m.data);
+            }
+            if let Ok(Some((m, _))) = status.take() {
+                result = Some(m);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        shutdown.request();
+        node.join().unwrap().unwrap();
+        let prompt = prompt.expect("no /motion_prompt");
+        let result = result.expect("no /refine_status");
+        assert!(prompt.contains("wave"), "{prompt}");
+        assert_eq!(result.command, "wave to a friend");
+        assert!(result.has_closest, "{result:?}");
+        assert!(result.init_checkpoint.contains("raise_right_hand") || result.init_checkpoint.contains("wave"), "{result:?}");
+    }
+);

@@ -55,7 +55,7 @@ impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
             blend_s: 0.5,
-            max_step_rad: 0.1,
+            max_step_rad: 0.2,
         }
     }
 }

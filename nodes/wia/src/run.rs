@@ -30,7 +30,7 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0.5)]
     pub blend_s: f64,
     /// Largest change of a motor target per control period (rad).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.2)]
     pub max_step_rad: f64,
     /// Print one JSON object.
     #[arg(long)]
