@@ -639,6 +639,10 @@ dds_test!(
         assert!(prompt.contains("wave"), "{prompt}");
         assert_eq!(result.command, "wave to a friend");
         assert!(result.has_closest, "{result:?}");
-        assert!(result.init_checkpoint.contains("raise_right_hand") || result.init_checkpoint.contains("wave"), "{result:?}");
+        assert!(
+            result.init_checkpoint.contains("raise_right_hand")
+                || result.init_checkpoint.contains("wave"),
+            "{result:?}"
+        );
     }
 );

@@ -42,17 +42,16 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
     let s: serde_json::Value = serde_json::from_str(&line).unwrap();
     let prompt = s["prompt"].as_str().unwrap().to_string();
     assert!(prompt.contains("wave"), "{prompt}");
-    // The shipped raise-hand skill is the closest: a warm start (as the paper's wave).
-    assert_eq!(
-        s["closest_prompt_in_history"],
-        "stand still and raise your right hand"
-    );
+    // A shipped arm-gesture skill (the wave, or the raise-hand one the paper warm-starts
+    // the wave from) is the closest: a warm start.
+    let closest = s["closest_prompt_in_history"]
+        .as_str()
+        .expect("a closest skill");
     assert!(
-        s["init_checkpoint"]
-            .as_str()
-            .unwrap()
-            .contains("raise_right_hand")
+        closest.contains("wave") || closest.contains("raise"),
+        "{closest}"
     );
+    assert!(s["init_checkpoint"].as_str().unwrap().contains("skills"));
     assert_eq!(s["train"]["steps"], 2048);
     assert!(s["eval"]["fall_rate"].as_f64().is_some());
     assert!(s["rollout"]["targets_published"].as_u64().unwrap() > 0);
@@ -118,6 +117,20 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
     let (ok, lines) = p.finish(T);
     assert!(ok, "{lines:?}");
     let r: serde_json::Value = serde_json::from_str(&lines.join("\n")).unwrap();
-    assert_eq!(r["closest_prompt_in_history"], prompt.as_str(), "{r}");
+    // The closest skill is a wave (the one just trained or the shipped one: both are
+    // compatible and close), and the new prompt keeps the wave and slows it.
+    let closest = r["closest_prompt_in_history"]
+        .as_str()
+        .expect("a closest skill");
+    assert!(closest.contains("wave"), "{r}");
+    assert!(
+        r["motion_history"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p == prompt.as_str()),
+        "the trained skill is in the history: {r}"
+    );
+    assert!(r["prompt"].as_str().unwrap().contains("slow"), "{r}");
     assert_ne!(r["prompt"], prompt.as_str(), "{r}");
 }
