@@ -158,12 +158,7 @@ fn mcap() {
 fn main() {
     if !netns::is_isolated() {
         mcap();
-        let exe = std::env::current_exe().unwrap();
-        let args: Vec<String> = std::env::args().skip(1).collect();
-        let status = netns::isolated_command(&exe.to_string_lossy(), &args)
-            .status()
-            .expect("unshare");
-        std::process::exit(status.code().unwrap_or(1));
+        netns::reexec_isolated();
     }
     dds();
 }

@@ -60,6 +60,18 @@ pub fn isolated_command(program: &str, args: &[String]) -> Command {
     cmd
 }
 
+/// Re-executes the current program with its arguments inside a private network namespace
+/// ([`isolated_command`]) and exits with its status — for benchmark and demo binaries whose
+/// DDS part must not run on the host's network: call it when [`is_isolated`] is false.
+pub fn reexec_isolated() -> ! {
+    let exe = std::env::current_exe().expect("own executable path");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let status = isolated_command(&exe.to_string_lossy(), &args)
+        .status()
+        .expect("unshare (util-linux) runs");
+    std::process::exit(status.code().unwrap_or(1));
+}
+
 unsafe extern "C" {
     #[link_name = "geteuid"]
     fn libc_geteuid() -> u32;
