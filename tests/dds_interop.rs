@@ -438,7 +438,11 @@ dds_test!(
         let skill = root.join("skills/raise_right_hand");
         let runner_args = args(
             "policy_runner",
-            &[&format!("skill:={}", skill.display()), "max_seconds:=40.0"],
+            &[
+                &format!("skill:={}", skill.display()),
+                "max_seconds:=40.0",
+                "command_topic:=forward_position_controller/commands",
+            ],
         );
         let (s1, s2) = (shutdown.clone(), shutdown.clone());
         let sim = std::thread::spawn(move || digit_sim::node::run(&sim_args, &s1));
@@ -472,6 +476,12 @@ dds_test!(
         let odom = peer
             .subscription::<msgs::nav_msgs::Odometry>("odom", qos::reliable())
             .unwrap();
+        let forward = peer
+            .subscription::<std_msgs::Float64MultiArray>(
+                "forward_position_controller/commands",
+                qos::reliable(),
+            )
+            .unwrap();
         // The skill raises the right hand: the right shoulder's target leaves its standing
         // value while the robot keeps its pelvis up.
         let first = targets.wait_json(T, "message");
@@ -496,6 +506,13 @@ dds_test!(
         }
         let state = states.wait_json(T, "message");
         assert!(state["name"].as_array().unwrap().len() >= 22);
+        // The same targets for a ros2_control forward command controller.
+        let mut commands = 0;
+        while let Ok(Some((m, _))) = forward.take() {
+            assert_eq!(m.data.len(), 20);
+            commands += 1;
+        }
+        assert!(commands > 0, "no forward_position_controller/commands");
         shutdown.request();
         sim.join().unwrap().unwrap();
         let stats = runner.join().unwrap().unwrap();

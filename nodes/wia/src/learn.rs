@@ -149,8 +149,33 @@ fn stage(pb: &ProgressBar, json: bool, n: u64, what: &str) {
     }
 }
 
-/// Runs `wia learn`.
+impl LearnArgs {
+    /// The defaults of the command line for `command` (what `wia refine` trains with).
+    pub fn for_command(command: &str, json: bool) -> Self {
+        Self {
+            command: command.to_string(),
+            budget_steps: 40_000,
+            out: None,
+            motion: "auto".into(),
+            conversation: None,
+            no_warm_start: false,
+            no_library: false,
+            envs: 32,
+            threads: 2,
+            seed: 1,
+            json,
+        }
+    }
+}
+
+/// Runs `wia learn` with the embedded refiner.
 pub fn run(a: LearnArgs) -> anyhow::Result<()> {
+    let mut refiner = EmbeddedRefiner::load_default()?;
+    run_with(a, &mut refiner)
+}
+
+/// Runs `wia learn` with `refiner` for the first stage.
+pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow::Result<()> {
     let wall = Instant::now();
     anyhow::ensure!(a.budget_steps > 0, "--budget-steps must be positive");
     let source = a.motion.as_str();
@@ -186,8 +211,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         .conversation
         .clone()
         .unwrap_or_else(refine_chat::conversation::default_path);
-    let mut refiner = EmbeddedRefiner::load_default()?;
-    let outcome = session::turn(&mut refiner, &a.command, &conversation, &roots, true)?;
+    let outcome = session::turn(refiner, &a.command, &conversation, &roots, true)?;
     let r = &outcome.refinement;
     let init = if a.no_warm_start {
         None
@@ -387,6 +411,8 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         "command": a.command,
         "prompt": r.prompt,
         "closest_prompt_in_history": r.closest_prompt_in_history,
+        "motion_history": r.motion_history,
+        "backend": r.backend,
         "init_checkpoint": init,
         "motion_source": motion_source,
         "retarget": {

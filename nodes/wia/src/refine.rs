@@ -1,8 +1,10 @@
 //! `wia refine`: language-guided refinement of the current motion prompt (refine_chat).
-//! Continues the conversation on disk (current prompt + turns) with the skill library
-//! as history; does not train (`wia learn` does). `--dry-run` only answers; `--history
-//! FILE` takes the current prompt and history from a JSON file instead; `--eval` reports
-//! the accuracies on the shipped dialogue set.
+//! Without `--dry-run` it continues the conversation on disk (current prompt + turns, the
+//! skill library as history) and trains the refined prompt as `wia learn` does (with
+//! `wia learn`'s defaults; `--json` then prints the learn summary, which has the three
+//! refinement fields). `--dry-run` only answers; `--history FILE` takes the current prompt
+//! and history from a JSON file instead (implies `--dry-run`); `--eval` reports the
+//! accuracies on the shipped dialogue set.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -30,7 +32,7 @@ pub struct RefineArgs {
     /// The command, e.g. "walk forward", then "slow down".
     #[arg(required_unless_present = "eval")]
     pub command: Option<String>,
-    /// Only answer: do not update the conversation.
+    /// Only answer: do not update the conversation and do not train.
     #[arg(long)]
     pub dry_run: bool,
     /// Take `{"current_prompt": str|null, "motion_history": [str]}` from this file
@@ -104,6 +106,12 @@ pub fn run(a: RefineArgs) -> anyhow::Result<()> {
     }
     let command = a.command.clone().unwrap_or_default();
     let mut r = refiner(&a)?;
+    if !a.dry_run && a.history.is_none() {
+        return crate::learn::run_with(
+            crate::learn::LearnArgs::for_command(&command, a.json),
+            r.as_mut(),
+        );
+    }
     let roots = crate::skills::roots();
     let (refinement, closest): (Refinement, Option<HistoryEntry>) = match &a.history {
         Some(path) => {
@@ -119,7 +127,7 @@ pub fn run(a: RefineArgs) -> anyhow::Result<()> {
         }
         None => {
             let conv = refine_chat::conversation::default_path();
-            let o = turn(r.as_mut(), &command, &conv, &roots, !a.dry_run)?;
+            let o = turn(r.as_mut(), &command, &conv, &roots, false)?;
             (o.refinement, o.closest)
         }
     };
@@ -148,16 +156,7 @@ pub fn run(a: RefineArgs) -> anyhow::Result<()> {
         (None, _) => println!("closest:  none (train from scratch)"),
     }
     println!("backend:  {}", refinement.backend);
-    if a.dry_run || a.history.is_some() {
-        println!("(dry run: the conversation was not changed)");
-    } else {
-        println!(
-            "next:     wia learn  (trains \"{}\"{})",
-            refinement.prompt,
-            init.map(|i| format!(", warm-started from {i}"))
-                .unwrap_or_default()
-        );
-    }
+    println!("(dry run: the conversation was not changed)");
     Ok(())
 }
 
