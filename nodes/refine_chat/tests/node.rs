@@ -16,7 +16,19 @@ wia_runtime::dds_test!(
         let tmp = tempfile::tempdir().unwrap();
         let conv = tmp.path().join("conversation.json");
         let local = tmp.path().join("local_skills");
-        let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../skills");
+        // A library holding only the shipped raise-hand skill, so the expected answers do
+        // not change when more skills are shipped.
+        let shipped = tmp.path().join("shipped");
+        let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../skills/raise_right_hand");
+        std::fs::create_dir_all(shipped.join("raise_right_hand")).unwrap();
+        for e in std::fs::read_dir(&src).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(
+                e.path(),
+                shipped.join("raise_right_hand").join(e.file_name()),
+            )
+            .unwrap();
+        }
         let shutdown = Shutdown::manual();
         let node_shutdown = shutdown.clone();
         let args: Vec<String> = vec![
