@@ -185,13 +185,13 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     let per_iteration = (a.envs * TrainConfig::default().rollout) as u64;
     println!(
         "wia learn \"{}\": training budget {} environment steps ({} PPO iterations of {} envs × {} steps; \
-         about {:.0} min at the ~300 steps/s of a 2-core CPU)",
+         about {:.1} min at the ~700 steps/s measured on a 2-core CPU)",
         a.command,
         a.budget_steps,
         a.budget_steps.div_ceil(per_iteration),
         a.envs,
         TrainConfig::default().rollout,
-        a.budget_steps as f64 / 300.0 / 60.0
+        a.budget_steps as f64 / 700.0 / 60.0
     );
     let pb = if a.json {
         ProgressBar::hidden()
