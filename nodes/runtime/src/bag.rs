@@ -680,7 +680,7 @@ pub fn play(
         }
     }
     for (topic, w) in &writers {
-        match w.wait_for_acknowledgments(Duration::from_secs(2)) {
+        match w.wait_for_acknowledgments(raw::LAST_ACK_WAIT) {
             Ok(true) => {}
             _ => tracing::warn!("{topic}: not every subscriber acknowledged the last messages"),
         }

@@ -8,6 +8,12 @@ use bytes_adapter::{RawDeserializer, RawSerializer};
 use ros2_client::{Context, QosProfile};
 use rustdds::{DomainParticipant, RepresentationIdentifier, TopicKind};
 
+/// How long a tool's writer stays, after its last message, for every subscriber to
+/// acknowledge it: a reliable sample lost on the wire is resent only while the writer lives,
+/// and on a loaded 2-core machine a reader's ACKNACK took longer than 2 s (a bag replay lost
+/// its last message).
+pub const LAST_ACK_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
+
 /// One serialized message: the 4-byte CDR encapsulation header, then the payload.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SerializedMessage(pub Vec<u8>);

@@ -289,7 +289,7 @@ pub fn publish(
         }
     }
     // Reliable delivery of the last message before the writer goes away.
-    let _ = writer.wait_for_acknowledgments(Duration::from_secs(1));
+    let _ = writer.wait_for_acknowledgments(crate::raw::LAST_ACK_WAIT);
     Ok(sent)
 }
 
