@@ -152,21 +152,13 @@ dds_test!(
             "--timeout",
             "20",
         ]);
-        let _publisher = Process::python(
-            "cyclone_peer.py",
-            &[
-                "publish",
-                "--topic",
-                "/command",
-                "--type",
-                "std_msgs/msg/String",
-                "--json",
-                r#"{"data": "from cyclone"}"#,
-                "--count",
-                "100",
-                "--rate",
-                "10",
-            ],
+        let _publisher = end_to_end::cyclone_publish(
+            "/command",
+            "std_msgs/msg/String",
+            r#"{"data": "from cyclone"}"#,
+            100,
+            10.0,
+            &[],
         );
         let start = Instant::now();
         let mut received = None;
@@ -337,21 +329,13 @@ dds_test!(
             "joint_names": ["left_shoulder_pitch"],
             "points": [{"positions": [0.5]}],
         });
-        let _targets = Process::python(
-            "cyclone_peer.py",
-            &[
-                "publish",
-                "--topic",
-                "/joint_targets",
-                "--type",
-                "trajectory_msgs/msg/JointTrajectory",
-                "--json",
-                &target.to_string(),
-                "--count",
-                "300",
-                "--rate",
-                "20",
-            ],
+        let _targets = end_to_end::cyclone_publish(
+            "/joint_targets",
+            "trajectory_msgs/msg/JointTrajectory",
+            &target.to_string(),
+            300,
+            20.0,
+            &[],
         );
         let start = Instant::now();
         let mut position = first["position"][k].as_f64().unwrap();
@@ -371,23 +355,13 @@ dds_test!(
 
 dds_test!(
     fn wia_topic_list_and_hz_see_a_cyclone_publisher() {
-        let _publisher = Process::python(
-            "cyclone_peer.py",
-            &[
-                "publish",
-                "--topic",
-                "/command",
-                "--type",
-                "std_msgs/msg/String",
-                "--json",
-                r#"{"data": "tick"}"#,
-                "--count",
-                "400",
-                "--rate",
-                "20",
-                "--timeout",
-                "0",
-            ],
+        let _publisher = end_to_end::cyclone_publish(
+            "/command",
+            "std_msgs/msg/String",
+            r#"{"data": "tick"}"#,
+            400,
+            20.0,
+            &["--timeout", "0"],
         );
         let list = Process::wia(&["topic", "list", "--json", "--wait", "3"]);
         let (ok, lines) = list.finish(T);
@@ -622,21 +596,13 @@ dds_test!(
         let status = peer
             .subscription::<msgs::wia_msgs::RefineResult>("refine_status", qos::reliable())
             .unwrap();
-        let _cyclone = Process::python(
-            "cyclone_peer.py",
-            &[
-                "publish",
-                "--topic",
-                "/command",
-                "--type",
-                "std_msgs/msg/String",
-                "--json",
-                r#"{"data": "wave to a friend"}"#,
-                "--count",
-                "100",
-                "--rate",
-                "4",
-            ],
+        let _cyclone = end_to_end::cyclone_publish(
+            "/command",
+            "std_msgs/msg/String",
+            r#"{"data": "wave to a friend"}"#,
+            100,
+            4.0,
+            &[],
         );
         let start = Instant::now();
         let (mut prompt, mut result) = (None, None);

@@ -202,3 +202,22 @@ pub fn read_with_python(path: &std::path::Path, linear: bool) -> serde_json::Val
     assert!(ok, "the Python MCAP reader failed on {}", path.display());
     serde_json::from_str(&line).unwrap()
 }
+
+/// A Cyclone DDS publisher (tests/python/cyclone_peer.py): `count` messages of `json` (the
+/// message as JSON) of type `ty` on `topic` at `rate` Hz; `extra` are further peer arguments.
+pub fn cyclone_publish(
+    topic: &str,
+    ty: &str,
+    json: &str,
+    count: u32,
+    rate: f64,
+    extra: &[&str],
+) -> Process {
+    let (count, rate) = (count.to_string(), rate.to_string());
+    let mut args = vec![
+        "publish", "--topic", topic, "--type", ty, "--json", json, "--count", &count, "--rate",
+        &rate,
+    ];
+    args.extend_from_slice(extra);
+    Process::python("cyclone_peer.py", &args)
+}
