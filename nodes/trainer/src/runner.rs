@@ -46,6 +46,11 @@ pub struct TrainConfig {
     pub ppo: PpoConfig,
     /// Discriminator.
     pub amp: AmpConfig,
+    /// On a warm start, keep the parent's hidden layers, critic and normalisers but give the
+    /// actor a fresh (near-zero) output layer, so the first actions are ≈ 0 — with residual
+    /// actions, plain tracking of the new reference — instead of the parent skill's
+    /// corrections for another motion.
+    pub warm_start_reset_actor_head: bool,
 }
 
 impl Default for TrainConfig {
@@ -60,6 +65,7 @@ impl Default for TrainConfig {
             imitation: ImitationConfig::default(),
             ppo: PpoConfig::default(),
             amp: AmpConfig::default(),
+            warm_start_reset_actor_head: false,
         }
     }
 }
@@ -241,7 +247,14 @@ impl Trainer {
             tracing::info!(dir = %l.dir.display(), steps = manifest.steps, "resuming");
         } else if let Some(init) = init {
             let l = checkpoint::load(init)?;
+            let fresh_head = ppo.model.actor.layers.last().cloned();
             checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, false)?;
+            if cfg.warm_start_reset_actor_head
+                && let (Some(head), Some(last)) = (fresh_head, ppo.model.actor.layers.last_mut())
+            {
+                *last = head;
+                tracing::info!("warm start with a fresh actor output layer");
+            }
             obs_norm = l.state.obs_norm.clone();
             amp.norm = l.state.disc_norm.clone();
             check_dims(&obs_norm, od, &l.dir)?;

@@ -216,3 +216,64 @@ fn corrupt_checkpoints_are_refused_with_a_reason() {
     let empty = tempfile::tempdir().unwrap();
     assert!(checkpoint::load(empty.path()).is_err());
 }
+
+#[test]
+fn warm_start_can_reset_the_actor_head_keeping_the_rest() {
+    let skill = std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../skills/raise_right_hand"
+    ));
+    let reference_path = skill.join("reference.ref.json");
+    let shared = digit_sim::SimShared::new(
+        robot_model::RobotModel::digit(),
+        digit_sim::SimConfig::default(),
+    )
+    .unwrap();
+    let build = |reset: bool, dir: &std::path::Path| {
+        let reference = trainer::reference::PreparedReference::load(
+            &reference_path,
+            &shared.model,
+            &shared.motors.state_index,
+        )
+        .unwrap();
+        let cfg = TrainConfig {
+            envs: 2,
+            threads: 1,
+            warm_start_reset_actor_head: reset,
+            ..TrainConfig::default()
+        };
+        trainer::Trainer::new(
+            cfg,
+            reference,
+            &reference_path.display().to_string(),
+            dir,
+            Some(&skill),
+            "t",
+        )
+        .unwrap()
+    };
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let keep = build(false, a.path());
+    let reset = build(true, b.path());
+    let layers = |t: &trainer::Trainer| {
+        t.ppo
+            .model
+            .actor
+            .layers
+            .iter()
+            .map(|l| to_vec(l.weight.val().flatten::<1>(0, 1)))
+            .collect::<Vec<_>>()
+    };
+    let (lk, lr) = (layers(&keep), layers(&reset));
+    let n = lk.len();
+    // Hidden layers are the parent's in both; the output layer is fresh and small.
+    for i in 0..n - 1 {
+        assert_eq!(lk[i], lr[i], "hidden layer {i} differs");
+    }
+    assert_ne!(lk[n - 1], lr[n - 1]);
+    let max = |v: &[f32]| v.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+    assert!(
+        max(&lr[n - 1]) < 0.5 * max(&lk[n - 1]),
+        "the fresh head is not small"
+    );
+}

@@ -311,6 +311,10 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         threads: a.threads,
         seed: a.seed,
         total_steps: a.budget_steps,
+        // Measured: with a fresh actor output layer the wave warm-started from raise hand
+        // reached the training-reward thresholds 1.6–2.7× sooner than from scratch; with the
+        // parent's output layer, 2× later (README, "The paper's warm-start result").
+        warm_start_reset_actor_head: true,
         ..TrainConfig::default()
     };
     let run_dir = out.join("run");

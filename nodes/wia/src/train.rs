@@ -44,6 +44,9 @@ pub struct TrainArgs {
     /// Weight of the AMP style reward.
     #[arg(long)]
     pub style_weight: Option<f64>,
+    /// On a warm start (--init), give the actor a fresh output layer (first actions ≈ 0).
+    #[arg(long)]
+    pub reset_actor_head: bool,
     /// Skill name for the manifest (default: the output directory's name).
     #[arg(long)]
     pub name: Option<String>,
@@ -79,6 +82,9 @@ pub fn run(a: TrainArgs) -> anyhow::Result<()> {
             "absolute" => ActionMode::Absolute,
             other => anyhow::bail!("unknown action mode '{other}' (residual or absolute)"),
         };
+    }
+    if a.reset_actor_head {
+        cfg.warm_start_reset_actor_head = true;
     }
     if let Some(w) = a.task_weight {
         cfg.imitation.task_weight = w;
