@@ -302,8 +302,27 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         &retarget::ros::joint_trajectory(&rt.reference, Time::now()),
     )?;
 
-    // 4. Train.
+    // 4. Train. Measured (README, "The paper's warm-start result"): when the closest skill is
+    // the same skill (kick → kick slowly) the parent's whole actor is the best start (12–18×
+    // fewer steps than from scratch); when it is another skill of the family (raise hand →
+    // wave) the parent's output layer hurts (2× more steps) and a fresh one pays (1.6–2.7×
+    // fewer).
     stage(&pb, a.json, 3, "training");
+    let skills_of = |p: &str| {
+        refine_chat::actions_for_prompt(p)
+            .map(|acts| acts.iter().map(|x| x.skill()).collect::<Vec<_>>())
+    };
+    let same_skill = outcome.closest.as_ref().is_some_and(|e| {
+        skills_of(&e.prompt).is_some() && skills_of(&e.prompt) == skills_of(&r.prompt)
+    });
+    let reset_head = init.is_some() && !same_skill;
+    if init.is_some() {
+        pb.println(if reset_head {
+            "warm start: another skill of the same kind, so the actor gets a fresh output layer"
+        } else {
+            "warm start: the same skill, so the whole actor is kept"
+        });
+    }
     let shared = digit_sim::SimShared::new(model.clone(), digit_sim::SimConfig::default())?;
     let reference = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
     let cfg = TrainConfig {
@@ -311,10 +330,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         threads: a.threads,
         seed: a.seed,
         total_steps: a.budget_steps,
-        // Measured: with a fresh actor output layer the wave warm-started from raise hand
-        // reached the training-reward thresholds 1.6–2.7× sooner than from scratch; with the
-        // parent's output layer, 2× later (README, "The paper's warm-start result").
-        warm_start_reset_actor_head: true,
+        warm_start_reset_actor_head: reset_head,
         ..TrainConfig::default()
     };
     let run_dir = out.join("run");
@@ -418,6 +434,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         "motion_history": r.motion_history,
         "backend": r.backend,
         "init_checkpoint": init,
+        "warm_start_reset_actor_head": reset_head,
         "motion_source": motion_source,
         "retarget": {
             "frames": rt.report.frames,
