@@ -680,9 +680,8 @@ pub fn play(
         }
     }
     for (topic, w) in &writers {
-        match w.wait_for_acknowledgments(raw::LAST_ACK_WAIT) {
-            Ok(true) => {}
-            _ => tracing::warn!("{topic}: not every subscriber acknowledged the last messages"),
+        if !raw::wait_for_delivery(w) {
+            tracing::warn!("{topic}: not every subscriber acknowledged the last messages");
         }
     }
     Ok(sent)

@@ -14,6 +14,17 @@ use rustdds::{DomainParticipant, RepresentationIdentifier, TopicKind};
 /// its last message).
 pub const LAST_ACK_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
 
+/// Keeps `writer` alive until every matched reader acknowledged what it wrote (at most
+/// [`LAST_ACK_WAIT`]), then a little longer; returns whether they acknowledged. The linger
+/// matters: when a writer leaves, a reader may drop the samples of that writer its
+/// application has not taken yet, and on a loaded machine a replayed bag lost its last
+/// message that way (2 of 4 CI runs) even after the acknowledgment.
+pub fn wait_for_delivery(writer: &RawWriter) -> bool {
+    let acked = matches!(writer.wait_for_acknowledgments(LAST_ACK_WAIT), Ok(true));
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    acked
+}
+
 /// One serialized message: the 4-byte CDR encapsulation header, then the payload.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SerializedMessage(pub Vec<u8>);

@@ -289,7 +289,7 @@ pub fn publish(
         }
     }
     // Reliable delivery of the last message before the writer goes away.
-    let _ = writer.wait_for_acknowledgments(crate::raw::LAST_ACK_WAIT);
+    crate::raw::wait_for_delivery(&writer);
     Ok(sent)
 }
 
