@@ -229,22 +229,39 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
             }
         }
         pb.set_position(state.step as u64);
-        let out_of_time = opts
-            .max_seconds
-            .is_some_and(|m| start.elapsed().as_secs_f64() > m);
-        if state.step % opts.checkpoint_every == 0 || state.step == opts.steps || out_of_time {
+        let out_of_time = checkpoint_if_due(opts, start, state.step, || {
             save_weights(&model.valid(), &wpath)?;
             write_json(&spath, &state)?;
             let pts: Vec<(f32, f32)> = state.losses.iter().map(|l| (l.0 as f32, l.2)).collect();
-            crate::plot::loss_curve(&opts.dir.join("vqvae_loss.png"), &[&pts])?;
-            if out_of_time {
-                tracing::info!(step = state.step, "time budget reached; checkpoint written");
-                break;
-            }
+            crate::plot::loss_curve(&opts.dir.join("vqvae_loss.png"), &[&pts])
+        })?;
+        if out_of_time {
+            break;
         }
     }
     pb.finish();
     Ok(state)
+}
+
+/// Runs `save` (weights, state, loss curve) when a checkpoint is due after training step
+/// `step`: every `checkpoint_every` steps, at the last step, and when the time budget has run
+/// out. Returns whether it ran out (the loop stops, its checkpoint written).
+fn checkpoint_if_due(
+    opts: &RunOptions,
+    start: Instant,
+    step: usize,
+    save: impl FnOnce() -> Result<()>,
+) -> Result<bool> {
+    let out_of_time = opts
+        .max_seconds
+        .is_some_and(|m| start.elapsed().as_secs_f64() > m);
+    if step % opts.checkpoint_every == 0 || step == opts.steps || out_of_time {
+        save()?;
+        if out_of_time {
+            tracing::info!(step, "time budget reached; checkpoint written");
+        }
+    }
+    Ok(out_of_time)
 }
 
 /// Code sequences of the training motions (4 frame offsets each, as augmentation),
@@ -387,18 +404,14 @@ pub fn train_gpt(
             }
         }
         pb.set_position(state.step as u64);
-        let out_of_time = opts
-            .max_seconds
-            .is_some_and(|m| start.elapsed().as_secs_f64() > m);
-        if state.step % opts.checkpoint_every == 0 || state.step == opts.steps || out_of_time {
+        let out_of_time = checkpoint_if_due(opts, start, state.step, || {
             save_weights(&model.valid(), &wpath)?;
             write_json(&spath, &state)?;
             let pts: Vec<(f32, f32)> = state.losses.iter().map(|l| (l.0 as f32, l.1)).collect();
-            crate::plot::loss_curve(&opts.dir.join("gpt_loss.png"), &[&pts])?;
-            if out_of_time {
-                tracing::info!(step = state.step, "time budget reached; checkpoint written");
-                break;
-            }
+            crate::plot::loss_curve(&opts.dir.join("gpt_loss.png"), &[&pts])
+        })?;
+        if out_of_time {
+            break;
         }
     }
     pb.finish();
