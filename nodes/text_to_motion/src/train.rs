@@ -255,7 +255,7 @@ fn checkpoint_if_due(
     let out_of_time = opts
         .max_seconds
         .is_some_and(|m| start.elapsed().as_secs_f64() > m);
-    if step % opts.checkpoint_every == 0 || step == opts.steps || out_of_time {
+    if step.is_multiple_of(opts.checkpoint_every) || step == opts.steps || out_of_time {
         save()?;
         if out_of_time {
             tracing::info!(step, "time budget reached; checkpoint written");
