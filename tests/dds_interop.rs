@@ -72,29 +72,12 @@ fn our_cdr_bytes_equal_cyclone_dds_bytes() {
 
 dds_test!(
     fn cyclone_receives_our_string_and_joint_trajectory() {
-        let mut listen_s = Process::python(
-            "cyclone_peer.py",
-            &[
-                "listen",
-                "--topic",
-                "/command",
-                "--type",
-                "std_msgs/msg/String",
-                "--count",
-                "3",
-            ],
-        );
-        let mut listen_t = Process::python(
-            "cyclone_peer.py",
-            &[
-                "listen",
-                "--topic",
-                "/reference_trajectory",
-                "--type",
-                "trajectory_msgs/msg/JointTrajectory",
-                "--count",
-                "1",
-            ],
+        let mut listen_s = end_to_end::cyclone_listen("/command", "std_msgs/msg/String", 3, &[]);
+        let mut listen_t = end_to_end::cyclone_listen(
+            "/reference_trajectory",
+            "trajectory_msgs/msg/JointTrajectory",
+            1,
+            &[],
         );
         listen_s.wait_json(T, "ready");
         listen_t.wait_json(T, "ready");
@@ -177,18 +160,7 @@ dds_test!(
 
 dds_test!(
     fn wia_topic_pub_reaches_cyclone() {
-        let mut listen = Process::python(
-            "cyclone_peer.py",
-            &[
-                "listen",
-                "--topic",
-                "/command",
-                "--type",
-                "std_msgs/msg/String",
-                "--count",
-                "3",
-            ],
-        );
+        let mut listen = end_to_end::cyclone_listen("/command", "std_msgs/msg/String", 3, &[]);
         listen.wait_json(T, "ready");
         let publisher = Process::wia(&[
             "topic",
@@ -256,18 +228,7 @@ dds_test!(
         let p = node
             .publisher::<std_msgs::String>("command", qos::reliable())
             .unwrap();
-        let mut listen = Process::python(
-            "cyclone_peer.py",
-            &[
-                "listen",
-                "--topic",
-                "/robot1/cmd",
-                "--type",
-                "std_msgs/msg/String",
-                "--count",
-                "1",
-            ],
-        );
+        let mut listen = end_to_end::cyclone_listen("/robot1/cmd", "std_msgs/msg/String", 1, &[]);
         listen.wait_json(T, "ready");
         let start = Instant::now();
         loop {
@@ -301,20 +262,11 @@ dds_test!(
         .unwrap();
         let sim = std::thread::spawn(move || digit_sim::node::run(&args, &sim_shutdown));
         // Cyclone reads /joint_states (best effort, as sensor data is offered) …
-        let mut states = Process::python(
-            "cyclone_peer.py",
-            &[
-                "listen",
-                "--topic",
-                "/joint_states",
-                "--type",
-                "sensor_msgs/msg/JointState",
-                "--count",
-                "100000",
-                "--best-effort",
-                "--timeout",
-                "40",
-            ],
+        let mut states = end_to_end::cyclone_listen(
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            100000,
+            &["--best-effort", "--timeout", "40"],
         );
         states.wait_json(T, "ready");
         let first = states.wait_json(T, "message");
@@ -422,21 +374,13 @@ dds_test!(
         let sim = std::thread::spawn(move || digit_sim::node::run(&sim_args, &s1));
         let runner = std::thread::spawn(move || policy_runner::node::run(&runner_args, &s2));
         let listen = |topic: &str, ty: &str, best_effort: bool| {
-            let mut a = vec![
-                "listen",
-                "--topic",
+            let extra: &[&str] = if best_effort { &["--best-effort"] } else { &[] };
+            let mut p = end_to_end::cyclone_listen(
                 topic,
-                "--type",
                 ty,
-                "--count",
-                "100000",
-                "--timeout",
-                "40",
-            ];
-            if best_effort {
-                a.push("--best-effort");
-            }
-            let mut p = Process::python("cyclone_peer.py", &a);
+                100000,
+                &[&["--timeout", "40"], extra].concat(),
+            );
             p.wait_json(T, "ready");
             p
         };

@@ -221,3 +221,13 @@ pub fn cyclone_publish(
     args.extend_from_slice(extra);
     Process::python("cyclone_peer.py", &args)
 }
+
+/// A Cyclone DDS subscriber (tests/python/cyclone_peer.py) printing up to `count` messages of
+/// type `ty` on `topic` as JSON lines (after a `{"ready": true}` line); `extra` are further
+/// peer arguments (`--best-effort`, `--timeout S`, …).
+pub fn cyclone_listen(topic: &str, ty: &str, count: u32, extra: &[&str]) -> Process {
+    let count = count.to_string();
+    let mut args = vec!["listen", "--topic", topic, "--type", ty, "--count", &count];
+    args.extend_from_slice(extra);
+    Process::python("cyclone_peer.py", &args)
+}
