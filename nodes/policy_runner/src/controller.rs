@@ -148,7 +148,7 @@ impl Controller {
         self.published
     }
 
-    /// Policy inference times (µs) of every tick that ran a policy.
+    /// Policy inference times (µs) of the ticks that ran a policy (the newest 100,000).
     pub fn inference_us(&self) -> &[f64] {
         &self.inference_us
     }
@@ -274,7 +274,7 @@ impl Controller {
         if !blending {
             self.blend = None;
         }
-        self.inference_us.push(t0.elapsed().as_secs_f64() * 1e6);
+        crate::local::push_sample(&mut self.inference_us, t0.elapsed().as_secs_f64() * 1e6);
         let report = self.filter.apply(&mut targets)?;
         self.mode = if blending {
             Mode::Blending

@@ -63,6 +63,15 @@ pub fn percentile(v: &[f64], p: f64) -> f64 {
     s[k]
 }
 
+/// Appends a timing sample, keeping at most the newest 100,000 (a node runs for hours; its
+/// percentiles describe the recent past).
+pub fn push_sample(samples: &mut Vec<f64>, value: f64) {
+    samples.push(value);
+    if samples.len() > 100_000 {
+        samples.drain(..50_000);
+    }
+}
+
 struct Recorder {
     bag: BagWriter,
     epoch_ns: u64,

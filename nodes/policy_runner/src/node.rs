@@ -23,7 +23,7 @@ use wia_runtime::{Node, RosArgs, params::Parameters, qos};
 
 use crate::controller::{Controller, ControllerConfig, joint_targets};
 use crate::error::{Result, RunnerError};
-use crate::local::percentile;
+use crate::local::{percentile, push_sample};
 use crate::state::StateAssembler;
 use crate::topics;
 
@@ -245,10 +245,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 })
                 .map_err(|e| RunnerError::Encode(format!("{}: {e:?}", p.command_topic)))?;
             }
-            latency.push(t_obs.elapsed().as_secs_f64() * 1e6);
-            if latency.len() > 100_000 {
-                latency.drain(..50_000);
-            }
+            push_sample(&mut latency, t_obs.elapsed().as_secs_f64() * 1e6);
         }
         stats.periods += 1;
         if stats.periods % status_every == 1 || status_every == 1 {
