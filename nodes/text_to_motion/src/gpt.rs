@@ -7,7 +7,8 @@ use burn::module::Module;
 use burn::nn::activation::ActivationConfig;
 use burn::nn::attention::generate_autoregressive_mask;
 use burn::nn::transformer::{
-    TransformerEncoder, TransformerEncoderConfig, TransformerEncoderInput,
+    TransformerEncoder, TransformerEncoderAutoregressiveCache, TransformerEncoderConfig,
+    TransformerEncoderInput,
 };
 use burn::nn::{Embedding, EmbeddingConfig, LayerNorm, LayerNormConfig, Linear, LinearConfig};
 use burn::tensor::activation::log_softmax;
@@ -88,16 +89,8 @@ impl Gpt {
     pub fn forward(&self, text: Tensor<2>, codes: Tensor<2, Int>) -> Tensor<3> {
         let [b, l] = codes.dims();
         let device = text.device();
-        let c = self.cond.forward(text).unsqueeze_dim::<3>(1);
-        let x = if l > 0 {
-            Tensor::cat(vec![c, self.tok.forward(codes)], 1)
-        } else {
-            c
-        };
-        let n = l + 1;
-        let pos = int_tensor((0..n as i64).collect(), [1, n], &device).repeat_dim(0, b);
-        let x = x + self.pos.forward(pos);
-        let mask = generate_autoregressive_mask(b, n, &device);
+        let x = self.embed(text, codes);
+        let mask = generate_autoregressive_mask(b, l + 1, &device);
         let h = self
             .blocks
             .forward(TransformerEncoderInput::new(x).mask_attn(mask));
@@ -115,22 +108,38 @@ impl Gpt {
         (picked * weights).sum().neg().div(total).reshape([1])
     }
 
+    /// The token embeddings plus positions `[B, 1 + L, W]` of a prefix.
+    fn embed(&self, text: Tensor<2>, codes: Tensor<2, Int>) -> Tensor<3> {
+        let [b, l] = codes.dims();
+        let device = text.device();
+        let c = self.cond.forward(text).unsqueeze_dim::<3>(1);
+        let x = if l > 0 {
+            Tensor::cat(vec![c, self.tok.forward(codes)], 1)
+        } else {
+            c
+        };
+        let n = l + 1;
+        let pos = int_tensor((0..n as i64).collect(), [1, n], &device).repeat_dim(0, b);
+        x + self.pos.forward(pos)
+    }
+
     /// Samples code indices for one text embedding.
+    ///
+    /// Uses burn's autoregressive cache: each step runs the linear layers on the newest
+    /// token only (keys, values and layer outputs of the prefix are kept), so a 4 s motion
+    /// costs about one forward pass instead of twenty. `tests/model.rs` checks that the
+    /// cached logits equal [`Gpt::forward`]'s.
     pub fn sample<R: Rng + ?Sized>(
         &self,
         text: &[f32],
         opts: SampleOptions,
         rng: &mut R,
     ) -> Vec<usize> {
-        let device = self.cond.weight.val().device();
-        let text = tensor(text.to_vec(), [1, EMBED_DIM], &device);
+        let mut stepper = self.stepper(text);
         let max = (self.block - 1).min(opts.codes.unwrap_or(usize::MAX));
         let mut out: Vec<usize> = Vec::new();
         while out.len() < max {
-            let l = out.len();
-            let inp = int_tensor(out.iter().map(|&c| c as i64).collect(), [1, l], &device);
-            let logits = self.forward(text.clone(), inp).narrow(1, l, 1);
-            let mut v = to_vec(logits);
+            let mut v = stepper.next_logits(&out);
             if opts.codes.is_some() {
                 v[self.end_token()] = f32::NEG_INFINITY;
             }
@@ -141,6 +150,50 @@ impl Gpt {
             out.push(tok);
         }
         out
+    }
+
+    /// A cached next-token predictor for one text embedding.
+    pub fn stepper(&self, text: &[f32]) -> Stepper<'_> {
+        let device = self.cond.weight.val().device();
+        Stepper {
+            gpt: self,
+            text: tensor(text.to_vec(), [1, EMBED_DIM], &device),
+            cache: self.blocks.new_autoregressive_cache(),
+            fed: 0,
+        }
+    }
+}
+
+/// Next-token logits for a growing prefix, with the transformer's autoregressive cache.
+pub struct Stepper<'a> {
+    gpt: &'a Gpt,
+    text: Tensor<2>,
+    cache: TransformerEncoderAutoregressiveCache,
+    fed: usize,
+}
+
+impl Stepper<'_> {
+    /// Logits over K codes + END after `prefix`; the prefix must extend the previous
+    /// call's by exactly one code (or be empty on the first call).
+    pub fn next_logits(&mut self, prefix: &[usize]) -> Vec<f32> {
+        assert_eq!(
+            prefix.len(),
+            self.fed,
+            "a stepper is fed one code at a time"
+        );
+        let device = self.text.device();
+        let l = prefix.len();
+        let inp = int_tensor(prefix.iter().map(|&c| c as i64).collect(), [1, l], &device);
+        let x = self.gpt.embed(self.text.clone(), inp);
+        let n = l + 1;
+        let mask = generate_autoregressive_mask(1, n, &device);
+        let h = self.gpt.blocks.forward_autoregressive_inference(
+            TransformerEncoderInput::new(x).mask_attn(mask),
+            &mut self.cache,
+        );
+        self.fed += 1;
+        let last = h.narrow(1, l, 1);
+        to_vec(self.gpt.head.forward(self.gpt.ln_f.forward(last)))
     }
 }
 

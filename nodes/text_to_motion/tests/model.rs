@@ -73,6 +73,40 @@ fn gpt_is_causal_and_samples_the_asked_length() {
 }
 
 #[test]
+fn cached_sampling_gives_the_full_forward_logits() {
+    let d = Device::flex();
+    let c = GptConfig {
+        width: 16,
+        layers: 2,
+        heads: 2,
+        dropout: 0.0,
+        block: 9,
+        ..Default::default()
+    };
+    let g = Gpt::new(&c, 12, &d);
+    let text: Vec<f32> = (0..384).map(|i| (i as f32 * 0.37).sin() * 0.1).collect();
+    let codes = [4usize, 0, 11, 7, 7, 2];
+    let mut stepper = g.stepper(&text);
+    for l in 0..=codes.len() {
+        let cached = stepper.next_logits(&codes[..l]);
+        let full = text_to_motion::util::to_vec(
+            g.forward(
+                tensor(text.clone(), [1, 384], &d),
+                int_tensor(codes[..l].iter().map(|&c| c as i64).collect(), [1, l], &d),
+            )
+            .narrow(1, l, 1),
+        );
+        assert_eq!(cached.len(), 13);
+        let worst = cached
+            .iter()
+            .zip(&full)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0f32, f32::max);
+        assert!(worst < 1e-4, "prefix {l}: cached logits differ by {worst}");
+    }
+}
+
+#[test]
 fn top_k_one_is_argmax() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     for _ in 0..20 {
