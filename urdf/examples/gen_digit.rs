@@ -427,10 +427,13 @@ fn left_side() -> Side {
         vec![],
     ));
     joints.push(fixed("left_foot_fixed", "left_toe_roll", "left_foot"));
-    // Achilles rod: from the thigh just behind and above the hip-pitch axis to the heel tip,
-    // its thigh end placed along the nominal direction at exactly 0.50 m.
-    let nominal = p_hp + Vector3::new(-0.05, 0.0, 0.04);
-    let thigh_end = heel_tip + 0.50 * (nominal - heel_tip).normalize();
+    // Achilles rod: from the heel tip up to the thigh at exactly 0.50 m, parallel to the line
+    // from the knee axis to the tarsus axis. Equal moment arms about both axes make the
+    // coupling 1:1 (tarsus = -knee, as on Digit); the thigh end lands 4 cm in front of the
+    // hip-pitch axis. (An earlier version anchored it behind the hip: 2.1:1, which loaded the
+    // knee twice as much and needed 4 solver substeps to hold the loop.)
+    let nominal = p_ta + (p_kn - p_ta).normalize();
+    let thigh_end = heel_tip + 0.50 * (nominal - p_ta).normalize();
     rods.insert(
         0,
         (
@@ -770,7 +773,7 @@ fn main() {
             length: round6((pa - pb).norm()),
             mass: *m,
             description: if n.contains("achilles") {
-                "Achilles rod: thigh, behind and above the hip-pitch axis, to the heel-spring tip; couples knee and tarsus.".into()
+                "Achilles rod: thigh, near the hip-pitch axis, to the heel-spring tip, parallel to the knee-tarsus line; couples knee and tarsus 1:1.".into()
             } else {
                 "Toe rod: toe motor crank to the foot-plate bracket; the two toe rods set toe pitch and roll.".into()
             },

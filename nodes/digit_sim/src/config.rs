@@ -22,8 +22,8 @@ impl Default for SolverConfig {
     fn default() -> Self {
         // Chosen by measurement, see the crate README.
         Self {
-            num_solver_iterations: 4,
-            num_internal_pgs_iterations: 3,
+            num_solver_iterations: 3,
+            num_internal_pgs_iterations: 4,
             num_internal_stabilization_iterations: 0,
             warmstart_joints: false,
         }
@@ -57,8 +57,9 @@ impl Default for PdConfig {
                 ("hip_roll".into(), g(1000.0, 30.0)),
                 ("hip_yaw".into(), g(600.0, 20.0)),
                 ("hip_pitch".into(), g(2000.0, 60.0)),
-                // The knee also carries the tarsus through the achilles rod (about 2:1 in
-                // this model), so it needs a much stiffer servo than the other leg joints.
+                // The knee also carries the tarsus through the achilles rod (1:1), so it
+                // needs a stiffer servo than the other leg joints: at 3 substeps, kp 4000
+                // doubles the standing sag after a push and kp 2000 falls.
                 ("knee".into(), g(8000.0, 300.0)),
                 ("toe".into(), g(2000.0, 20.0)),
                 ("shoulder".into(), g(150.0, 8.0)),

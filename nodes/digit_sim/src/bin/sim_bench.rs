@@ -1,7 +1,7 @@
 //! Speed and stand benchmark of the Digit simulation: one thread, two threads, batched.
 //!
 //! `sim_bench [--seconds S] [--envs N] [--repeats R] [--iterations I] [--pgs P] [--warmstart]
-//! [--locked-springs] [--armature A] [--stand] [--push F]`: prints one JSON line per run and
+//! [--locked-springs] [--armature A] [--gain FRAGMENT=KP,KD] [--stand] [--push F]`: prints one JSON line per run and
 //! the median of the repeats.
 
 use std::sync::Arc;
@@ -62,6 +62,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(s) = arg::<f64>(&args, "--kd-scale") {
         for (_, g) in cfg.pd.by_name.iter_mut() {
             g.kd *= s;
+        }
+    }
+    // `--gain FRAGMENT=KP,KD` (repeatable) overrides one motor group's PD gains.
+    for w in args.windows(2).filter(|w| w[0] == "--gain") {
+        let parsed = w[1].split_once('=').and_then(|(frag, g)| {
+            let (kp, kd) = g.split_once(',')?;
+            Some((frag.to_string(), kp.parse().ok()?, kd.parse().ok()?))
+        });
+        let Some((frag, kp, kd)) = parsed else {
+            return Err(format!("--gain wants FRAGMENT=KP,KD, got {:?}", w[1]).into());
+        };
+        match cfg.pd.by_name.iter_mut().find(|(f, _)| *f == frag) {
+            Some((_, g)) => *g = digit_sim::config::Gains { kp, kd },
+            None => cfg
+                .pd
+                .by_name
+                .insert(0, (frag, digit_sim::config::Gains { kp, kd })),
         }
     }
     let shared: Arc<SimShared> = SimShared::new(RobotModel::digit(), cfg)?;
