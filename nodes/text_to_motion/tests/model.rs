@@ -18,6 +18,19 @@ fn small_vq() -> VqConfig {
     }
 }
 
+/// A tiny transformer over 12 codes, up to 8 codes long, without dropout.
+fn small_gpt(layers: usize, d: &Device) -> Gpt {
+    let c = GptConfig {
+        width: 16,
+        layers,
+        heads: 2,
+        dropout: 0.0,
+        block: 9,
+        ..Default::default()
+    };
+    Gpt::new(&c, 12, d)
+}
+
 #[test]
 fn vqvae_downsamples_by_four_and_decodes_back() {
     let d = Device::flex();
@@ -35,15 +48,7 @@ fn vqvae_downsamples_by_four_and_decodes_back() {
 #[test]
 fn gpt_is_causal_and_samples_the_asked_length() {
     let d = Device::flex();
-    let c = GptConfig {
-        width: 16,
-        layers: 1,
-        heads: 2,
-        dropout: 0.0,
-        block: 9,
-        ..Default::default()
-    };
-    let g = Gpt::new(&c, 12, &d);
+    let g = small_gpt(1, &d);
     let text = tensor(vec![0.05; 384], [1, 384], &d);
     let a = g.forward(text.clone(), int_tensor(vec![1, 2, 3], [1, 3], &d));
     let b = g.forward(text, int_tensor(vec![1, 2, 7], [1, 3], &d));
@@ -75,15 +80,7 @@ fn gpt_is_causal_and_samples_the_asked_length() {
 #[test]
 fn cached_sampling_gives_the_full_forward_logits() {
     let d = Device::flex();
-    let c = GptConfig {
-        width: 16,
-        layers: 2,
-        heads: 2,
-        dropout: 0.0,
-        block: 9,
-        ..Default::default()
-    };
-    let g = Gpt::new(&c, 12, &d);
+    let g = small_gpt(2, &d);
     let text: Vec<f32> = (0..384).map(|i| (i as f32 * 0.37).sin() * 0.1).collect();
     let codes = [4usize, 0, 11, 7, 7, 2];
     let mut stepper = g.stepper(&text);
