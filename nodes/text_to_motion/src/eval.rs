@@ -314,10 +314,13 @@ pub fn diversity(x: &[Vec<f32>], pairs: usize, seed: u64) -> f64 {
 
 /// Mean per-joint position error (mm) of the VQ-VAE's reconstructions of the
 /// validation motions (features → codes → features → joints, against the original
-/// features → joints), over frames cropped to whole codes.
-pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<f64> {
+/// features → joints), over frames cropped to whole codes: `(global, pelvis-aligned)`.
+/// Global positions include the root trajectory, which the features hold as velocities
+/// and the decoder integrates, so its drift grows with the clip; the pelvis-aligned error
+/// (each frame's joints relative to its pelvis) measures the pose alone.
+pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<(f64, f64)> {
     let down = t2m.config.vqvae.downsample();
-    let (mut sum, mut n) = (0f64, 0usize);
+    let (mut global, mut local, mut n) = (0f64, 0f64, 0usize);
     for it in items {
         let frames = it.frames / down * down;
         let x = it.norm[..frames * FEATURE_DIM].to_vec();
@@ -329,13 +332,16 @@ pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<f64> {
         let a = t2m.stats.denormalize(FPS, &x)?.to_motion();
         let b = t2m.stats.denormalize(FPS, &rec)?.to_motion();
         for t in 0..a.num_frames().min(b.num_frames()) {
+            let (pa, pb) = (a.joint(t, 0), b.joint(t, 0));
             for j in 0..human_motion::NUM_JOINTS {
-                sum += (a.joint(t, j) - b.joint(t, j)).norm();
+                global += (a.joint(t, j) - b.joint(t, j)).norm();
+                local += ((a.joint(t, j) - pa) - (b.joint(t, j) - pb)).norm();
                 n += 1;
             }
         }
     }
-    Ok(sum / n.max(1) as f64 * 1000.0)
+    let n = n.max(1) as f64;
+    Ok((global / n * 1000.0, local / n * 1000.0))
 }
 
 /// Evaluation settings.
@@ -372,8 +378,10 @@ pub struct SkillStat {
 pub struct Report {
     /// Validation clips (one held-out paraphrase each).
     pub clips: usize,
-    /// VQ-VAE reconstruction MPJPE, mm.
+    /// VQ-VAE reconstruction MPJPE, mm (global joint positions).
     pub vq_mpjpe_mm: f64,
+    /// VQ-VAE reconstruction MPJPE with each frame aligned at the pelvis, mm.
+    pub vq_mpjpe_pelvis_aligned_mm: f64,
     /// R-precision top 1/2/3 of generated motions.
     pub r_precision: [f64; 3],
     /// R-precision of the real validation motions (the evaluator's ceiling).
@@ -402,8 +410,9 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
         val.truncate(m);
     }
     tracing::info!(clips = val.len(), "validation clips");
-    let vq_mpjpe_mm = mpjpe_mm(&t2m, &val.iter().map(|i| (*i).clone()).collect::<Vec<_>>())?;
-    tracing::info!(vq_mpjpe_mm, "reconstruction");
+    let (vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm) =
+        mpjpe_mm(&t2m, &val.iter().map(|i| (*i).clone()).collect::<Vec<_>>())?;
+    tracing::info!(vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm, "reconstruction");
 
     // Evaluator: trained once on the training split, cached with the model.
     let mut cache = EmbeddingCache::default();
@@ -484,6 +493,7 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
     let report = Report {
         clips: val.len(),
         vq_mpjpe_mm,
+        vq_mpjpe_pelvis_aligned_mm,
         r_precision: r_precision(&texts, &gen_m),
         r_precision_real: r_precision(&texts, &real_m),
         fid: fid(&gen_m, &real_m),

@@ -41,7 +41,7 @@ pub struct LearnArgs {
     pub out: Option<PathBuf>,
     /// Where the human motion comes from: `t2m` (the text-to-motion model), `procedural`
     /// (the corpus generator rendering the refined prompt's actions) or `auto` (t2m, and
-    /// procedural when the generated motion fails the prompt's semantic check).
+    /// procedural when 4 generated samples all fail the prompt's semantic check).
     #[arg(long, default_value = "auto")]
     pub motion: String,
     /// Conversation state (default: $WIA_CONVERSATION or ~/.local/share/wia/conversation.json).
@@ -486,9 +486,14 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     Ok(())
 }
 
+/// Text-to-motion samples (seeds `seed`, `seed + 1`, …) that `auto` checks before it falls
+/// back to the procedural generator.
+const T2M_SAMPLES: u64 = 4;
+
 /// The human motion for `prompt`: from the text-to-motion model, or rendered by the corpus
-/// generator from the prompt's actions (`procedural`, or `auto` when the model's motion
-/// fails the prompt's semantic check). Returns the motion and where it came from.
+/// generator from the prompt's actions (`procedural`, or `auto` when none of
+/// [`T2M_SAMPLES`] samples of the model passes the prompt's semantic check). Returns the
+/// motion and where it came from.
 fn human_motion_for(
     prompt: &str,
     actions: Option<&[human_motion::corpus::Action]>,
@@ -512,45 +517,56 @@ fn human_motion_for(
         &text_to_motion::text::default_dir(),
     )
     .context("loading the text-to-motion model")?;
-    let g = t2m.generate(
-        prompt,
-        &text_to_motion::GenerateOptions {
-            seed,
-            seconds: None,
-            temperature: 1.0,
-            top_k: 10,
-        },
-    )?;
+    let generate = |seed: u64| {
+        t2m.generate(
+            prompt,
+            &text_to_motion::GenerateOptions {
+                seed,
+                seconds: None,
+                temperature: 1.0,
+                top_k: 10,
+            },
+        )
+    };
     if source == "t2m" {
-        return Ok((g.motion, "text-to-motion model".into()));
+        return Ok((generate(seed)?.motion, "text-to-motion model".into()));
     }
     // auto: keep the model's motion only when it does what the prompt says.
     let Some(acts) = actions else {
         return Ok((
-            g.motion,
+            generate(seed)?.motion,
             "text-to-motion model (no semantic check for this prompt)".into(),
         ));
     };
-    let check = if acts.len() == 1 {
-        human_motion::checks::check_action(&acts[0], &g.motion)
-    } else {
-        let parts: Vec<_> = acts.iter().map(|a| (a.skill(), a.side())).collect();
-        human_motion::checks::check_sequence(&parts, &g.motion)
+    let check = |m: &Motion| {
+        if acts.len() == 1 {
+            human_motion::checks::check_action(&acts[0], m)
+        } else {
+            let parts: Vec<_> = acts.iter().map(|a| (a.skill(), a.side())).collect();
+            human_motion::checks::check_sequence(&parts, m)
+        }
     };
-    if check.passed {
-        Ok((
-            g.motion,
-            format!("text-to-motion model (passed {})", check.name),
-        ))
-    } else {
-        tracing::warn!(
-            "the text-to-motion motion fails {} ({}); using the procedural generator",
-            check.name,
-            check.detail
-        );
-        procedural(&format!(
-            " (the text-to-motion model's motion failed {}: {})",
-            check.name, check.detail
-        ))
+    // Samples differ by seed; a few tries (≈ 50 ms each) pass far more often than one.
+    let mut last_failure = String::new();
+    for k in 0..T2M_SAMPLES {
+        let g = generate(seed + k)?;
+        let c = check(&g.motion);
+        if c.passed {
+            return Ok((
+                g.motion,
+                format!(
+                    "text-to-motion model (sample {} of {T2M_SAMPLES}, passed {})",
+                    k + 1,
+                    c.name
+                ),
+            ));
+        }
+        last_failure = format!("{}: {}", c.name, c.detail);
     }
+    tracing::warn!(
+        "{T2M_SAMPLES} text-to-motion samples fail the check (last: {last_failure}); using the procedural generator"
+    );
+    procedural(&format!(
+        " ({T2M_SAMPLES} text-to-motion samples failed the semantic check; last: {last_failure})"
+    ))
 }
