@@ -103,6 +103,22 @@ pub enum SpringModel {
     Locked,
 }
 
+/// How the loop-closing rods (achilles, toe rods) are modelled.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RodModel {
+    /// A rigid body with a ball joint at each end (six constraint rows and a body per rod).
+    Bodies,
+    /// A stiff implicit spring on the distance between the two anchors (one row, no body):
+    /// the paper's IsaacGym model of the linkages as stiff virtual springs.
+    DistanceSpring {
+        /// N/m.
+        stiffness: f64,
+        /// N·s/m.
+        damping: f64,
+    },
+}
+
 /// When an episode ends.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -155,6 +171,8 @@ pub struct SimConfig {
     pub passive_joint_limits: bool,
     /// Passive spring model.
     pub springs: SpringModel,
+    /// Loop-closing rod model.
+    pub rods: RodModel,
     /// Extra isotropic rotational inertia (kg·m²) added to the child body of every driven
     /// joint: impulse joints have no armature, and this stands in for the reflected rotor
     /// inertia while improving the solver's mass ratios.
@@ -186,6 +204,7 @@ impl Default for SimConfig {
             motor_joint_limits: false,
             passive_joint_limits: true,
             springs: SpringModel::Locked,
+            rods: RodModel::Bodies,
             armature_inertia: 0.1,
             use_model_armature: false,
             rod_inertia: 0.002,

@@ -28,7 +28,9 @@ pub mod scenarios;
 pub mod state;
 
 pub use batch::{BatchEnv, BatchStep, EnvHooks, NoHooks};
-pub use config::{Gains, PdConfig, SimConfig, SolverConfig, SpringModel, TerminationConfig};
+pub use config::{
+    Gains, PdConfig, RodModel, SimConfig, SolverConfig, SpringModel, TerminationConfig,
+};
 pub use env::{DigitEnv, EnvCounters, SimShared, StepOutcome};
 pub use error::SimError;
 pub use randomization::DomainRandomization;

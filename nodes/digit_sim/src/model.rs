@@ -4,7 +4,7 @@
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
-use crate::config::{PdMode, SimConfig, SpringModel};
+use crate::config::{PdMode, RodModel, SimConfig, SpringModel};
 use crate::error::SimError;
 use crate::mechanism::{JointDrive, LinkCollider, Mechanism};
 
@@ -72,14 +72,16 @@ pub struct SimJoint {
 /// One loop-closing rod as built in rapier.
 #[derive(Clone, Debug)]
 pub struct SimRod {
-    /// Body index of the rod.
-    pub body: usize,
+    /// Body index of the rod (`None` when the rod is a distance spring between its ends).
+    pub body: Option<usize>,
+    /// Rod length (m).
+    pub length: f64,
     /// Body index carrying the first end, and the ball centre in that body.
     pub end_a: (usize, Point3<f64>),
     /// Body index carrying the second end, and the ball centre in that body.
     pub end_b: (usize, Point3<f64>),
-    /// Ball-joint handles (end A, end B).
-    pub handles: [ImpulseJointHandle; 2],
+    /// Joint handles: the two ball joints, or the one distance spring.
+    pub handles: Vec<ImpulseJointHandle>,
 }
 
 /// The rapier world of one robot plus the maps between links, bodies and joints.
@@ -230,13 +232,45 @@ impl DigitWorld {
             body_mass.push(mprops);
         }
 
-        // Rods: body frame at end A, x along the rod.
+        // Rods: body frame at end A, x along the rod; or a stiff distance spring.
         let mut rods = Vec::new();
         for rod in &mech.rods {
+            let (ba, pa) = link_body[rod.link_a];
+            let (bb, pb) = link_body[rod.link_b];
+            let anchor_a = pa * rod.anchor_a;
+            let anchor_b = pb * rod.anchor_b;
+            let l = rod.length;
+            if let RodModel::DistanceSpring { stiffness, damping } = cfg.rods {
+                // One coupled linear row between the two anchors, driven to the rod length by
+                // an implicit spring (the "stiff virtual spring" of the paper's IsaacGym
+                // model); the rod's mass is left out (0.08–0.18 kg).
+                let j = GenericJointBuilder::new(JointAxesMask::empty())
+                    .coupled_axes(JointAxesMask::LIN_AXES)
+                    .local_anchor1(to_vec(&anchor_a.coords))
+                    .local_anchor2(to_vec(&anchor_b.coords))
+                    .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+                    .set_motor(
+                        JointAxis::LinX,
+                        l as f32,
+                        0.0,
+                        stiffness as f32,
+                        damping as f32,
+                    )
+                    .contacts_enabled(false)
+                    .build();
+                let h = physics.insert_impulse_joint(bodies[ba], bodies[bb], j);
+                rods.push(SimRod {
+                    body: None,
+                    length: l,
+                    end_a: (ba, anchor_a),
+                    end_b: (bb, anchor_b),
+                    handles: vec![h],
+                });
+                continue;
+            }
             let a = link_poses[rod.link_a] * rod.anchor_a;
             let b = link_poses[rod.link_b] * rod.anchor_b;
             let pose = rod_pose(&a, &b);
-            let l = rod.length;
             let perp = rod.mass * l * l / 12.0 + cfg.rod_inertia;
             let axial = cfg.rod_inertia.max(1e-5);
             let mprops = MassProperties::new(
@@ -254,10 +288,6 @@ impl DigitWorld {
             let body = bodies.len();
             bodies.push(physics.insert_body(rb));
             body_mass.push(mprops);
-            let (ba, pa) = link_body[rod.link_a];
-            let (bb, pb) = link_body[rod.link_b];
-            let anchor_a = pa * rod.anchor_a;
-            let anchor_b = pb * rod.anchor_b;
             let ja = SphericalJointBuilder::new()
                 .local_anchor1(to_vec(&anchor_a.coords))
                 .local_anchor2(Vector::ZERO)
@@ -269,10 +299,11 @@ impl DigitWorld {
             let ha = physics.insert_impulse_joint(bodies[ba], bodies[body], ja);
             let hb = physics.insert_impulse_joint(bodies[bb], bodies[body], jb);
             rods.push(SimRod {
-                body,
+                body: Some(body),
+                length: l,
                 end_a: (ba, anchor_a),
                 end_b: (bb, anchor_b),
-                handles: [ha, hb],
+                handles: vec![ha, hb],
             });
         }
 
@@ -494,24 +525,21 @@ impl DigitWorld {
         }
     }
 
-    /// Largest distance between the two ends of any rod ball joint (m): the loop-closure error.
+    /// Largest distance between the two ends of any rod ball joint, or largest deviation of
+    /// a spring rod from its length (m): the loop-closure error.
     pub fn max_loop_error(&self) -> f64 {
         let mut e: f64 = 0.0;
         for r in &self.rods {
-            let rod = self.body_pose(r.body);
-            let len = {
-                let j = &self
-                    .physics
-                    .impulse_joints
-                    .get(r.handles[1])
-                    .expect("rod joint")
-                    .data;
-                from_vec(j.local_anchor2())
-            };
             let a = self.body_pose(r.end_a.0) * r.end_a.1;
             let b = self.body_pose(r.end_b.0) * r.end_b.1;
-            e = e.max((rod * Point3::origin() - a).norm());
-            e = e.max((rod * Point3::from(len) - b).norm());
+            match r.body {
+                Some(body) => {
+                    let rod = self.body_pose(body);
+                    e = e.max((rod * Point3::origin() - a).norm());
+                    e = e.max((rod * Point3::new(r.length, 0.0, 0.0) - b).norm());
+                }
+                None => e = e.max(((b - a).norm() - r.length).abs()),
+            }
         }
         e
     }

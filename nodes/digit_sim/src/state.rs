@@ -74,6 +74,9 @@ impl DigitWorld {
             rb.reset_torques(false);
         }
         for (r, rod) in self.rods.iter().zip(&mech.rods) {
+            let Some(body) = r.body else {
+                continue; // a distance spring: nothing to place
+            };
             let a = poses[rod.link_a] * rod.anchor_a;
             let b = poses[rod.link_b] * rod.anchor_b;
             let va = twists[rod.link_a]
@@ -84,8 +87,8 @@ impl DigitWorld {
             // Rod angular velocity perpendicular to its axis, from its end velocities.
             let w = d.cross(&(vb - va)) / d.norm_squared().max(1e-12);
             let pose = rod_pose(&a, &b);
-            let com = pose * Point3::from(from_vec(self.body_mass[r.body].local_com));
-            let rb = &mut self.physics.bodies[self.bodies[r.body]];
+            let com = pose * Point3::from(from_vec(self.body_mass[body].local_com));
+            let rb = &mut self.physics.bodies[self.bodies[body]];
             rb.set_position(to_pose(&pose), true);
             let v = va + w.cross(&(com - a));
             rb.set_vels(

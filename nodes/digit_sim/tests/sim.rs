@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use digit_sim::scenarios::{StandOptions, stand};
-use digit_sim::{BatchEnv, DigitEnv, DomainRandomization, NoHooks, SimConfig, SimShared};
+use digit_sim::{BatchEnv, DigitEnv, DomainRandomization, NoHooks, RodModel, SimConfig, SimShared};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -40,6 +40,33 @@ fn stands_ten_seconds() {
         "hinge error {} m",
         r.max_joint_error_m
     );
+}
+
+#[test]
+fn stands_with_the_rods_as_distance_springs() {
+    let cfg = SimConfig {
+        rods: RodModel::DistanceSpring {
+            stiffness: 1e6,
+            damping: 2e3,
+        },
+        ..SimConfig::default()
+    };
+    let s = shared(cfg);
+    let r = stand(
+        s.clone(),
+        &StandOptions {
+            seconds: 10.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!r.fell && !r.nan, "{r:?}");
+    assert!(r.pelvis_drop_m < 0.05, "{r:?}");
+    // The spring stretches with the load: about a millimetre at 1e6 N/m.
+    assert!(r.max_loop_error_m < 3e-3, "{r:?}");
+    // And there are no rod bodies: one body per link group only.
+    let env = DigitEnv::new(s, 0).unwrap();
+    assert!(env.world().rods.iter().all(|r| r.body.is_none()));
 }
 
 #[test]

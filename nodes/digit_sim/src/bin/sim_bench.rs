@@ -56,6 +56,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if args.iter().any(|a| a == "--no-passive-limits") {
         cfg.passive_joint_limits = false;
     }
+    if let Some(k) = arg::<f64>(&args, "--spring-rods") {
+        cfg.rods = digit_sim::config::RodModel::DistanceSpring {
+            stiffness: k,
+            damping: arg(&args, "--rod-damping").unwrap_or(k * 0.002),
+        };
+    }
     if args.iter().any(|a| a == "--explicit") {
         cfg.pd_mode = digit_sim::config::PdMode::ExplicitTorque;
     }
