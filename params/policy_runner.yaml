@@ -6,7 +6,7 @@ policy_runner:
     skill: ""                 # started at once (library name or directory); "" waits for 'start NAME' on /policy_command
     control_rate_hz: 50.0     # the policy's rate (it was trained at 50 Hz)
     max_state_age_s: 0.1      # older /joint_states or /odom: hold the last targets, report STALE
-    blend_s: 0.5              # smooth blend into a new skill (and back from a hold)
+    blend_s: 0.25             # smooth blend into a new skill (and back from a hold); 0.5 made the wave fall
     max_step_rad: 0.2         # largest change of a motor target per period (0.2 rad in 20 ms ≈ 10 rad/s, about the slowest motor limit, 9–20 rad/s)
     command_topic: ""         # e.g. forward_position_controller/commands (std_msgs/Float64MultiArray)
     status_rate_hz: 2.0       # /diagnostics (diagnostic_msgs/DiagnosticArray)

@@ -54,7 +54,7 @@ pub struct ControllerConfig {
 impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
-            blend_s: 0.5,
+            blend_s: 0.25,
             max_step_rad: 0.2,
         }
     }

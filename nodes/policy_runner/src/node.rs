@@ -57,7 +57,7 @@ impl Default for PolicyRunnerParams {
             skill: String::new(),
             control_rate_hz: 50.0,
             max_state_age_s: 0.1,
-            blend_s: 0.5,
+            blend_s: 0.25,
             max_step_rad: 0.2,
             command_topic: String::new(),
             status_rate_hz: 2.0,

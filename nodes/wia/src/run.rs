@@ -27,7 +27,7 @@ pub struct RunArgs {
     #[arg(long, conflicts_with = "bag")]
     pub replay: Option<PathBuf>,
     /// Seconds to blend from the start pose into the skill.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.25)]
     pub blend_s: f64,
     /// Largest change of a motor target per control period (rad).
     #[arg(long, default_value_t = 0.2)]
