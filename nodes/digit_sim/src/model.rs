@@ -80,8 +80,6 @@ pub struct SimRod {
     pub end_a: (usize, Point3<f64>),
     /// Body index carrying the second end, and the ball centre in that body.
     pub end_b: (usize, Point3<f64>),
-    /// Joint handles: the two ball joints, or the one distance spring.
-    pub handles: Vec<ImpulseJointHandle>,
 }
 
 /// The rapier world of one robot plus the maps between links, bodies and joints.
@@ -258,13 +256,12 @@ impl DigitWorld {
                     )
                     .contacts_enabled(false)
                     .build();
-                let h = physics.insert_impulse_joint(bodies[ba], bodies[bb], j);
+                physics.insert_impulse_joint(bodies[ba], bodies[bb], j);
                 rods.push(SimRod {
                     body: None,
                     length: l,
                     end_a: (ba, anchor_a),
                     end_b: (bb, anchor_b),
-                    handles: vec![h],
                 });
                 continue;
             }
@@ -296,14 +293,13 @@ impl DigitWorld {
                 .local_anchor1(to_vec(&anchor_b.coords))
                 .local_anchor2(Vector::new(l as f32, 0.0, 0.0))
                 .contacts_enabled(false);
-            let ha = physics.insert_impulse_joint(bodies[ba], bodies[body], ja);
-            let hb = physics.insert_impulse_joint(bodies[bb], bodies[body], jb);
+            physics.insert_impulse_joint(bodies[ba], bodies[body], ja);
+            physics.insert_impulse_joint(bodies[bb], bodies[body], jb);
             rods.push(SimRod {
                 body: Some(body),
                 length: l,
                 end_a: (ba, anchor_a),
                 end_b: (bb, anchor_b),
-                handles: vec![ha, hb],
             });
         }
 

@@ -27,10 +27,10 @@ pub struct RunArgs {
     #[arg(long, conflicts_with = "bag")]
     pub replay: Option<PathBuf>,
     /// Seconds to blend from the start pose into the skill.
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = policy_runner::ControllerConfig::default().blend_s)]
     pub blend_s: f64,
     /// Largest change of a motor target per control period (rad).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = policy_runner::ControllerConfig::default().max_step_rad)]
     pub max_step_rad: f64,
     /// Print one JSON object.
     #[arg(long)]
