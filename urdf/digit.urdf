@@ -6,7 +6,7 @@
 <robot name="digit">
   <link name="base">
     <inertial>
-      <origin xyz="-0.050774 0.000000 0.150000" rpy="0 0 0"/>
+      <origin xyz="-0.050326 0.000000 0.150000" rpy="0 0 0"/>
       <mass value="15.030000"/>
       <inertia ixx="0.327153" ixy="0.000000" ixz="0.000000" iyy="0.292584" iyz="0.000000" izz="0.134769"/>
     </inertial>

@@ -427,13 +427,14 @@ fn left_side() -> Side {
         vec![],
     ));
     joints.push(fixed("left_foot_fixed", "left_toe_roll", "left_foot"));
-    // Achilles rod: from the heel tip up to the thigh at exactly 0.50 m, parallel to the line
-    // from the knee axis to the tarsus axis. Equal moment arms about both axes make the
-    // coupling 1:1 (tarsus = -knee, as on Digit); the thigh end lands 4 cm in front of the
-    // hip-pitch axis. (An earlier version anchored it behind the hip: 2.1:1, which loaded the
-    // knee twice as much and needed 4 solver substeps to hold the loop.)
-    let nominal = p_ta + (p_kn - p_ta).normalize();
-    let thigh_end = heel_tip + 0.50 * (nominal - p_ta).normalize();
+    // Achilles rod: from the heel tip up to the thigh, equal and parallel to the line from the
+    // tarsus axis to the knee axis, so thigh, shin, rod and heel lever form a parallelogram:
+    // the tarsus keeps the thigh's orientation and the coupling is exactly 1:1 over the whole
+    // range (tarsus = -knee, as on Digit). The simulation can then replace the rod by a
+    // rotation lock (`RodModel::Coupled`). (The first version anchored the rod behind the hip:
+    // 2.1:1, which loaded the knee twice as much; the second was parallel with equal moment
+    // arms but 0.50 m long, 1:1 only near the standing pose, ~0.9:1 at ±0.3 rad of knee.)
+    let thigh_end = heel_tip + (p_kn - p_ta);
     rods.insert(
         0,
         (
@@ -773,7 +774,7 @@ fn main() {
             length: round6((pa - pb).norm()),
             mass: *m,
             description: if n.contains("achilles") {
-                "Achilles rod: thigh, near the hip-pitch axis, to the heel-spring tip, parallel to the knee-tarsus line; couples knee and tarsus 1:1.".into()
+                "Achilles rod: thigh to the heel-spring tip, equal and parallel to the tarsus-knee line (a parallelogram with thigh, shin and heel lever); couples knee and tarsus exactly 1:1.".into()
             } else {
                 "Toe rod: toe motor crank to the foot-plate bracket; the two toe rods set toe pitch and roll.".into()
             },

@@ -223,16 +223,20 @@ fn loops_close_and_couple_the_right_joints() {
     m.close_loops(&mut k).unwrap();
     let dt = k.q[idx("left_tarsus")] - s.q[idx("left_tarsus")];
     assert!(dt.abs() > 0.05, "tarsus follows the knee: {dt}");
-    // About 1:1 and opposite, as on Digit (the rod runs parallel to the knee–tarsus line),
-    // so the knee motor carries the tarsus load without a 2:1 lever.
-    let mut small = s.clone();
-    small.q[idx("left_knee")] += 0.01;
-    m.close_loops(&mut small).unwrap();
-    let ratio = (small.q[idx("left_tarsus")] - s.q[idx("left_tarsus")]) / 0.01;
-    assert!(
-        (ratio + 1.0).abs() < 0.05,
-        "tarsus per knee at standing: {ratio}"
-    );
+    // Exactly 1:1 and opposite over the range, as on Digit: thigh, shin, rod and heel lever
+    // form a parallelogram, so the knee motor carries the tarsus load without a lever (and the
+    // simulation can replace the rod by a rotation lock).
+    for bend in [-0.5, -0.01, 0.01, 0.5] {
+        let mut b = s.clone();
+        b.q[idx("left_knee")] += bend;
+        m.close_loops(&mut b).unwrap();
+        let ratio = (b.q[idx("left_tarsus")] - s.q[idx("left_tarsus")]) / bend;
+        assert!(
+            // (The URDF and loop file store 6 decimals.)
+            (ratio + 1.0).abs() < 1e-4,
+            "tarsus per knee, knee moved by {bend} rad: {ratio}"
+        );
+    }
     assert!((k.q[idx("right_tarsus")] - s.q[idx("right_tarsus")]).abs() < 1e-9);
     // Both toe motors together pitch the toe; in opposition they roll it.
     let mut t = s.clone();

@@ -22,7 +22,7 @@ impl Default for SolverConfig {
     fn default() -> Self {
         // Chosen by measurement, see the crate README.
         Self {
-            num_solver_iterations: 3,
+            num_solver_iterations: 2,
             num_internal_pgs_iterations: 4,
             num_internal_stabilization_iterations: 0,
             warmstart_joints: false,
@@ -58,8 +58,8 @@ impl Default for PdConfig {
                 ("hip_yaw".into(), g(600.0, 20.0)),
                 ("hip_pitch".into(), g(2000.0, 60.0)),
                 // The knee also carries the tarsus through the achilles rod (1:1), so it
-                // needs a stiffer servo than the other leg joints: at 3 substeps, kp 4000
-                // doubles the standing sag after a push and kp 2000 falls.
+                // needs a stiffer servo than the other leg joints: with rod bodies at 3
+                // substeps, kp 4000 doubled the standing sag after a push and kp 2000 fell.
                 ("knee".into(), g(8000.0, 300.0)),
                 ("toe".into(), g(2000.0, 20.0)),
                 ("shoulder".into(), g(150.0, 8.0)),
@@ -117,6 +117,12 @@ pub enum RodModel {
         /// N·s/m.
         damping: f64,
     },
+    /// No rod bodies: each achilles rod (a parallelogram with the thigh and shin) becomes a
+    /// lock on the relative rotation of the thigh and the tarsus (one row), and the toe cranks
+    /// and rods become a linkage solved in joint coordinates that maps the toe motors onto
+    /// the toe pitch and roll joints ([`crate::linkage`]). Ten fewer bodies and about a third
+    /// fewer constraint rows than [`RodModel::Bodies`].
+    Coupled,
 }
 
 /// When an episode ends.
@@ -179,6 +185,10 @@ pub struct SimConfig {
     pub armature_inertia: f64,
     /// Use each motor's own armature (from the model) along its axis instead, when larger.
     pub use_model_armature: bool,
+    /// Bodies lighter than this (kg) are simulated at this mass, for the solver's mass
+    /// ratios: on Digit only the toe-pitch crosses (0.04 kg between the tarsus and the foot,
+    /// whose toe-roll hinge drifted 1.4 mm at 2 substeps; 0.26 mm ballasted), +0.52 kg in all.
+    pub min_body_mass: f64,
     /// Extra rotational inertia on rod bodies (kg·m²), for the same mass-ratio reason.
     pub rod_inertia: f64,
     /// Ground friction coefficient (before randomisation).
@@ -204,9 +214,10 @@ impl Default for SimConfig {
             motor_joint_limits: false,
             passive_joint_limits: true,
             springs: SpringModel::Locked,
-            rods: RodModel::Bodies,
+            rods: RodModel::Coupled,
             armature_inertia: 0.1,
             use_model_armature: false,
+            min_body_mass: 0.3,
             rod_inertia: 0.002,
             friction: 1.0,
             collider_links: Vec::new(),

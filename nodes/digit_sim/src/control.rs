@@ -15,8 +15,9 @@ use crate::model::DigitWorld;
 /// Per-motor control data, in motor order.
 #[derive(Clone, Debug)]
 pub struct MotorTable {
-    /// Tree-joint index (into `Mechanism::joints`) of each motor.
-    pub joint: Vec<usize>,
+    /// Tree-joint index (into `Mechanism::joints`) of each motor; `None` for a motor driving
+    /// a crank linkage solved in joint coordinates (its targets go through the linkage).
+    pub joint: Vec<Option<usize>>,
     /// Kinematic-state slot of each motor.
     pub state_index: Vec<usize>,
     /// Position gain (N·m/rad).
@@ -34,7 +35,7 @@ impl MotorTable {
     pub fn new(mech: &Mechanism, cfg: &SimConfig) -> Self {
         let n = mech.motor_names.len();
         let mut t = Self {
-            joint: vec![0; n],
+            joint: vec![None; n],
             state_index: vec![0; n],
             kp: vec![0.0; n],
             kd: vec![0.0; n],
@@ -44,13 +45,22 @@ impl MotorTable {
         for (ji, j) in mech.joints.iter().enumerate() {
             if let JointDrive::Motor(m) = j.drive {
                 let g = cfg.pd.gains_for(&mech.motor_names[m]);
-                t.joint[m] = ji;
+                t.joint[m] = Some(ji);
                 t.state_index[m] = j.state_index;
                 t.kp[m] = g.kp;
                 t.kd[m] = g.kd + j.damping;
                 t.effort[m] = j.effort;
                 t.limits[m] = j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
             }
+        }
+        for r in mech.linkages.iter().flat_map(|l| &l.rods) {
+            let g = cfg.pd.gains_for(&mech.motor_names[r.motor]);
+            let m = r.motor;
+            t.state_index[m] = r.motor_slot;
+            t.kp[m] = g.kp;
+            t.kd[m] = g.kd + r.damping;
+            t.effort[m] = r.effort;
+            t.limits[m] = r.limits;
         }
         t
     }
@@ -90,20 +100,54 @@ impl DigitWorld {
                 got: targets.len(),
             });
         }
-        for (m, &t) in targets.iter().enumerate() {
+        let clamped = |m: usize| {
             let (lo, hi) = motors.limits[m];
             // A NaN target would poison the solver: hold zero deflection instead.
-            let t = if t.is_finite() { t.clamp(lo, hi) } else { 0.0 };
+            if targets[m].is_finite() {
+                targets[m].clamp(lo, hi)
+            } else {
+                0.0
+            }
+        };
+        for m in 0..targets.len() {
+            let t = clamped(m);
             if let Some(pd) = &mut self.explicit_pd {
                 let slot = pd.slot_of_motor[m];
                 pd.target[slot] = t;
                 continue;
             }
-            let h = self.joints[motors.joint[m]].handle;
-            if let Some(j) = self.physics.impulse_joints.get_mut(h, false) {
-                j.data.motors[JointAxis::AngX as usize].target_pos = t as f32;
+            if let Some(ji) = motors.joint[m] {
+                self.set_joint_target(ji, t);
+            }
+        }
+        for li in 0..self.linkages.len() {
+            let linkage = &self.linkages[li];
+            let a: Vec<f64> = linkage.rods.iter().map(|r| clamped(r.motor)).collect();
+            let p = &mut self.linkage_targets[li];
+            // Warm-started from the last targets; an unreachable target keeps the best fit.
+            linkage.passive_from_motors(&a, p);
+            let joints: Vec<(usize, f64)> = linkage
+                .passive
+                .iter()
+                .zip(p.iter_mut())
+                .map(|(j, q)| {
+                    if !q.is_finite() {
+                        *q = 0.0;
+                    }
+                    (j.joint, q.clamp(j.limits.0, j.limits.1))
+                })
+                .collect();
+            for (ji, t) in joints {
+                self.set_joint_target(ji, t);
             }
         }
         Ok(())
+    }
+
+    fn set_joint_target(&mut self, joint: usize, target: f64) {
+        let h = self.joints[joint].handle;
+        if let Some(j) = self.physics.impulse_joints.get_mut(h, false) {
+            j.data.motors[JointAxis::AngX as usize].target_pos = target as f32;
+        }
     }
 }

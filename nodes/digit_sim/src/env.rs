@@ -10,7 +10,7 @@ use rapier3d::prelude::Vector;
 use robot_model::observation::observe_from_poses;
 use robot_model::{KinematicState, RobotModel, observation_dim};
 
-use crate::config::{SimConfig, SpringModel};
+use crate::config::{RodModel, SimConfig, SpringModel};
 use crate::control::MotorTable;
 use crate::error::SimError;
 use crate::mechanism::Mechanism;
@@ -70,6 +70,9 @@ impl SimShared {
         let mut mechanism = Mechanism::from_robot_model(&model)?;
         if config.springs == SpringModel::Locked {
             mechanism.lock_springs();
+        }
+        if config.rods == RodModel::Coupled {
+            mechanism.couple_rods(&model, &config.pd)?;
         }
         let motors = MotorTable::new(&mechanism, &config);
         let standing = model.standing_state();

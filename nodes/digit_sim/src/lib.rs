@@ -2,10 +2,11 @@
 //! simulated Digit driver.
 //!
 //! The physical model is chosen by measurement (see the crate README): maximal coordinates —
-//! every link a rigid body, joints as impulse joints, the achilles and toe rods as rod bodies
-//! closed by ball joints, PD through implicit force-based joint motors clamped to the URDF
-//! effort limits, extra inertia on each joint's child in place of armature, colliders on the
-//! feet only and a half-space ground.
+//! every link a rigid body, joints as impulse joints; the closed loops coupled in joint
+//! coordinates (each achilles rod, a parallelogram, as a rotation lock; the toe cranks and
+//! rods as a linkage solved in [`linkage`]), PD through implicit force-based joint motors
+//! clamped to the URDF effort limits, extra inertia on each joint's child in place of
+//! armature, colliders on the feet only and a half-space ground; 2 solver substeps.
 //!
 //! - [`env::SimShared`] prepares a [`robot_model::RobotModel`] and a [`config::SimConfig`].
 //! - [`env::DigitEnv`]: one robot — reset to any `KinematicState`, control steps, readback,
@@ -19,6 +20,7 @@ pub mod control;
 pub mod driver;
 pub mod env;
 pub mod error;
+pub mod linkage;
 pub mod mechanism;
 pub mod model;
 #[cfg(feature = "node")]

@@ -6,9 +6,11 @@
 //! kinematics, the observation) stay in `robot_model`.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
-use robot_model::{Geometry, JointKind, RobotModel};
+use robot_model::{Geometry, JointKind, KinematicState, RobotModel};
 
+use crate::config::PdConfig;
 use crate::error::SimError;
+use crate::linkage::{CrankLinkage, CrankRod, LinkagePassive};
 
 /// A collision shape attached to a link, in the link frame.
 #[derive(Clone, Debug)]
@@ -76,6 +78,17 @@ pub enum JointDrive {
     },
     /// A passive, undriven joint (moved by the closed loops).
     Passive,
+    /// A passive joint driven through a crank linkage solved in joint coordinates
+    /// ([`crate::RodModel::Coupled`]): PD toward the target the linkage's motor targets map
+    /// to, with the motor gains mapped through the linkage (`Gᵀ K G`, diagonal).
+    Linkage {
+        /// Index into `Mechanism::linkages`.
+        linkage: usize,
+        /// Position gain on this joint (N·m/rad).
+        kp: f64,
+        /// Velocity gain on this joint, joint damping included (N·m·s/rad).
+        kd: f64,
+    },
 }
 
 /// A revolute joint of the kinematic tree.
@@ -125,6 +138,27 @@ pub struct MechRod {
     pub anchor_b: Point3<f64>,
 }
 
+/// A rod of a parallelogram, replaced by a lock on the relative rotation of its two end links
+/// about the parallelogram's axis ([`crate::RodModel::Coupled`]): one constraint row instead of
+/// a rod body and two ball joints.
+#[derive(Clone, Debug)]
+pub struct MechAngleLock {
+    /// Name of the loop / rod.
+    pub name: String,
+    /// Link at the rod's first end (an ancestor of `link_b`).
+    pub link_a: usize,
+    /// Link at the rod's second end.
+    pub link_b: usize,
+    /// Parallelogram axis in `link_a`'s frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Rod end on `link_a`, in its frame (for the loop error).
+    pub anchor_a: Point3<f64>,
+    /// Rod end on `link_b`, in its frame.
+    pub anchor_b: Point3<f64>,
+    /// Rod length (m).
+    pub length: f64,
+}
+
 /// A link rigidly attached to another one (URDF fixed joint): merged into its parent body.
 #[derive(Clone, Debug)]
 pub struct MechFixed {
@@ -147,8 +181,12 @@ pub struct Mechanism {
     pub joints: Vec<MechJoint>,
     /// Fixed joints (their child links are merged into their parents).
     pub fixed: Vec<MechFixed>,
-    /// Loop-closing rods.
+    /// Loop-closing rods simulated as rod bodies (or distance springs).
     pub rods: Vec<MechRod>,
+    /// Parallelogram rods replaced by rotation locks ([`Mechanism::couple_rods`]).
+    pub angle_locks: Vec<MechAngleLock>,
+    /// Crank linkages solved in joint coordinates ([`Mechanism::couple_rods`]).
+    pub linkages: Vec<CrankLinkage>,
     /// Names of the motors, in action order.
     pub motor_names: Vec<String>,
     /// Number of joint coordinates in a kinematic state.
@@ -339,6 +377,8 @@ impl Mechanism {
             joints,
             fixed,
             rods,
+            angle_locks: Vec::new(),
+            linkages: Vec::new(),
             motor_names: model.joint_names(model.motors()),
             num_state_joints: model.dof(),
             locked: Vec::new(),
@@ -348,6 +388,276 @@ impl Mechanism {
                 .copied()
                 .filter(|&l| model.link(l).name.contains("foot"))
                 .collect(),
+        })
+    }
+}
+
+/// Cranks found on one base link with rods ending on one output link:
+/// `(base link, output link, [(rod, crank motor joint index)])`.
+type CrankGroup = (usize, usize, Vec<(MechRod, usize)>);
+
+/// Largest change (rad) of a parallelogram's relative end rotation over the test swing for
+/// its rod to be replaced by a rotation lock.
+const PARALLELOGRAM_TOLERANCE: f64 = 2e-3;
+
+impl Mechanism {
+    /// The link's parent: the tree joint (index) or fixed attachment it hangs from.
+    fn parent_of(&self, link: usize) -> Option<(usize, Option<usize>)> {
+        if let Some(ji) = self.joints.iter().position(|j| j.child == link) {
+            return Some((self.joints[ji].parent, Some(ji)));
+        }
+        self.fixed
+            .iter()
+            .find(|f| f.child == link)
+            .map(|f| (f.parent, None))
+    }
+
+    /// Path from `ancestor` down to `link`: the tree joints on it (indices, from the ancestor
+    /// outwards) and whether fixed attachments lie on it; `None` if `ancestor` is not one.
+    fn path_from(&self, ancestor: usize, link: usize) -> Option<(Vec<usize>, bool)> {
+        let mut joints = Vec::new();
+        let mut welded = false;
+        let mut l = link;
+        while l != ancestor {
+            let (parent, joint) = self.parent_of(l)?;
+            match joint {
+                Some(j) => joints.push(j),
+                None => welded = true,
+            }
+            l = parent;
+        }
+        joints.reverse();
+        Some((joints, welded))
+    }
+
+    /// Adds a point mass (kg) at `p` (link frame) to a link, keeping its inertia about the new
+    /// centre of mass consistent.
+    fn add_point_mass(&mut self, link: usize, p: Point3<f64>, m: f64) {
+        let l = &mut self.links[link];
+        let total = l.mass + m;
+        let com = Point3::from((l.com.coords * l.mass + p.coords * m) / total);
+        let shift = |d: Vector3<f64>| Matrix3::identity() * d.dot(&d) - d * d.transpose();
+        l.inertia += l.mass * shift(l.com - com) + m * shift(p - com);
+        l.mass = total;
+        l.com = com;
+    }
+
+    /// Replaces the rods by joint-space couplings ([`crate::RodModel::Coupled`]):
+    /// - a rod from a *crank* (the child link of a motor joint, carrying nothing else) to an
+    ///   output link becomes part of a [`CrankLinkage`]: the crank is welded to its parent, and
+    ///   the motor drives the passive joints between the crank's parent and the output link
+    ///   through the solved loop equations (Digit's toe rods);
+    /// - a rod whose ends form a parallelogram with the tree (the end links keep their relative
+    ///   orientation as the joints between them move, checked with the model's loop solver)
+    ///   becomes a [`MechAngleLock`] (Digit's achilles rods).
+    ///
+    /// Rod masses are lumped half at each end. Any other rod is an error: use rod bodies.
+    pub fn couple_rods(&mut self, model: &RobotModel, pd: &PdConfig) -> Result<(), SimError> {
+        let rods = std::mem::take(&mut self.rods);
+        let standing = model.standing_state();
+        let mut groups: Vec<CrankGroup> = Vec::new();
+        for rod in rods {
+            self.add_point_mass(rod.link_a, rod.anchor_a, rod.mass / 2.0);
+            self.add_point_mass(rod.link_b, rod.anchor_b, rod.mass / 2.0);
+            let carries_nothing = !self.joints.iter().any(|j| j.parent == rod.link_a)
+                && !self.fixed.iter().any(|f| f.parent == rod.link_a);
+            let crank = self
+                .joints
+                .iter()
+                .position(|j| j.child == rod.link_a && matches!(j.drive, JointDrive::Motor(_)))
+                .filter(|_| carries_nothing);
+            if let Some(ji) = crank {
+                let base = self.joints[ji].parent;
+                match groups
+                    .iter_mut()
+                    .find(|(b, o, _)| *b == base && *o == rod.link_b)
+                {
+                    Some(g) => g.2.push((rod, ji)),
+                    None => groups.push((base, rod.link_b, vec![(rod, ji)])),
+                }
+            } else {
+                let lock = self.parallelogram_lock(model, &standing, &rod)?;
+                self.angle_locks.push(lock);
+            }
+        }
+        let mut welded_joints = Vec::new();
+        for (base, output, cranks) in groups {
+            let name = &self.links[output].name;
+            let (chain, welded) = self.path_from(base, output).ok_or_else(|| {
+                SimError::Model(format!(
+                    "linkage `{name}`: the output link does not hang from the cranks' link"
+                ))
+            })?;
+            if welded
+                || chain.len() != cranks.len()
+                || chain
+                    .iter()
+                    .any(|&j| self.joints[j].drive != JointDrive::Passive)
+            {
+                return Err(SimError::Model(format!(
+                    "linkage `{name}`: {} cranks must drive as many passive joints between them and the output link, found {:?}",
+                    cranks.len(),
+                    chain
+                        .iter()
+                        .map(|&j| &self.joints[j].name)
+                        .collect::<Vec<_>>()
+                )));
+            }
+            let linkage = CrankLinkage {
+                name: name.clone(),
+                base,
+                output,
+                rods: cranks
+                    .iter()
+                    .map(|(rod, ji)| {
+                        let j = &self.joints[*ji];
+                        let JointDrive::Motor(motor) = j.drive else {
+                            unreachable!("cranks are motor joints")
+                        };
+                        CrankRod {
+                            motor,
+                            motor_slot: j.state_index,
+                            origin: j.origin,
+                            axis: j.axis,
+                            limits: j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)),
+                            effort: j.effort,
+                            damping: j.damping,
+                            anchor_crank: rod.anchor_a,
+                            anchor_output: rod.anchor_b,
+                            length: rod.length,
+                        }
+                    })
+                    .collect(),
+                passive: chain
+                    .iter()
+                    .map(|&ji| {
+                        let j = &self.joints[ji];
+                        LinkagePassive {
+                            joint: ji,
+                            slot: j.state_index,
+                            origin: j.origin,
+                            axis: j.axis,
+                            limits: j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)),
+                        }
+                    })
+                    .collect(),
+                rest_passive: chain
+                    .iter()
+                    .map(|&ji| standing.q[self.joints[ji].state_index])
+                    .collect(),
+            };
+            // Motor gains act on the passive joints through G = ∂a/∂p at the standing pose:
+            // stiffness Gᵀ K G, of which the diagonal is kept (the off-diagonal terms vanish for
+            // a symmetric pair of cranks with equal gains).
+            let a0: Vec<f64> = linkage
+                .rods
+                .iter()
+                .map(|r| standing.q[r.motor_slot])
+                .collect();
+            let residual = linkage.residuals(&a0, &linkage.rest_passive).amax();
+            if residual > 1e-6 {
+                return Err(SimError::Model(format!(
+                    "linkage `{}`: the standing pose does not close its loops ({residual:.2e} m)",
+                    linkage.name
+                )));
+            }
+            let g = linkage.motor_jacobian(&a0, &linkage.rest_passive);
+            let li = self.linkages.len();
+            for (k, p) in linkage.passive.iter().enumerate() {
+                let (mut kp, mut kd, mut effort) = (0.0, self.joints[p.joint].damping, 0.0);
+                for (i, r) in linkage.rods.iter().enumerate() {
+                    let gains = pd.gains_for(&self.motor_names[r.motor]);
+                    let gik = g[(i, k)];
+                    kp += gik * gik * gains.kp;
+                    kd += gik * gik * (gains.kd + r.damping);
+                    effort += gik.abs() * r.effort;
+                }
+                let j = &mut self.joints[p.joint];
+                j.drive = JointDrive::Linkage {
+                    linkage: li,
+                    kp,
+                    kd,
+                };
+                j.effort = effort;
+            }
+            for (i, (_, ji)) in cranks.iter().enumerate() {
+                let j = &self.joints[*ji];
+                let rest = standing.q[linkage.rods[i].motor_slot];
+                self.fixed.push(MechFixed {
+                    parent: j.parent,
+                    child: j.child,
+                    origin: j.origin * Isometry3::rotation(j.axis.into_inner() * rest),
+                });
+                welded_joints.push(*ji);
+            }
+            self.linkages.push(linkage);
+        }
+        let removed: Vec<usize> = welded_joints;
+        let mut kept = Vec::with_capacity(self.joints.len());
+        let mut new_index = vec![usize::MAX; self.joints.len()];
+        for (i, j) in self.joints.drain(..).enumerate() {
+            if !removed.contains(&i) {
+                new_index[i] = kept.len();
+                kept.push(j);
+            }
+        }
+        self.joints = kept;
+        for l in &mut self.linkages {
+            for p in &mut l.passive {
+                p.joint = new_index[p.joint];
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that a rod forms a parallelogram with the tree joints between its end links and
+    /// returns the rotation lock that replaces it.
+    fn parallelogram_lock(
+        &self,
+        model: &RobotModel,
+        standing: &KinematicState,
+        rod: &MechRod,
+    ) -> Result<MechAngleLock, SimError> {
+        let not_coupled = |why: String| {
+            SimError::Model(format!(
+                "rod `{}` cannot be coupled ({why}); simulate it as a rod body",
+                rod.name
+            ))
+        };
+        let (chain, _) = self
+            .path_from(rod.link_a, rod.link_b)
+            .ok_or_else(|| not_coupled("its first end is not an ancestor of its second".into()))?;
+        let first = *chain
+            .first()
+            .ok_or_else(|| not_coupled("no joint between its ends".into()))?;
+        let j = &self.joints[first];
+        let relative = |state: &KinematicState| {
+            let poses = model.forward_kinematics(state);
+            (poses[rod.link_a].inverse() * poses[rod.link_b]).rotation
+        };
+        let rest = relative(standing);
+        for swing in [-0.3, 0.3] {
+            let mut s = standing.clone();
+            s.q[j.state_index] += swing;
+            model
+                .close_loops(&mut s)
+                .map_err(|e| not_coupled(format!("its loop does not close: {e}")))?;
+            let change = rest.angle_to(&relative(&s));
+            if change > PARALLELOGRAM_TOLERANCE {
+                return Err(not_coupled(format!(
+                    "not a parallelogram: moving `{}` by {swing} rad turns its ends by {change:.4} rad",
+                    j.name
+                )));
+            }
+        }
+        Ok(MechAngleLock {
+            name: rod.name.clone(),
+            link_a: rod.link_a,
+            link_b: rod.link_b,
+            axis: Unit::new_normalize(j.origin.rotation * j.axis.into_inner()),
+            anchor_a: rod.anchor_a,
+            anchor_b: rod.anchor_b,
+            length: rod.length,
         })
     }
 }

@@ -6,6 +6,7 @@ use rapier3d::prelude::*;
 
 use crate::config::{PdMode, RodModel, SimConfig, SpringModel};
 use crate::error::SimError;
+use crate::linkage::CrankLinkage;
 use crate::mechanism::{JointDrive, LinkCollider, Mechanism};
 
 /// Converts a nalgebra pose to rapier's (glam, f32) pose.
@@ -106,6 +107,10 @@ pub struct DigitWorld {
     pub root_body: usize,
     /// Explicit PD and damping torques (with [`PdMode::ExplicitTorque`]).
     pub explicit_pd: Option<ExplicitPd>,
+    /// Crank linkages solved in joint coordinates (with [`RodModel::Coupled`]).
+    pub linkages: Vec<CrankLinkage>,
+    /// The passive-joint targets last solved for each linkage (the next solve's warm start).
+    pub linkage_targets: Vec<Vec<f64>>,
 }
 
 /// Joint torques computed outside the solver, once per physics step.
@@ -143,6 +148,11 @@ impl DigitWorld {
         if cfg.dt.is_nan() || cfg.dt <= 0.0 || cfg.control_decimation == 0 {
             return Err(SimError::Config(
                 "dt and control_decimation must be positive".into(),
+            ));
+        }
+        if cfg.pd_mode == PdMode::ExplicitTorque && !mech.linkages.is_empty() {
+            return Err(SimError::Config(
+                "explicit-torque PD does not drive coupled linkages; use implicit motors".into(),
             ));
         }
         let mut physics = PhysicsWorld::new();
@@ -217,6 +227,17 @@ impl DigitWorld {
                     "link {} has no mass",
                     mech.links[body_link[g].unwrap_or(0)].name
                 )));
+            }
+            // Ballast for solver conditioning: a very light body between two heavy ones (a
+            // universal joint's cross) lets its joints drift apart under PGS.
+            if m < cfg.min_body_mass {
+                tracing::debug!(
+                    body = %mech.links[body_link[g].unwrap_or(0)].name,
+                    from_kg = m,
+                    to_kg = cfg.min_body_mass,
+                    "ballasting a light body"
+                );
+                m = cfg.min_body_mass;
             }
             let mprops =
                 MassProperties::with_inertia_matrix(to_vec(&com), m as f32, to_mat(&inertia));
@@ -303,6 +324,38 @@ impl DigitWorld {
             });
         }
 
+        // Parallelogram rods as a lock on the relative rotation of their end bodies about the
+        // parallelogram axis, at the relative rotation of the build pose.
+        for lock in &mech.angle_locks {
+            let (ba, pa) = link_body[lock.link_a];
+            let (bb, pb) = link_body[lock.link_b];
+            let align = Isometry3::from_parts(
+                Translation3::identity(),
+                x_to(&(pa.rotation * lock.axis.into_inner())),
+            );
+            let body_pose = |b: usize| {
+                let link = body_link[b].expect("group bodies carry a link");
+                link_poses[link]
+            };
+            let frame1 = Isometry3::from_parts(
+                Translation3::from((pa * lock.anchor_a).coords),
+                align.rotation,
+            );
+            let frame2 = body_pose(bb).inverse() * body_pose(ba) * frame1;
+            let j = GenericJointBuilder::new(JointAxesMask::ANG_X)
+                .local_frame1(to_pose(&frame1))
+                .local_frame2(to_pose(&frame2))
+                .contacts_enabled(false)
+                .build();
+            physics.insert_impulse_joint(bodies[ba], bodies[bb], j);
+            rods.push(SimRod {
+                body: None,
+                length: lock.length,
+                end_a: (ba, pa * lock.anchor_a),
+                end_b: (bb, pb * lock.anchor_b),
+            });
+        }
+
         // Tree joints.
         let mut joints = Vec::new();
         for j in &mech.joints {
@@ -353,6 +406,12 @@ impl DigitWorld {
                             .contacts_enabled(false);
                     }
                 },
+                JointDrive::Linkage { kp, kd, .. } => {
+                    builder = builder
+                        .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                        .set_motor(JointAxis::AngX, 0.0, 0.0, kp as f32, kd as f32)
+                        .motor_max_force(JointAxis::AngX, j.effort.min(1e9) as f32);
+                }
                 JointDrive::Passive => {
                     if j.damping > 0.0 {
                         builder = builder
@@ -362,7 +421,7 @@ impl DigitWorld {
                 }
             }
             let want_limits = match j.drive {
-                JointDrive::Motor(_) => cfg.motor_joint_limits,
+                JointDrive::Motor(_) | JointDrive::Linkage { .. } => cfg.motor_joint_limits,
                 _ => cfg.passive_joint_limits,
             };
             if let (Some((lo, hi)), false, true) = (
@@ -471,6 +530,12 @@ impl DigitWorld {
             e
         });
         Ok(Self {
+            linkage_targets: mech
+                .linkages
+                .iter()
+                .map(|l| l.rest_passive.clone())
+                .collect(),
+            linkages: mech.linkages.clone(),
             explicit_pd,
             physics,
             bodies,

@@ -1,7 +1,7 @@
 //! Moving the rapier bodies to a given link configuration and reading joint coordinates back
 //! from relative body poses.
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Isometry3, Point3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 use crate::mechanism::Mechanism;
@@ -141,6 +141,22 @@ impl DigitWorld {
             q[mj.state_index] = joint_angle(&p1, &j.frame1, &p2, &j.frame2);
             let axis = (p1 * j.frame1).rotation * Vector3::x();
             qd[mj.state_index] = (from_vec(b2.angvel()) - from_vec(b1.angvel())).dot(&axis);
+        }
+        // Motors of coupled linkages: their angles close the loops at the simulated passive
+        // joints (warm-started from the last readback), their velocities are G ṗ.
+        for l in &mech.linkages {
+            let p: Vec<f64> = l.passive.iter().map(|j| q[j.slot]).collect();
+            let pd = DVector::from_iterator(p.len(), l.passive.iter().map(|j| qd[j.slot]));
+            let mut a: Vec<f64> = l.rods.iter().map(|r| q[r.motor_slot]).collect();
+            if !a.iter().all(|v| v.is_finite()) {
+                a.iter_mut().for_each(|v| *v = 0.0);
+            }
+            l.motors_from_passive(&p, &mut a);
+            let ad = l.motor_jacobian(&a, &p) * pd;
+            for (i, r) in l.rods.iter().enumerate() {
+                q[r.motor_slot] = a[i];
+                qd[r.motor_slot] = ad[i];
+            }
         }
     }
 

@@ -4,7 +4,9 @@
 use std::sync::Arc;
 
 use digit_sim::scenarios::{StandOptions, stand};
-use digit_sim::{BatchEnv, DigitEnv, DomainRandomization, NoHooks, RodModel, SimConfig, SimShared};
+use digit_sim::{
+    BatchEnv, DigitEnv, DomainRandomization, NoHooks, RodModel, SimConfig, SimShared, SolverConfig,
+};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -44,10 +46,16 @@ fn stands_ten_seconds() {
 
 #[test]
 fn stands_with_the_rods_as_distance_springs() {
+    // Springs need more solver work than the coupled default (measured: 3 × 5 holds pushes).
     let cfg = SimConfig {
         rods: RodModel::DistanceSpring {
             stiffness: 1e6,
             damping: 2e3,
+        },
+        solver: SolverConfig {
+            num_solver_iterations: 3,
+            num_internal_pgs_iterations: 5,
+            ..SolverConfig::default()
         },
         ..SimConfig::default()
     };
@@ -193,6 +201,17 @@ fn reset_to_a_state_reads_back_the_same_state() {
         s.qd[slot] = 0.0;
     }
     model.close_loops(&mut s).expect("loops close");
+    // The loop-solved joints move with the motors: their velocities from a small step of the
+    // closed loops (the coupled linkages read the toe motors back from them).
+    let h = 1e-6;
+    let mut ahead = s.clone();
+    for j in 0..model.dof() {
+        ahead.q[j] += h * s.qd[j];
+    }
+    model.close_loops(&mut ahead).expect("loops close");
+    for &j in model.solved_joints() {
+        s.qd[j] = (ahead.q[j] - s.q[j]) / h;
+    }
     s.root_pose =
         nalgebra::Isometry3::new(Vector3::new(0.3, -0.2, 1.1), Vector3::new(0.1, -0.05, 0.7));
     s.root_linear_velocity = Vector3::new(0.4, -0.3, 0.2);

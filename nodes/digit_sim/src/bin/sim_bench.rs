@@ -40,6 +40,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(a) = arg(&args, "--rod-inertia") {
         cfg.rod_inertia = a;
     }
+    if let Some(m) = arg(&args, "--min-body-mass") {
+        cfg.min_body_mass = m;
+    }
     if let Some(a) = arg(&args, "--armature") {
         cfg.armature_inertia = a;
     }
@@ -61,6 +64,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             stiffness: k,
             damping: arg(&args, "--rod-damping").unwrap_or(k * 0.002),
         };
+    }
+    if args.iter().any(|a| a == "--coupled-rods") {
+        cfg.rods = digit_sim::config::RodModel::Coupled;
+    }
+    if args.iter().any(|a| a == "--bodies-rods") {
+        cfg.rods = digit_sim::config::RodModel::Bodies;
     }
     if args.iter().any(|a| a == "--explicit") {
         cfg.pd_mode = digit_sim::config::PdMode::ExplicitTorque;
