@@ -319,18 +319,9 @@ pub fn diversity(x: &[Vec<f32>], pairs: usize, seed: u64) -> f64 {
 /// and the decoder integrates, so its drift grows with the clip; the pelvis-aligned error
 /// (each frame's joints relative to its pelvis) measures the pose alone.
 pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<(f64, f64)> {
-    let down = t2m.config.vqvae.downsample();
     let (mut global, mut local, mut n) = (0f64, 0f64, 0usize);
     for it in items {
-        let frames = it.frames / down * down;
-        let x = it.norm[..frames * FEATURE_DIM].to_vec();
-        let rec = to_vec(t2m.vqvae.decode(t2m.vqvae.encode(tensor(
-            x.clone(),
-            [1, frames, FEATURE_DIM],
-            &t2m.device,
-        ))));
-        let a = t2m.stats.denormalize(FPS, &x)?.to_motion();
-        let b = t2m.stats.denormalize(FPS, &rec)?.to_motion();
+        let (a, b) = reconstruct(t2m, it)?;
         for t in 0..a.num_frames().min(b.num_frames()) {
             let (pa, pb) = (a.joint(t, 0), b.joint(t, 0));
             for j in 0..human_motion::NUM_JOINTS {
@@ -342,6 +333,22 @@ pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<(f64, f64)> {
     }
     let n = n.max(1) as f64;
     Ok((global / n * 1000.0, local / n * 1000.0))
+}
+
+/// A clip (cut to a multiple of the VQ-VAE's downsampling) and its VQ-VAE reconstruction,
+/// as motions.
+fn reconstruct(t2m: &T2m, it: &Item) -> Result<(Motion, Motion)> {
+    let down = t2m.config.vqvae.downsample();
+    let frames = it.frames / down * down;
+    let x = it.norm[..frames * FEATURE_DIM].to_vec();
+    let rec = to_vec(t2m.vqvae.decode(t2m.vqvae.encode(tensor(
+        x.clone(),
+        [1, frames, FEATURE_DIM],
+        &t2m.device,
+    ))));
+    let a = t2m.stats.denormalize(FPS, &x)?.to_motion();
+    let b = t2m.stats.denormalize(FPS, &rec)?.to_motion();
+    Ok((a, b))
 }
 
 /// Evaluation settings.
@@ -358,6 +365,8 @@ pub struct EvalOptions {
     pub max_clips: Option<usize>,
     /// Sampler seed.
     pub seed: u64,
+    /// Sampling temperature and top-k (default: the model's generation defaults).
+    pub sampling: Option<(f32, usize)>,
     /// Write the report here as JSON.
     pub out: Option<PathBuf>,
 }
@@ -371,6 +380,9 @@ pub struct SkillStat {
     pub passed: usize,
     /// passed / clips.
     pub rate: f64,
+    /// The clips' own VQ-VAE reconstructions that pass the check, / clips: where this is low
+    /// too, the codebook cannot express the skill and the transformer is not to blame.
+    pub reconstruction_rate: f64,
 }
 
 /// The evaluation report.
@@ -378,6 +390,10 @@ pub struct SkillStat {
 pub struct Report {
     /// Validation clips (one held-out paraphrase each).
     pub clips: usize,
+    /// Sampling temperature used.
+    pub temperature: f32,
+    /// Sampling top-k used (0: all codes).
+    pub top_k: usize,
     /// VQ-VAE reconstruction MPJPE, mm (global joint positions).
     pub vq_mpjpe_mm: f64,
     /// VQ-VAE reconstruction MPJPE with each frame aligned at the pelvis, mm.
@@ -441,6 +457,11 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
         ProgressStyle::with_template("generating {bar:30} {pos}/{len} {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let mut sampling = GenerateOptions::default();
+    if let Some((temperature, top_k)) = opts.sampling {
+        sampling.temperature = temperature;
+        sampling.top_k = top_k;
+    }
     let mut gen_norm = Vec::new();
     let mut skills: BTreeMap<String, SkillStat> = BTreeMap::new();
     let mut passed_all = 0;
@@ -450,6 +471,8 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
             cap,
             &GenerateOptions {
                 seed: opts.seed + k as u64,
+                temperature: sampling.temperature,
+                top_k: sampling.top_k,
                 ..Default::default()
             },
         )?;
@@ -464,8 +487,16 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
         pb.inc(1);
     }
     pb.finish_and_clear();
-    for s in skills.values_mut() {
+    let mut reconstructed_passed: BTreeMap<String, usize> = BTreeMap::new();
+    for it in &val {
+        let (_, rec) = reconstruct(&t2m, it)?;
+        let (key, ok) = check_item(it, &rec);
+        *reconstructed_passed.entry(key).or_default() += ok as usize;
+    }
+    for (key, s) in skills.iter_mut() {
         s.rate = s.passed as f64 / s.clips.max(1) as f64;
+        s.reconstruction_rate =
+            reconstructed_passed.get(key).copied().unwrap_or(0) as f64 / s.clips.max(1) as f64;
     }
     let embed_m = |norms: &[Vec<f32>]| -> Vec<Vec<f32>> {
         norms
@@ -492,6 +523,8 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
     let pairs = 300.min(val.len());
     let report = Report {
         clips: val.len(),
+        temperature: sampling.temperature,
+        top_k: sampling.top_k,
         vq_mpjpe_mm,
         vq_mpjpe_pelvis_aligned_mm,
         r_precision: r_precision(&texts, &gen_m),

@@ -73,6 +73,9 @@ pub struct Manifest {
     pub vqvae_steps: usize,
     /// Transformer training steps.
     pub gpt_steps: usize,
+    /// Steps of decoder-only fine-tuning after the VQ-VAE (`t2m decoder`).
+    #[serde(default)]
+    pub decoder_finetune_steps: usize,
     /// Final losses and metrics.
     pub metrics: serde_json::Value,
 }

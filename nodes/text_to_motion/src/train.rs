@@ -417,3 +417,67 @@ pub fn train_gpt(
     pb.finish();
     Ok(state)
 }
+
+/// Settings of [`finetune_decoder`].
+#[derive(Debug, Clone)]
+pub struct DecoderFinetune {
+    /// Model directory (as shipped: `config.json`, `mean.npy`, `std.npy`, `vqvae.safetensors`);
+    /// its `vqvae.safetensors` is updated in place at every checkpoint.
+    pub model_dir: PathBuf,
+    /// Steps to train.
+    pub steps: usize,
+    /// Learning rate (default: half the VQ-VAE's).
+    pub lr: Option<f64>,
+    /// Weight of the velocity term (default: the VQ-VAE's `vel_weight`).
+    pub vel_weight: Option<f32>,
+    /// Checkpoint every this many steps.
+    pub checkpoint_every: usize,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// Fine-tunes the VQ-VAE *decoder* of a model directory with the encoder and the codebook
+/// fixed, so the code sequences the transformer was trained on keep their meaning. Used where
+/// the per-skill checks of the reconstructions (`reconstruction_rate` in `t2m eval`) show that
+/// the decoder loses a skill the codes distinguish. Returns the (reconstruction, velocity)
+/// losses of the last step.
+pub fn finetune_decoder(data: &Data, opts: &DecoderFinetune) -> Result<(f32, f32)> {
+    let config: T2mConfig = read_json(&opts.model_dir.join("config.json"))?;
+    let c = &config.vqvae;
+    let device = Device::flex().autodiff();
+    let wpath = opts.model_dir.join("vqvae.safetensors");
+    let mut model = VqVae::new(c, &device);
+    load_weights(&mut model, &wpath)?;
+    let lr = opts.lr.unwrap_or(c.lr * 0.5);
+    let vel_weight = opts.vel_weight.unwrap_or(c.vel_weight);
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let mut optim = AdamConfig::new().init();
+    let l1 = SmoothL1LossConfig::new().init();
+    let pb = bar(opts.steps, 0, "decoder");
+    let mut last = (f32::NAN, f32::NAN);
+    for step in 1..=opts.steps {
+        let x = vq_batch(data, c, &mut rng, &device);
+        // Codes through the frozen encoder (argmin: no gradient reaches it), decoded through
+        // the frozen codebook (no gradient by construction): only the decoder learns.
+        let codes = model.encode(x.clone());
+        let recon = model.decode(codes);
+        let rec = l1.forward(recon.clone(), x.clone()).mean();
+        let v = l1.forward(vel(recon), vel(x)).mean();
+        let loss = rec.clone() + v.clone().mul_scalar(vel_weight);
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optim.step(lr, model, grads);
+        if step % 10 == 0 || step == opts.steps {
+            last = (to_vec(rec.inner())[0], to_vec(v.inner())[0]);
+            pb.set_message(format!("rec {:.4} vel {:.4}", last.0, last.1));
+            if step % 100 == 0 {
+                tracing::info!(step, rec = last.0, vel = last.1, "decoder");
+            }
+        }
+        pb.set_position(step as u64);
+        if step.is_multiple_of(opts.checkpoint_every.max(1)) || step == opts.steps {
+            save_weights(&model.valid(), &wpath)?;
+        }
+    }
+    pb.finish();
+    Ok(last)
+}

@@ -130,3 +130,64 @@ fn metrics_behave_on_known_sets() {
     assert!(r[2] >= r[0]);
     assert!(diversity(&a, 100, 1) > 0.0);
 }
+
+#[test]
+fn decoder_finetuning_changes_only_the_decoder_and_lowers_its_loss() {
+    use text_to_motion::T2mConfig;
+    use text_to_motion::data::{Data, Source};
+    use text_to_motion::human_motion::FEATURE_DIM;
+    use text_to_motion::model::{load_weights, save_weights};
+    use text_to_motion::train::{DecoderFinetune, finetune_decoder};
+    use text_to_motion::util::{to_vec, write_json};
+
+    let d = Device::flex();
+    let dir = tempfile::tempdir().unwrap();
+    let config = T2mConfig {
+        vqvae: VqConfig {
+            batch: 4,
+            window: 32,
+            ..small_vq()
+        },
+        ..Default::default()
+    };
+    write_json(&dir.path().join("config.json"), &config).unwrap();
+    let before = VqVae::new(&config.vqvae, &d);
+    let wpath = dir.path().join("vqvae.safetensors");
+    save_weights(&before, &wpath).unwrap();
+    let data = Data::load(&Source::Corpus { seed: 3, count: 24 }, None).unwrap();
+    let run = |steps| {
+        finetune_decoder(
+            &data,
+            &DecoderFinetune {
+                model_dir: dir.path().to_path_buf(),
+                steps,
+                lr: Some(3e-3),
+                vel_weight: None,
+                checkpoint_every: 10,
+                seed: 0,
+            },
+        )
+        .unwrap()
+    };
+    let (first, _) = run(1);
+    let (last, _) = run(60);
+    assert!(last < first, "reconstruction loss {first} -> {last}");
+    let mut after = VqVae::new(&config.vqvae, &d);
+    load_weights(&mut after, &wpath).unwrap();
+    // Encoder and codebook untouched (the transformer's codes keep their meaning) …
+    let x = tensor(vec![0.3; 32 * FEATURE_DIM], [1, 32, FEATURE_DIM], &d);
+    assert_eq!(
+        to_ivec(before.encode(x.clone())),
+        to_ivec(after.encode(x.clone()))
+    );
+    assert_eq!(
+        to_vec(before.quantizer.codebook.val()),
+        to_vec(after.quantizer.codebook.val())
+    );
+    // … the decoder moved.
+    let codes = before.encode(x);
+    assert_ne!(
+        to_vec(before.decode(codes.clone())),
+        to_vec(after.decode(codes))
+    );
+}

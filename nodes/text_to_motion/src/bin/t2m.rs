@@ -123,6 +123,25 @@ enum Cmd {
         #[arg(long)]
         to: Option<PathBuf>,
     },
+    /// Fine-tune a model directory's VQ-VAE decoder in place, encoder and codebook fixed (the
+    /// transformer's codes keep their meaning). Copy the model directory first.
+    Decoder {
+        /// Model directory to update.
+        #[arg(long)]
+        model: PathBuf,
+        /// Steps.
+        #[arg(long)]
+        steps: usize,
+        /// Learning rate (default: half the VQ-VAE's).
+        #[arg(long)]
+        lr: Option<f64>,
+        /// Weight of the velocity term (default: the VQ-VAE's).
+        #[arg(long)]
+        vel_weight: Option<f32>,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Evaluate a model on validation paraphrases.
     Eval {
         /// Model directory (default: models/t2m).
@@ -140,6 +159,12 @@ enum Cmd {
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Sampling temperature (default: the generation default).
+        #[arg(long, requires = "top_k")]
+        temperature: Option<f32>,
+        /// Sampling top-k, 0 for all codes (default: the generation default).
+        #[arg(long, requires = "temperature")]
+        top_k: Option<usize>,
         /// Write the report as JSON here.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -190,6 +215,38 @@ fn main() -> Result<()> {
             let st = train_gpt(&config, &data, &enc, &run.options())?;
             tracing::info!(step = st.step, s_per_step = st.seconds_per_step, "gpt done");
         }
+        Cmd::Decoder {
+            model,
+            steps,
+            lr,
+            vel_weight,
+            seed,
+        } => {
+            let stats = text_to_motion::human_motion::FeatureStats::load(
+                &model.join("mean.npy"),
+                &model.join("std.npy"),
+            )?;
+            let data = Data::load(&DEFAULT_CORPUS, Some(stats))?;
+            let (rec, vel) = text_to_motion::train::finetune_decoder(
+                &data,
+                &text_to_motion::train::DecoderFinetune {
+                    model_dir: model.clone(),
+                    steps,
+                    lr,
+                    vel_weight,
+                    checkpoint_every: 200,
+                    seed,
+                },
+            )?;
+            let mpath = model.join("manifest.json");
+            let mut manifest: text_to_motion::model::Manifest = read_json(&mpath)?;
+            manifest.decoder_finetune_steps += steps;
+            write_json(&mpath, &manifest)?;
+            println!(
+                "{}",
+                serde_json::json!({"steps": steps, "rec": rec, "vel": vel})
+            );
+        }
         Cmd::Ship { dir, to } => {
             let to = to.unwrap_or_else(default_model_dir);
             std::fs::create_dir_all(&to)?;
@@ -225,6 +282,7 @@ fn main() -> Result<()> {
                 data: source,
                 vqvae_steps: vq.step,
                 gpt_steps: gpt.step,
+                decoder_finetune_steps: 0,
                 metrics: serde_json::json!({
                     "vqvae_final": vq.losses.last(),
                     "vqvae_seconds_per_step": vq.seconds_per_step,
@@ -241,6 +299,8 @@ fn main() -> Result<()> {
             evaluator_steps,
             max_clips,
             seed,
+            temperature,
+            top_k,
             out,
         } => {
             let r = text_to_motion::eval::evaluate(&text_to_motion::eval::EvalOptions {
@@ -249,6 +309,7 @@ fn main() -> Result<()> {
                 evaluator_steps,
                 max_clips,
                 seed,
+                sampling: temperature.zip(top_k),
                 out,
             })
             .context("evaluation")?;
