@@ -133,4 +133,37 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
     );
     assert!(r["prompt"].as_str().unwrap().contains("slow"), "{r}");
     assert_ne!(r["prompt"], prompt.as_str(), "{r}");
+
+    // Re-running into the same directory after the motion changed (here: the run's record of
+    // its reference is altered, as a new text-to-motion model would change the motion) keeps
+    // the old run beside the new one instead of failing or resuming on the wrong motion.
+    let latest = std::fs::read_to_string(out.join("run/latest")).unwrap();
+    let manifest = out
+        .join("run/checkpoints")
+        .join(latest.trim())
+        .join("manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    m["reference_sha256"] = "0123456789abcdef".into();
+    std::fs::write(&manifest, m.to_string()).unwrap();
+    let p = wia_in(
+        tmp.path(),
+        &library,
+        &[
+            "learn",
+            "wave to a friend",
+            "--budget-steps",
+            "1024",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    let (ok, lines) = p.finish(T);
+    assert!(ok, "the re-run failed: {lines:?}");
+    assert!(
+        out.join("run.0123456789ab/latest").is_file(),
+        "old run kept"
+    );
+    assert!(out.join("run/latest").is_file(), "new run written");
 }

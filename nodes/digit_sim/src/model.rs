@@ -587,7 +587,8 @@ impl DigitWorld {
     }
 
     /// Largest distance between the two ends of any rod ball joint, or largest deviation of
-    /// a spring rod from its length (m): the loop-closure error.
+    /// a spring rod or rotation-locked rod from its length (m): the loop-closure error. (The
+    /// loops of coupled crank linkages are closed exactly by their solve and not listed.)
     pub fn max_loop_error(&self) -> f64 {
         let mut e: f64 = 0.0;
         for r in &self.rods {

@@ -334,6 +334,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         ..TrainConfig::default()
     };
     let run_dir = out.join("run");
+    set_aside_stale_run(&run_dir, &reference.sha256)?;
     let mut trainer = Trainer::new(
         cfg,
         reference,
@@ -569,4 +570,33 @@ fn human_motion_for(
     procedural(&format!(
         " ({T2M_SAMPLES} text-to-motion samples failed the semantic check; last: {last_failure})"
     ))
+}
+
+/// A run directory left by an earlier `learn` of the same prompt resumes only on the same
+/// reference motion. When the motion changed (another text-to-motion model, sample or
+/// retargeting), the old run is renamed `run.<its reference's sha256 prefix>` and a fresh one
+/// starts: nothing is lost, and re-running the command works.
+fn set_aside_stale_run(run_dir: &Path, sha256: &str) -> anyhow::Result<()> {
+    let Ok(old) = trainer::checkpoint::load(run_dir) else {
+        return Ok(());
+    };
+    let old_sha = old.manifest.reference_sha256;
+    if old_sha == sha256 {
+        return Ok(());
+    }
+    let aside = run_dir.with_file_name(format!("run.{}", &old_sha[..old_sha.len().min(12)]));
+    if aside.exists() {
+        bail!(
+            "{} was trained on another reference motion and {} exists already: remove one of them",
+            run_dir.display(),
+            aside.display()
+        );
+    }
+    std::fs::rename(run_dir, &aside)
+        .with_context(|| format!("moving {} aside", run_dir.display()))?;
+    tracing::warn!(
+        kept = %aside.display(),
+        "the reference motion changed since the last run: kept the old run, training afresh"
+    );
+    Ok(())
 }

@@ -241,6 +241,13 @@ fn main() -> Result<()> {
             let mpath = model.join("manifest.json");
             let mut manifest: text_to_motion::model::Manifest = read_json(&mpath)?;
             manifest.decoder_finetune_steps += steps;
+            if let Some(m) = manifest.metrics.as_object_mut() {
+                m.insert(
+                    "decoder_finetune_last".into(),
+                    serde_json::json!({"steps": steps, "lr": lr, "vel_weight": vel_weight,
+                        "rec": rec, "vel": vel}),
+                );
+            }
             write_json(&mpath, &manifest)?;
             println!(
                 "{}",
