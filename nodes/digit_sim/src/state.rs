@@ -104,6 +104,11 @@ impl DigitWorld {
         for (_, j) in self.physics.impulse_joints.iter_mut() {
             j.impulses = Default::default();
         }
+        // Linkage solves start from the standing pose again, so an episode does not depend on
+        // the previous one's last targets (bit for bit).
+        for (t, l) in self.linkage_targets.iter_mut().zip(&self.linkages) {
+            t.clone_from(&l.rest_passive);
+        }
     }
 
     /// World pose of a link.
