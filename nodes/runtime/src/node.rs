@@ -49,10 +49,26 @@ pub fn context_from_env() -> Result<Context, RuntimeError> {
 
 /// A running node.
 pub struct Node {
+    // Shutdown order matters (see `Drop`): the ros2-client node and its spinner (which owns
+    // the parameter services) must be gone before the participant's event loop stops, or
+    // RustDDS logs "Cannot remove Reader/Writer" for each of their endpoints.
+    /// `Some` until the node is dropped.
+    inner: Option<ros2_client::Node>,
+    spinner: Option<std::thread::JoinHandle<()>>,
     context: Context,
-    inner: ros2_client::Node,
     args: RosArgs,
     fq_name: String,
+}
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        drop(self.inner.take());
+        // Dropping the ros2-client node told the spinner to stop; wait until it has dropped
+        // its endpoints. Then `context` (the participant) goes.
+        if let Some(spinner) = self.spinner.take() {
+            let _ = spinner.join();
+        }
+    }
 }
 
 impl Node {
@@ -105,7 +121,7 @@ impl Node {
         let spinner = inner
             .spinner()
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
-        std::thread::Builder::new()
+        let spinner = std::thread::Builder::new()
             .name(format!("spinner {name}"))
             .spawn(move || {
                 if let Err(e) = futures::executor::block_on(spinner.spin()) {
@@ -117,7 +133,8 @@ impl Node {
         tracing::debug!(node = %fq_name, domain = context.domain_id(), "node started");
         Ok(Node {
             context,
-            inner,
+            inner: Some(inner),
+            spinner: Some(spinner),
             args: args.clone(),
             fq_name,
         })
@@ -140,7 +157,9 @@ impl Node {
 
     /// The underlying ros2-client node.
     pub fn inner(&mut self) -> &mut ros2_client::Node {
-        &mut self.inner
+        self.inner
+            .as_mut()
+            .expect("the ros2-client node lives until drop")
     }
 
     fn topic(
@@ -153,7 +172,7 @@ impl Node {
         let name = parse_topic_name(&self.resolve(&remapped))?;
         let t = msgs::TypeName::parse(type_name)
             .map_err(|e| RuntimeError::Topic(topic.into(), e.to_string()))?;
-        self.inner
+        self.inner()
             .create_topic(&name, MessageTypeName::new(&t.package, &t.name), qos)
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
@@ -165,7 +184,7 @@ impl Node {
         qos: QosProfile,
     ) -> Result<Publisher<M>, RuntimeError> {
         let t = self.topic(topic, M::TYPE_NAME, &qos)?;
-        self.inner
+        self.inner()
             .create_publisher(&t, Some(qos))
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
@@ -177,7 +196,7 @@ impl Node {
         qos: QosProfile,
     ) -> Result<Subscription<M>, RuntimeError> {
         let t = self.topic(topic, M::TYPE_NAME, &qos)?;
-        self.inner
+        self.inner()
             .create_subscription(&t, Some(qos))
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
