@@ -41,7 +41,7 @@ pub struct LearnArgs {
     pub out: Option<PathBuf>,
     /// Where the human motion comes from: `t2m` (the text-to-motion model), `procedural`
     /// (the corpus generator rendering the refined prompt's actions) or `auto` (t2m, and
-    /// procedural when 4 generated samples all fail the prompt's semantic check).
+    /// procedural when 8 generated samples all fail the prompt's semantic check).
     #[arg(long, default_value = "auto")]
     pub motion: String,
     /// Conversation state (default: $WIA_CONVERSATION or ~/.local/share/wia/conversation.json).
@@ -488,8 +488,10 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
 }
 
 /// Text-to-motion samples (seeds `seed`, `seed + 1`, …) that `auto` checks before it falls
-/// back to the procedural generator.
-const T2M_SAMPLES: u64 = 4;
+/// back to the procedural generator: 8, because a skill that passes its check in 47 % of
+/// samples (the wave) then fails all of them 0.6 % of the time (4: 8 %; the main job's prompt
+/// needed 6 with the shipped model).
+const T2M_SAMPLES: u64 = 8;
 
 /// The human motion for `prompt`: from the text-to-motion model, or rendered by the corpus
 /// generator from the prompt's actions (`procedural`, or `auto` when none of
