@@ -312,16 +312,15 @@ pub fn diversity(x: &[Vec<f32>], pairs: usize, seed: u64) -> f64 {
     s / pairs as f64
 }
 
-/// Mean per-joint position error (mm) of the VQ-VAE's reconstructions of the
-/// validation motions (features → codes → features → joints, against the original
-/// features → joints), over frames cropped to whole codes: `(global, pelvis-aligned)`.
+/// Mean per-joint position error (mm) of VQ-VAE reconstructions ([`reconstruct`]: features →
+/// codes → features → joints, against the original features → joints), given as
+/// `(original, reconstruction)` pairs: `(global, pelvis-aligned)`.
 /// Global positions include the root trajectory, which the features hold as velocities
 /// and the decoder integrates, so its drift grows with the clip; the pelvis-aligned error
 /// (each frame's joints relative to its pelvis) measures the pose alone.
-pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<(f64, f64)> {
+pub fn mpjpe_mm(pairs: &[(Motion, Motion)]) -> (f64, f64) {
     let (mut global, mut local, mut n) = (0f64, 0f64, 0usize);
-    for it in items {
-        let (a, b) = reconstruct(t2m, it)?;
+    for (a, b) in pairs {
         for t in 0..a.num_frames().min(b.num_frames()) {
             let (pa, pb) = (a.joint(t, 0), b.joint(t, 0));
             for j in 0..human_motion::NUM_JOINTS {
@@ -332,12 +331,12 @@ pub fn mpjpe_mm(t2m: &T2m, items: &[Item]) -> Result<(f64, f64)> {
         }
     }
     let n = n.max(1) as f64;
-    Ok((global / n * 1000.0, local / n * 1000.0))
+    (global / n * 1000.0, local / n * 1000.0)
 }
 
 /// A clip (cut to a multiple of the VQ-VAE's downsampling) and its VQ-VAE reconstruction,
 /// as motions.
-fn reconstruct(t2m: &T2m, it: &Item) -> Result<(Motion, Motion)> {
+pub fn reconstruct(t2m: &T2m, it: &Item) -> Result<(Motion, Motion)> {
     let down = t2m.config.vqvae.downsample();
     let frames = it.frames / down * down;
     let x = it.norm[..frames * FEATURE_DIM].to_vec();
@@ -426,8 +425,12 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
         val.truncate(m);
     }
     tracing::info!(clips = val.len(), "validation clips");
-    let (vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm) =
-        mpjpe_mm(&t2m, &val.iter().map(|i| (*i).clone()).collect::<Vec<_>>())?;
+    // Each clip's reconstruction, once: for the MPJPE and for the checks' reconstruction rates.
+    let reconstructions = val
+        .iter()
+        .map(|it| reconstruct(&t2m, it))
+        .collect::<Result<Vec<_>>>()?;
+    let (vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm) = mpjpe_mm(&reconstructions);
     tracing::info!(vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm, "reconstruction");
 
     // Evaluator: trained once on the training split, cached with the model.
@@ -471,9 +474,7 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
             cap,
             &GenerateOptions {
                 seed: opts.seed + k as u64,
-                temperature: sampling.temperature,
-                top_k: sampling.top_k,
-                ..Default::default()
+                ..sampling
             },
         )?;
         gen_ms += g.total_ms();
@@ -488,9 +489,8 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
     }
     pb.finish_and_clear();
     let mut reconstructed_passed: BTreeMap<String, usize> = BTreeMap::new();
-    for it in &val {
-        let (_, rec) = reconstruct(&t2m, it)?;
-        let (key, ok) = check_item(it, &rec);
+    for (it, (_, rec)) in val.iter().zip(&reconstructions) {
+        let (key, ok) = check_item(it, rec);
         *reconstructed_passed.entry(key).or_default() += ok as usize;
     }
     for (key, s) in skills.iter_mut() {

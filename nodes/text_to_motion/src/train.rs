@@ -125,6 +125,15 @@ fn vel(x: Tensor<3>) -> Tensor<3> {
     x.clone().narrow(1, 1, t - 1) - x.narrow(1, 0, t - 1)
 }
 
+/// The VQ-VAE's reconstruction terms (T2M-GPT): smooth-L1 of the features and of their
+/// frame-to-frame velocities, `(features, velocities)`.
+fn reconstruction_losses(recon: Tensor<3>, x: Tensor<3>) -> (Tensor<1>, Tensor<1>) {
+    let l1 = SmoothL1LossConfig::new().init();
+    let rec = l1.forward(recon.clone(), x.clone()).mean();
+    let v = l1.forward(vel(recon), vel(x)).mean();
+    (rec, v)
+}
+
 /// Trains (or continues training) the VQ-VAE.
 pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result<VqState> {
     let c = &config.vqvae;
@@ -141,7 +150,6 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
     }
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ state.step as u64);
     let mut optim = AdamConfig::new().init();
-    let l1 = SmoothL1LossConfig::new().init();
     let (k, dim) = (c.codes, c.code_dim);
     let pb = bar(opts.steps, state.step, "vqvae");
     let start = Instant::now();
@@ -150,8 +158,7 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
         let t0 = Instant::now();
         let x = vq_batch(data, c, &mut rng, &device);
         let out = model.forward_train(x.clone());
-        let rec = l1.forward(out.recon.clone(), x.clone()).mean();
-        let v = l1.forward(vel(out.recon), vel(x)).mean();
+        let (rec, v) = reconstruction_losses(out.recon, x);
         let loss = rec.clone()
             + v.mul_scalar(c.vel_weight)
             + out.commit.clone().mul_scalar(c.beta).reshape([1]).sum();
@@ -452,7 +459,6 @@ pub fn finetune_decoder(data: &Data, opts: &DecoderFinetune) -> Result<(f32, f32
     let vel_weight = opts.vel_weight.unwrap_or(c.vel_weight);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let mut optim = AdamConfig::new().init();
-    let l1 = SmoothL1LossConfig::new().init();
     let pb = bar(opts.steps, 0, "decoder");
     let mut last = (f32::NAN, f32::NAN);
     for step in 1..=opts.steps {
@@ -460,9 +466,7 @@ pub fn finetune_decoder(data: &Data, opts: &DecoderFinetune) -> Result<(f32, f32
         // Codes through the frozen encoder (argmin: no gradient reaches it), decoded through
         // the frozen codebook (no gradient by construction): only the decoder learns.
         let codes = model.encode(x.clone());
-        let recon = model.decode(codes);
-        let rec = l1.forward(recon.clone(), x.clone()).mean();
-        let v = l1.forward(vel(recon), vel(x)).mean();
+        let (rec, v) = reconstruction_losses(model.decode(codes), x);
         let loss = rec.clone() + v.clone().mul_scalar(vel_weight);
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(lr, model, grads);
