@@ -7,7 +7,7 @@
 
 use rapier3d::prelude::*;
 
-use crate::config::SimConfig;
+use crate::config::{Gains, SimConfig};
 use crate::error::SimError;
 use crate::mechanism::{JointDrive, Mechanism};
 use crate::model::DigitWorld;
@@ -42,27 +42,39 @@ impl MotorTable {
             effort: vec![0.0; n],
             limits: vec![(f64::NEG_INFINITY, f64::INFINITY); n],
         };
+        let gains = |m: usize| cfg.pd.gains_for(&mech.motor_names[m]);
         for (ji, j) in mech.joints.iter().enumerate() {
             if let JointDrive::Motor(m) = j.drive {
-                let g = cfg.pd.gains_for(&mech.motor_names[m]);
                 t.joint[m] = Some(ji);
-                t.state_index[m] = j.state_index;
-                t.kp[m] = g.kp;
-                t.kd[m] = g.kd + j.damping;
-                t.effort[m] = j.effort;
-                t.limits[m] = j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                let limits = j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                t.set(m, gains(m), j.state_index, j.damping, j.effort, limits);
             }
         }
+        // Motors of crank linkages: their joints were welded away; targets go through the
+        // linkage (`joint` stays `None`).
         for r in mech.linkages.iter().flat_map(|l| &l.rods) {
-            let g = cfg.pd.gains_for(&mech.motor_names[r.motor]);
             let m = r.motor;
-            t.state_index[m] = r.motor_slot;
-            t.kp[m] = g.kp;
-            t.kd[m] = g.kd + r.damping;
-            t.effort[m] = r.effort;
-            t.limits[m] = r.limits;
+            t.set(m, gains(m), r.motor_slot, r.damping, r.effort, r.limits);
         }
         t
+    }
+
+    /// One motor's row: state slot, the configured gains plus the joint's damping, torque
+    /// and position limits.
+    fn set(
+        &mut self,
+        m: usize,
+        gains: Gains,
+        slot: usize,
+        damping: f64,
+        effort: f64,
+        limits: (f64, f64),
+    ) {
+        self.state_index[m] = slot;
+        self.kp[m] = gains.kp;
+        self.kd[m] = gains.kd + damping;
+        self.effort[m] = effort;
+        self.limits[m] = limits;
     }
 
     /// Number of motors.

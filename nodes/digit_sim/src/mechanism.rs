@@ -82,8 +82,6 @@ pub enum JointDrive {
     /// ([`crate::RodModel::Coupled`]): PD toward the target the linkage's motor targets map
     /// to, with the motor gains mapped through the linkage (`Gᵀ K G`, diagonal).
     Linkage {
-        /// Index into `Mechanism::linkages`.
-        linkage: usize,
         /// Position gain on this joint (N·m/rad).
         kp: f64,
         /// Velocity gain on this joint, joint damping included (N·m·s/rad).
@@ -562,7 +560,6 @@ impl Mechanism {
                 )));
             }
             let g = linkage.motor_jacobian(&a0, &linkage.rest_passive);
-            let li = self.linkages.len();
             for (k, p) in linkage.passive.iter().enumerate() {
                 let (mut kp, mut kd, mut effort) = (0.0, self.joints[p.joint].damping, 0.0);
                 for (i, r) in linkage.rods.iter().enumerate() {
@@ -573,11 +570,7 @@ impl Mechanism {
                     effort += gik.abs() * r.effort;
                 }
                 let j = &mut self.joints[p.joint];
-                j.drive = JointDrive::Linkage {
-                    linkage: li,
-                    kp,
-                    kd,
-                };
+                j.drive = JointDrive::Linkage { kp, kd };
                 j.effort = effort;
             }
             for (i, (_, ji)) in cranks.iter().enumerate() {
@@ -592,11 +585,10 @@ impl Mechanism {
             }
             self.linkages.push(linkage);
         }
-        let removed: Vec<usize> = welded_joints;
         let mut kept = Vec::with_capacity(self.joints.len());
         let mut new_index = vec![usize::MAX; self.joints.len()];
         for (i, j) in self.joints.drain(..).enumerate() {
-            if !removed.contains(&i) {
+            if !welded_joints.contains(&i) {
                 new_index[i] = kept.len();
                 kept.push(j);
             }

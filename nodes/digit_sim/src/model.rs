@@ -329,17 +329,13 @@ impl DigitWorld {
         for lock in &mech.angle_locks {
             let (ba, pa) = link_body[lock.link_a];
             let (bb, pb) = link_body[lock.link_b];
-            let align = Isometry3::from_parts(
-                Translation3::identity(),
-                x_to(&(pa.rotation * lock.axis.into_inner())),
-            );
             let body_pose = |b: usize| {
                 let link = body_link[b].expect("group bodies carry a link");
                 link_poses[link]
             };
             let frame1 = Isometry3::from_parts(
                 Translation3::from((pa * lock.anchor_a).coords),
-                align.rotation,
+                x_to(&(pa.rotation * lock.axis.into_inner())),
             );
             let frame2 = body_pose(bb).inverse() * body_pose(ba) * frame1;
             let j = GenericJointBuilder::new(JointAxesMask::ANG_X)
