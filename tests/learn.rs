@@ -30,7 +30,7 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
             "learn",
             "wave to a friend",
             "--budget-steps",
-            "2048",
+            "8192",
             "--out",
             out.to_str().unwrap(),
             "--json",
@@ -52,7 +52,7 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
         "{closest}"
     );
     assert!(s["init_checkpoint"].as_str().unwrap().contains("skills"));
-    assert_eq!(s["train"]["steps"], 2048);
+    assert_eq!(s["train"]["steps"], 8192);
     assert!(s["eval"]["fall_rate"].as_f64().is_some());
     assert!(s["rollout"]["targets_published"].as_u64().unwrap() > 0);
     for f in [

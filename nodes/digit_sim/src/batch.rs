@@ -29,6 +29,12 @@ pub trait EnvHooks: Sync {
         false
     }
 
+    /// Called before every control step of env `env` with its simulation, e.g. to set motor
+    /// feed-forward velocities or an assistive wrench for that step.
+    fn prepare_step(&self, _env: usize, _sim: &mut DigitEnv) -> Result<(), SimError> {
+        Ok(())
+    }
+
     /// The state a new episode starts from (reference-state initialisation); `None`: standing.
     fn reset_state(&self, _env: usize, _rng: &mut ChaCha8Rng) -> Option<KinematicState> {
         None
@@ -205,6 +211,7 @@ impl BatchEnv {
         let work = |(i, (s, a)): (usize, (&mut Slot, &[f64]))| {
             s.error = None;
             let r = (|| -> Result<(), SimError> {
+                hooks.prepare_step(i, &mut s.env)?;
                 let mut outcome = s.env.step(a)?;
                 let task_end =
                     !outcome.blew_up && hooks.terminate(i, s.env.state(), s.env.episode_steps());

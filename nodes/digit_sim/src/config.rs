@@ -203,6 +203,24 @@ pub struct SimConfig {
     pub randomization: DomainRandomization,
 }
 
+impl SimConfig {
+    /// The simulation training runs on: larger physics steps than the driver's fine model
+    /// ([`SimConfig::default`]), chosen by measurement against it (the crate README's sweep).
+    pub fn training() -> Self {
+        // 10 ms steps of 5 solver substeps at 50 Hz control: 2.4× the fine model's speed with
+        // hinges within 1.3 mm, 5/5 pushes and the walk's playback within 1.4 cm of it.
+        Self {
+            dt: 0.01,
+            control_decimation: 2,
+            solver: SolverConfig {
+                num_solver_iterations: 5,
+                ..SolverConfig::default()
+            },
+            ..Self::default()
+        }
+    }
+}
+
 impl Default for SimConfig {
     fn default() -> Self {
         Self {

@@ -156,6 +156,22 @@ impl DigitWorld {
         Ok(())
     }
 
+    /// Sets the motors' target velocities (rad/s, motor order), the feed-forward of the PD law
+    /// `kp (q* − q) + kd (q̇* − q̇)`: without it the damping opposes every commanded motion.
+    /// Motors of crank linkages keep a zero target velocity (their joints are the linkage's).
+    pub fn set_motor_velocities(&mut self, motors: &MotorTable, velocities: &[f64]) {
+        for (m, &v) in velocities.iter().enumerate().take(motors.len()) {
+            let (Some(ji), None) = (motors.joint[m], &self.explicit_pd) else {
+                continue;
+            };
+            let h = self.joints[ji].handle;
+            if let Some(j) = self.physics.impulse_joints.get_mut(h, false) {
+                j.data.motors[JointAxis::AngX as usize].target_vel =
+                    if v.is_finite() { v as f32 } else { 0.0 };
+            }
+        }
+    }
+
     fn set_joint_target(&mut self, joint: usize, target: f64) {
         let h = self.joints[joint].handle;
         if let Some(j) = self.physics.impulse_joints.get_mut(h, false) {

@@ -116,6 +116,8 @@ pub struct DigitEnv {
     poses: Vec<Isometry3<f64>>,
     targets: Vec<f64>,
     noisy_targets: Vec<f64>,
+    /// Motor target velocities of the next steps (feed-forward; zero unless set).
+    target_velocities: Vec<f64>,
     physics: EpisodePhysics,
     episode_steps: usize,
     counters: EnvCounters,
@@ -132,6 +134,7 @@ impl DigitEnv {
             state: shared.standing.clone(),
             poses,
             noisy_targets: targets.clone(),
+            target_velocities: vec![0.0; targets.len()],
             targets,
             physics: EpisodePhysics {
                 gravity: [0.0, 0.0, -shared.config.gravity],
@@ -243,11 +246,40 @@ impl DigitEnv {
         self.targets = self.shared.motor_positions(state);
         self.world
             .set_motor_targets(&self.shared.motors, &self.targets)?;
+        self.target_velocities.fill(0.0);
+        self.world
+            .set_motor_velocities(&self.shared.motors, &self.target_velocities);
+        self.world.clear_forces();
         self.state = state.clone();
         self.poses = poses;
         self.episode_steps = 0;
         self.counters.episodes += 1;
         Ok(())
+    }
+
+    /// Motor target velocities (rad/s, motor order) for the following control steps, the PD
+    /// law's feed-forward (reset to zero at every episode start).
+    pub fn set_target_velocities(&mut self, velocities: &[f64]) -> Result<(), SimError> {
+        if velocities.len() != self.target_velocities.len() {
+            return Err(SimError::Dimension {
+                what: "motor target velocities",
+                expected: self.target_velocities.len(),
+                got: velocities.len(),
+            });
+        }
+        self.target_velocities.copy_from_slice(velocities);
+        self.world
+            .set_motor_velocities(&self.shared.motors, &self.target_velocities);
+        Ok(())
+    }
+
+    /// Replaces the external wrench on the pelvis (world force in N at its centre of mass,
+    /// torque in N·m); it acts until replaced or the episode is reset.
+    pub fn set_root_wrench(&mut self, force: Vector3<f64>, torque: Vector3<f64>) {
+        let root = self.shared.mechanism.root;
+        self.world.clear_forces();
+        self.world.add_force(root, force);
+        self.world.add_torque(root, torque);
     }
 
     /// One physics step (dt) with the current motor targets; returns false if the

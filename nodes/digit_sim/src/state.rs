@@ -188,6 +188,13 @@ impl DigitWorld {
         self.physics.bodies[self.bodies[b]].add_force(to_vec(&force), true);
     }
 
+    /// Applies an external torque (N·m, world) to a link's body; rapier keeps it until
+    /// [`DigitWorld::clear_forces`].
+    pub fn add_torque(&mut self, link: usize, torque: Vector3<f64>) {
+        let b = self.link_body[link].0;
+        self.physics.bodies[self.bodies[b]].add_torque(to_vec(&torque), true);
+    }
+
     /// Removes all external forces and torques (explicit PD torques are re-applied each step).
     pub fn clear_forces(&mut self) {
         for &h in &self.bodies {

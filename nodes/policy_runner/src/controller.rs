@@ -238,11 +238,10 @@ impl Controller {
         if self.filter.last().is_none() {
             self.filter.reset(&measured);
         }
-        let obs = robot_model::observe(&self.shared.model, &state);
         let t0 = Instant::now();
         let active = self.active.as_mut().expect("checked above");
         let frame = active.frame(now_s);
-        let mut targets = active.policy.act(&obs, frame);
+        let mut targets = active.policy.act(&state, frame);
         self.last_frame = frame;
         let mut blending = false;
         if let Some((from, t_start)) = &mut self.blend {
@@ -260,7 +259,7 @@ impl Controller {
                     BlendFrom::Pose(p) => p.clone(),
                     BlendFrom::Skill(prev) => {
                         let f = prev.frame(now_s);
-                        prev.policy.act(&obs, f)
+                        prev.policy.act(&state, f)
                     }
                 };
                 // Smoothstep: zero velocity at both ends of the blend.

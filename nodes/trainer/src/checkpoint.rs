@@ -113,6 +113,9 @@ pub struct TrainState {
     pub lr: f64,
     /// Seed of the environment batch at the next (re)start.
     pub env_seed: u64,
+    /// Scale of the assistive wrench at the next (re)start (absent in runs without one).
+    #[serde(default)]
+    pub assist_scale: Option<f64>,
 }
 
 /// A loaded checkpoint.

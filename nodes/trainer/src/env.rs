@@ -6,69 +6,17 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use digit_sim::{BatchEnv, BatchStep, EnvHooks, SimShared, StepOutcome};
+use digit_sim::{BatchEnv, BatchStep, DigitEnv, EnvHooks, SimError, SimShared, StepOutcome};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::KinematicState;
-use serde::{Deserialize, Serialize};
 
-use crate::error::Result;
-use crate::policy::ActionMap;
-use crate::reference::{PreparedReference, right_hand_obs_slot};
-
-/// How a policy action becomes the 20 motor position targets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActionMode {
-    /// `target = reference motor pose (next frame) + scale ⊙ clip(a)`.
-    Residual,
-    /// `target = joint-range centre + half range ⊙ clip(a, ±1)` (MimicKit's action bounds).
-    Absolute,
-}
-
-/// Settings of the imitation task.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ImitationConfig {
-    /// Action parameterisation.
-    pub action_mode: ActionMode,
-    /// Residual scale of leg motors (rad per action unit).
-    pub leg_scale: f64,
-    /// Residual scale of arm motors (rad per action unit).
-    pub arm_scale: f64,
-    /// Actions are clipped to ±this (residual mode).
-    pub action_clip: f64,
-    /// Reference-state initialisation: episodes start at uniformly random frames
-    /// (otherwise at frame 0).
-    pub rsi: bool,
-    /// Episode length (s).
-    pub episode_s: f64,
-    /// Weight of the AMP style reward.
-    pub style_weight: f64,
-    /// Weight of the task (tracking) reward.
-    pub task_weight: f64,
-    /// Task reward: joint term scale σ² (rad²) in exp(−Σ Δq² / σ²) over the motors.
-    pub joint_sigma2: f64,
-    /// Task reward: hand term scale σ² (m²) in exp(−‖Δp_hand‖² / σ²).
-    pub hand_sigma2: f64,
-}
-
-impl Default for ImitationConfig {
-    fn default() -> Self {
-        Self {
-            action_mode: ActionMode::Residual,
-            leg_scale: 0.1,
-            arm_scale: 0.5,
-            action_clip: 3.0,
-            rsi: true,
-            episode_s: 10.0,
-            style_weight: 0.5,
-            task_weight: 0.5,
-            joint_sigma2: 0.5,
-            hand_sigma2: 0.01,
-        }
-    }
-}
+use crate::action::ActionMap;
+pub use crate::config::{ActionMode, ImitationConfig};
+use crate::error::{Result, TrainError};
+use crate::observation::{self, ObservationInput};
+use crate::reference::{PreparedReference, key_positions, right_hand_obs_slot};
+use crate::tracking::{self, TaskReward, TrackingErrors, tracking_reward};
 
 /// Per-episode bookkeeping the trainer reports.
 #[derive(Clone, Copy, Debug, Default)]
@@ -77,35 +25,86 @@ pub struct EpisodeStats {
     pub steps: usize,
     /// Ended by a fall (or blow-up).
     pub fell: bool,
+    /// Ended early by drifting from the reference (root or a key body beyond
+    /// `max_deviation_m`): a failure like a fall, before the robot is on the ground.
+    pub deviated: bool,
     /// Sum of the task reward.
     pub task_return: f64,
+}
+
+/// What the hooks need besides the reference and the settings: per-env start frames and
+/// the fixed tables.
+struct TaskState {
+    reward: TaskReward,
+    start: Vec<AtomicUsize>,
+    motor_slots: Vec<usize>,
+    hand_slot: usize,
+    assist_scale: f64,
 }
 
 struct Hooks<'a> {
     reference: &'a PreparedReference,
     start: &'a [AtomicUsize],
     cfg: &'a ImitationConfig,
+    reward: &'a TaskReward,
     motor_slots: &'a [usize],
     hand_slot: usize,
     model: &'a robot_model::RobotModel,
+    assist_scale: f64,
+    frame0_share: f64,
 }
 
-impl Hooks<'_> {
+impl<'a> Hooks<'a> {
+    fn new(
+        reference: &'a PreparedReference,
+        cfg: &'a ImitationConfig,
+        task: &'a TaskState,
+        model: &'a robot_model::RobotModel,
+    ) -> Self {
+        Self {
+            reference,
+            start: &task.start,
+            cfg,
+            reward: &task.reward,
+            motor_slots: &task.motor_slots,
+            hand_slot: task.hand_slot,
+            model,
+            assist_scale: task.assist_scale,
+            frame0_share: if cfg.rsi { cfg.frame0_share } else { 1.0 },
+        }
+    }
+
+    fn frame(&self, env: usize, steps: usize) -> usize {
+        self.reference
+            .clamp(self.start[env].load(Ordering::Relaxed) + steps)
+    }
+
     fn task_reward(&self, env: usize, state: &KinematicState, steps: usize) -> f64 {
-        let f = self
-            .reference
-            .clamp(self.start[env].load(Ordering::Relaxed) + steps);
-        let rq = &self.reference.motor_q[f];
-        let dq2: f64 = self
-            .motor_slots
-            .iter()
-            .zip(rq)
-            .map(|(&j, r)| (state.q[j] - r).powi(2))
-            .sum();
-        let hand = hand_position(self.model, state, self.hand_slot);
-        let rh = &self.reference.observations[f][self.hand_slot..self.hand_slot + 3];
-        let dp2: f64 = hand.iter().zip(rh).map(|(a, b)| (a - b).powi(2)).sum();
-        0.5 * (-dq2 / self.cfg.joint_sigma2).exp() + 0.5 * (-dp2 / self.cfg.hand_sigma2).exp()
+        let f = self.frame(env, steps);
+        match self.reward {
+            TaskReward::HandAndJoints {
+                joint_sigma2,
+                hand_sigma2,
+            } => {
+                let rq = &self.reference.motor_q[f];
+                let dq2: f64 = self
+                    .motor_slots
+                    .iter()
+                    .zip(rq)
+                    .map(|(&j, r)| (state.q[j] - r).powi(2))
+                    .sum();
+                let hand = hand_position(self.model, state, self.hand_slot);
+                let rh = &self.reference.observations[f][self.hand_slot..self.hand_slot + 3];
+                let dp2: f64 = hand.iter().zip(rh).map(|(a, b)| (a - b).powi(2)).sum();
+                0.5 * (-dq2 / joint_sigma2).exp() + 0.5 * (-dp2 / hand_sigma2).exp()
+            }
+            TaskReward::Tracking(w) => tracking_reward(w, &self.errors(f, state)),
+        }
+    }
+
+    fn errors(&self, f: usize, state: &KinematicState) -> TrackingErrors {
+        let key = key_positions(self.model, state);
+        tracking::errors(self.reference, f, state, self.motor_slots, &key)
     }
 }
 
@@ -121,9 +120,39 @@ impl EnvHooks for Hooks<'_> {
         self.task_reward(env, state, steps)
     }
 
+    fn terminate(&self, env: usize, state: &KinematicState, steps: usize) -> bool {
+        let start = self.start[env].load(Ordering::Relaxed);
+        if self.cfg.end_at_clip && start + steps >= self.reference.len() - 1 {
+            return true;
+        }
+        match self.cfg.max_deviation_m {
+            Some(max) => {
+                let e = self.errors(self.frame(env, steps), state);
+                e.root_position > max || e.key_max > max
+            }
+            None => false,
+        }
+    }
+
+    fn prepare_step(&self, env: usize, sim: &mut DigitEnv) -> std::result::Result<(), SimError> {
+        let next = self.frame(env, sim.episode_steps() + 1);
+        if self.cfg.feedforward_velocity {
+            sim.set_target_velocities(&self.reference.motor_qd[next])?;
+        }
+        if self.assist_scale > 0.0 {
+            let (f, t) = self.cfg.assist.wrench(
+                self.assist_scale,
+                sim.state(),
+                &self.reference.states[next],
+            );
+            sim.set_root_wrench(f, t);
+        }
+        Ok(())
+    }
+
     fn reset_state(&self, env: usize, rng: &mut ChaCha8Rng) -> Option<KinematicState> {
         // The last frame is excluded so every start has a next frame for the residual base.
-        let f = if self.cfg.rsi {
+        let f = if self.cfg.rsi && rng.random::<f64>() >= self.frame0_share {
             rng.random_range(0..self.reference.len() - 1)
         } else {
             0
@@ -153,11 +182,13 @@ pub struct ImitationEnv {
     pub reference: PreparedReference,
     /// Task settings.
     pub cfg: ImitationConfig,
-    start: Vec<AtomicUsize>,
-    motor_slots: Vec<usize>,
+    task: TaskState,
     actions: ActionMap,
-    hand_slot: usize,
     targets: Vec<f64>,
+    /// The last actions per env (policy units; zeros after a reset), `n × act_dim`.
+    prev_actions: Vec<f32>,
+    /// The actions of the last step (for the terminal observations), `n × act_dim`.
+    step_actions: Vec<f32>,
     /// Current episode statistics per env.
     pub current: Vec<EpisodeStats>,
     /// Episodes finished since the last [`ImitationEnv::take_finished`].
@@ -169,7 +200,8 @@ pub struct ImitationEnv {
 }
 
 impl ImitationEnv {
-    /// `n` environments on `threads` threads imitating `reference`.
+    /// `n` environments on `threads` threads imitating `reference`. The reference must be
+    /// sampled at the control rate (one frame per policy step).
     pub fn new(
         shared: Arc<SimShared>,
         reference: PreparedReference,
@@ -178,33 +210,40 @@ impl ImitationEnv {
         seed: u64,
         threads: usize,
     ) -> Result<Self> {
-        let mut batch = BatchEnv::new(shared.clone(), n, seed, threads)?;
-        let motor_slots = shared.motors.state_index.clone();
-        let actions = ActionMap::new(&shared, &cfg);
-        let hand_slot = right_hand_obs_slot(&shared.model)?;
-        let start: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
-        {
-            let hooks = Hooks {
-                reference: &reference,
-                start: &start,
-                cfg: &cfg,
-                motor_slots: &motor_slots,
-                hand_slot,
-                model: &shared.model,
-            };
-            batch.reset_all(&hooks)?;
+        let control_hz = 1.0 / (shared.config.dt * shared.config.control_decimation as f64);
+        if (reference.motion.fps - control_hz).abs() > 1e-6 * control_hz {
+            return Err(TrainError::Config(format!(
+                "the reference motion has {} frames/s but the policy acts at {control_hz} Hz: \
+                 retarget it at {control_hz} frames/s",
+                reference.motion.fps
+            )));
         }
+        if reference.len() < 2 {
+            return Err(TrainError::Config(
+                "the reference motion needs at least 2 frames".into(),
+            ));
+        }
+        let mut batch = BatchEnv::new(shared.clone(), n, seed, threads)?;
+        let task = TaskState {
+            reward: cfg.task_reward(),
+            start: (0..n).map(|_| AtomicUsize::new(0)).collect(),
+            motor_slots: shared.motors.state_index.clone(),
+            hand_slot: right_hand_obs_slot(&shared.model)?,
+            assist_scale: cfg.assist.start_scale(),
+        };
+        batch.reset_all(&Hooks::new(&reference, &cfg, &task, &shared.model))?;
         let prev_obs = batch.last().observations.clone();
+        let a_dim = batch.action_dim();
         Ok(Self {
             batch,
+            actions: ActionMap::new(&shared, &cfg),
             shared,
             reference,
             cfg,
-            start,
-            motor_slots,
-            actions,
-            hand_slot,
+            task,
             targets: Vec::new(),
+            prev_actions: vec![0.0; n * a_dim],
+            step_actions: vec![0.0; n * a_dim],
             current: vec![EpisodeStats::default(); n],
             finished: Vec::new(),
             prev_obs,
@@ -212,41 +251,53 @@ impl ImitationEnv {
         })
     }
 
+    /// Scale of the assistive wrench in the coming steps (0: none).
+    pub fn assist_scale(&self) -> f64 {
+        self.task.assist_scale
+    }
+
+    /// Sets the assistive wrench's scale for the coming steps.
+    pub fn set_assist_scale(&mut self, scale: f64) {
+        self.task.assist_scale = scale.max(0.0);
+    }
+
     /// Environments.
     pub fn len(&self) -> usize {
-        self.batch.len()
+        self.task.start.len()
     }
 
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
-        self.batch.is_empty()
+        self.task.start.is_empty()
     }
 
     /// Motor count.
     pub fn action_dim(&self) -> usize {
-        self.batch.action_dim()
+        self.shared.action_dim()
     }
 
     /// Length of the raw (robot) observation, the discriminator's state.
     pub fn state_dim(&self) -> usize {
-        self.batch.observation_dim()
+        self.shared.observation_dim()
     }
 
-    /// Length of the policy observation: the robot observation and the phase.
+    /// Length of the policy observation ([`crate::observation`]).
     pub fn policy_obs_dim(&self) -> usize {
-        self.state_dim() + 1
+        self.cfg
+            .observation
+            .dim(self.state_dim(), self.action_dim())
     }
 
     /// Observation slot of the right hand's x coordinate.
     pub fn hand_slot(&self) -> usize {
-        self.hand_slot
+        self.task.hand_slot
     }
 
     /// Reference frame each env is at now.
     pub fn frames(&self) -> Vec<usize> {
         self.batch
             .envs()
-            .zip(&self.start)
+            .zip(&self.task.start)
             .map(|(e, s)| {
                 self.reference
                     .clamp(s.load(Ordering::Relaxed) + e.episode_steps())
@@ -254,15 +305,47 @@ impl ImitationEnv {
             .collect()
     }
 
-    /// Policy observations (raw, un-normalised): robot observation then phase in [0, 1].
+    /// Tracking errors of each env's current state against its reference frame.
+    pub fn tracking_errors(&self) -> Vec<TrackingErrors> {
+        self.batch
+            .envs()
+            .zip(self.frames())
+            .map(|(e, f)| {
+                let key = key_positions(&self.shared.model, e.state());
+                tracking::errors(&self.reference, f, e.state(), &self.task.motor_slots, &key)
+            })
+            .collect()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push_obs(
+        &self,
+        e: usize,
+        robot: &[f64],
+        state: &KinematicState,
+        frame: usize,
+        previous: &[f32],
+        out: &mut Vec<f64>,
+    ) {
+        let a = self.action_dim();
+        let input = ObservationInput {
+            robot,
+            state,
+            frame,
+            previous_action: &previous[e * a..(e + 1) * a],
+            anchor: &nalgebra::Isometry3::identity(),
+        };
+        observation::push(&self.cfg.observation, &self.reference, &input, out);
+    }
+
+    /// Policy observations (raw, un-normalised), `n × policy_obs_dim`.
     pub fn policy_obs(&self, out: &mut Vec<f64>) {
         let d = self.state_dim();
         let obs = &self.batch.last().observations;
-        let last = (self.reference.len() - 1) as f64;
         out.clear();
-        for (e, f) in self.frames().into_iter().enumerate() {
-            out.extend_from_slice(&obs[e * d..(e + 1) * d]);
-            out.push(f as f64 / last);
+        for (e, (env, f)) in self.batch.envs().zip(self.frames()).enumerate() {
+            let robot = &obs[e * d..(e + 1) * d];
+            self.push_obs(e, robot, env.state(), f, &self.prev_actions, out);
         }
     }
 
@@ -270,16 +353,15 @@ impl ImitationEnv {
     pub fn terminal_policy_obs(&self, out: &mut Vec<f64>) {
         let d = self.state_dim();
         let step = self.batch.last();
-        let last = (self.reference.len() - 1) as f64;
         out.clear();
         for (e, &f) in self.terminal_frames.iter().enumerate() {
-            out.extend_from_slice(&step.terminal_observations[e * d..(e + 1) * d]);
-            out.push(f as f64 / last);
+            let robot = &step.terminal_observations[e * d..(e + 1) * d];
+            self.push_obs(e, robot, &step.states[e], f, &self.step_actions, out);
         }
     }
 
     fn start_of(&self, e: usize) -> usize {
-        self.start[e].load(Ordering::Relaxed)
+        self.task.start[e].load(Ordering::Relaxed)
     }
 
     /// Motor targets for actions (`n × act_dim`, policy units).
@@ -308,18 +390,13 @@ impl ImitationEnv {
         let starts: Vec<usize> = (0..self.len()).map(|e| self.start_of(e)).collect();
         self.targets_for(actions);
         let targets = std::mem::take(&mut self.targets);
-        {
-            let hooks = Hooks {
-                reference: &self.reference,
-                start: &self.start,
-                cfg: &self.cfg,
-                motor_slots: &self.motor_slots,
-                hand_slot: self.hand_slot,
-                model: &self.shared.model,
-            };
-            self.batch.step(&targets, &hooks)?;
-        }
+        let hooks = Hooks::new(&self.reference, &self.cfg, &self.task, &self.shared.model);
+        let r = self.batch.step(&targets, &hooks).map(|_| ());
         self.targets = targets;
+        r?;
+        self.prev_actions.copy_from_slice(actions);
+        self.step_actions.copy_from_slice(actions);
+        let a_dim = self.action_dim();
         let step = self.batch.last();
         self.terminal_frames.resize(self.len(), 0);
         for e in 0..self.len() {
@@ -329,8 +406,11 @@ impl ImitationEnv {
             self.terminal_frames[e] = self.reference.clamp(starts[e] + c.steps);
             if step.done[e] {
                 c.fell = step.fell[e] || step.blew_up[e];
+                let clip_end = starts[e] + c.steps >= self.reference.len() - 1;
+                c.deviated = !c.fell && !step.truncated[e] && !clip_end;
                 self.finished.push(*c);
                 *c = EpisodeStats::default();
+                self.prev_actions[e * a_dim..(e + 1) * a_dim].fill(0.0);
             }
         }
         Ok(self.batch.last())

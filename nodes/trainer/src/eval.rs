@@ -1,10 +1,14 @@
 //! Evaluation of a trained policy: deterministic actions, episodes from the first reference
-//! frame, falls, episode length, style reward and right-hand tracking error.
+//! frame or random phases, optionally with domain randomisation and on the fine simulation;
+//! falls, episode length, root and key-body tracking, distance travelled against the
+//! reference, style reward and right-hand tracking error.
 
 use std::path::Path;
 
 use burn::module::Module;
 use burn::tensor::Device;
+use digit_sim::DomainRandomization;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::amp::Amp;
@@ -15,6 +19,54 @@ use crate::networks::{tensor2, to_vec};
 use crate::ppo::Ppo;
 use crate::reference::PreparedReference;
 use crate::runner::sim_config;
+use crate::tracking;
+
+/// Which simulation an evaluation runs on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EvalPhysics {
+    /// The simulation the run trained on (its manifest's).
+    #[default]
+    Trained,
+    /// The fine simulation the simulated driver uses (2 ms steps): the transfer check.
+    Fine,
+}
+
+/// How to evaluate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct EvalOptions {
+    /// Episodes (run in parallel).
+    pub episodes: usize,
+    /// Episode length limit (s).
+    pub seconds: f64,
+    /// Simulation threads.
+    pub threads: usize,
+    /// Seed of the evaluation environments.
+    pub seed: u64,
+    /// Start episodes at random reference frames (reference-state initialisation) instead of
+    /// frame 0.
+    pub random_phases: bool,
+    /// Domain randomisation during the episodes (`DomainRandomization::paper()`: observation
+    /// and action noise 0.02, gravity 0.4).
+    pub randomization: DomainRandomization,
+    /// Simulation.
+    pub physics: EvalPhysics,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        Self {
+            episodes: 10,
+            seconds: 10.0,
+            threads: 2,
+            seed: 12345,
+            random_phases: false,
+            randomization: DomainRandomization::off(),
+            physics: EvalPhysics::Trained,
+        }
+    }
+}
 
 /// What `wia eval --json` prints.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -32,11 +84,29 @@ pub struct EvalResult {
     pub episodes: usize,
     /// Episode limit (s).
     pub seconds: f64,
+    /// Mean distance (m) between the simulated and the reference root (world frame), over
+    /// all steps.
+    #[serde(default)]
+    pub root_error_m: f64,
+    /// Mean over the key bodies (hands, feet) and steps of their distance (m) from the
+    /// reference, relative to the root.
+    #[serde(default)]
+    pub key_body_error_m: f64,
+    /// Horizontal distance the root travelled over the episodes divided by the reference's
+    /// over the same frames (1: all of it; episodes where the reference moves under 5 cm are
+    /// left out; `None` when none moves).
+    #[serde(default)]
+    pub distance_ratio: Option<f64>,
+    /// Mean task (tracking) reward per step.
+    #[serde(default)]
+    pub task_reward: f64,
+    /// The settings evaluated with.
+    #[serde(default)]
+    pub options: Option<EvalOptions>,
 }
 
-/// Runs `episodes` deterministic episodes of at most `seconds` from the checkpoint at `ckpt`
-/// (a checkpoint, run or skill directory) on its own reference motion (`reference`
-/// overrides the stored path, which may be relative to the directory the run started in).
+/// Runs `episodes` deterministic episodes of at most `seconds` from frame 0, without domain
+/// randomisation, on the simulation the run trained on ([`evaluate_with`] for the rest).
 pub fn evaluate(
     ckpt: &Path,
     reference: Option<&Path>,
@@ -45,9 +115,43 @@ pub fn evaluate(
     threads: usize,
     seed: u64,
 ) -> Result<EvalResult> {
+    let opts = EvalOptions {
+        episodes,
+        seconds,
+        threads,
+        seed,
+        ..EvalOptions::default()
+    };
+    evaluate_with(ckpt, reference, &opts)
+}
+
+/// Per-episode accumulators of an evaluation.
+#[derive(Clone, Debug, Default)]
+struct EpisodeTrack {
+    alive: bool,
+    steps: usize,
+    fell: bool,
+    start: Option<(Vector3<f64>, Vector3<f64>)>,
+    end: Option<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// Runs deterministic episodes of the checkpoint at `ckpt` (a checkpoint, run or skill
+/// directory) on its own reference motion (`reference` overrides the stored path, which may
+/// be relative to the directory the run started in), as `opts` says. No assist, no
+/// early termination on deviation: an episode ends by a fall, the clip's end or the limit.
+pub fn evaluate_with(
+    ckpt: &Path,
+    reference: Option<&Path>,
+    opts: &EvalOptions,
+) -> Result<EvalResult> {
     let l = checkpoint::load(ckpt)?;
     let cfg = l.manifest.config.clone();
-    let shared = digit_sim::SimShared::new(robot_model::RobotModel::digit(), sim_config(seconds))?;
+    let mut sim = match opts.physics {
+        EvalPhysics::Trained => cfg.sim_config(opts.seconds),
+        EvalPhysics::Fine => sim_config(opts.seconds),
+    };
+    sim.randomization = opts.randomization.clone();
+    let shared = digit_sim::SimShared::new(robot_model::RobotModel::digit(), sim)?;
     let ref_path = match reference {
         Some(p) => p.to_path_buf(),
         None => {
@@ -61,9 +165,20 @@ pub fn evaluate(
     };
     let prepared = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
     let mut icfg = cfg.imitation.clone();
-    icfg.rsi = false;
+    icfg.rsi = opts.random_phases;
+    icfg.frame0_share = 0.0;
+    icfg.max_deviation_m = None;
+    icfg.assist = crate::assist::AssistConfig::off();
+    let episodes = opts.episodes;
     let device = Device::flex().autodiff();
-    let mut env = ImitationEnv::new(shared.clone(), prepared, icfg, episodes, seed, threads)?;
+    let mut env = ImitationEnv::new(
+        shared.clone(),
+        prepared,
+        icfg,
+        episodes,
+        opts.seed,
+        opts.threads,
+    )?;
     let (od, ad, sd) = (env.policy_obs_dim(), env.action_dim(), env.state_dim());
     let mut ppo = Ppo::new(od, ad, cfg.ppo.clone(), &device);
     let mut amp = Amp::new(sd, cfg.amp.clone(), &device);
@@ -74,13 +189,23 @@ pub fn evaluate(
     let dev = device.inner();
     let max_steps = shared.config.termination.max_episode_steps;
     let hand = env.hand_slot();
-    let mut alive = vec![true; episodes];
-    let mut len = vec![0usize; episodes];
-    let mut fell = vec![false; episodes];
+    let mut eps = vec![
+        EpisodeTrack {
+            alive: true,
+            ..Default::default()
+        };
+        episodes
+    ];
+    for (e, (sim_env, f)) in eps.iter_mut().zip(env.batch.envs().zip(env.frames())) {
+        let p = sim_env.state().root_pose.translation.vector;
+        let r = env.reference.states[f].root_pose.translation.vector;
+        e.start = Some((p, r));
+    }
     let (mut style_sum, mut track_sum, mut count) = (0.0, 0.0, 0usize);
+    let (mut root_sum, mut key_sum, mut task_sum) = (0.0, 0.0, 0.0);
     let (mut raw, mut norm) = (Vec::new(), Vec::new());
     for _ in 0..max_steps {
-        if !alive.iter().any(|&a| a) {
+        if !eps.iter().any(|e| e.alive) {
             break;
         }
         env.policy_obs(&mut raw);
@@ -89,11 +214,11 @@ pub fn evaluate(
         env.step(&mu)?;
         let step = env.batch.last().clone();
         let (style, _) = amp.style_rewards(&env.prev_obs, &step.terminal_observations);
-        for e in 0..episodes {
-            if !alive[e] {
+        for (e, ep) in eps.iter_mut().enumerate() {
+            if !ep.alive {
                 continue;
             }
-            len[e] += 1;
+            ep.steps += 1;
             let f = env.terminal_frames[e];
             let sim = &step.terminal_observations[e * sd + hand..e * sd + hand + 3];
             let rf = &env.reference.observations[f][hand..hand + 3];
@@ -103,21 +228,67 @@ pub fn evaluate(
                 .map(|(a, b)| (a - b).powi(2))
                 .sum::<f64>()
                 .sqrt();
+            let state = &step.states[e];
+            let key = crate::reference::key_positions(&shared.model, state);
+            let te = tracking::errors(&env.reference, f, state, &shared.motors.state_index, &key);
+            root_sum += te.root_position;
+            key_sum += key
+                .iter()
+                .zip(&env.reference.key_positions[f])
+                .map(|(a, b)| (a - b).norm())
+                .sum::<f64>()
+                / key.len().max(1) as f64;
+            task_sum += step.rewards[e];
             style_sum += style[e] as f64;
             count += 1;
             if step.done[e] {
-                alive[e] = false;
-                fell[e] = step.fell[e] || step.blew_up[e];
+                ep.alive = false;
+                ep.fell = step.fell[e] || step.blew_up[e];
+                ep.end = Some((
+                    state.root_pose.translation.vector,
+                    env.reference.states[f].root_pose.translation.vector,
+                ));
             }
         }
     }
     let ctrl_dt = shared.config.dt * shared.config.control_decimation as f64;
+    let n = count.max(1) as f64;
     Ok(EvalResult {
-        fall_rate: fell.iter().filter(|&&f| f).count() as f64 / episodes as f64,
-        mean_episode_len_s: len.iter().sum::<usize>() as f64 * ctrl_dt / episodes as f64,
-        style_reward: style_sum / count.max(1) as f64,
-        tracking_error_m: track_sum / count.max(1) as f64,
+        fall_rate: eps.iter().filter(|e| e.fell).count() as f64 / episodes as f64,
+        mean_episode_len_s: eps.iter().map(|e| e.steps).sum::<usize>() as f64 * ctrl_dt
+            / episodes as f64,
+        style_reward: style_sum / n,
+        tracking_error_m: track_sum / n,
         episodes,
-        seconds,
+        seconds: opts.seconds,
+        root_error_m: root_sum / n,
+        key_body_error_m: key_sum / n,
+        distance_ratio: distance_ratio(&eps, &env),
+        task_reward: task_sum / n,
+        options: Some(opts.clone()),
     })
+}
+
+/// Robot over reference horizontal travel, summed over the episodes whose reference moves
+/// at least 5 cm; episodes still running at the limit are measured where they are.
+/// The robot's travel is measured along the reference's direction.
+fn distance_ratio(eps: &[EpisodeTrack], env: &ImitationEnv) -> Option<f64> {
+    let planar = |v: Vector3<f64>| Vector3::new(v.x, v.y, 0.0);
+    let (mut robot, mut reference) = (0.0, 0.0);
+    for (e, ep) in eps.iter().enumerate() {
+        let Some((p0, r0)) = ep.start else { continue };
+        let (p1, r1) = ep.end.unwrap_or_else(|| {
+            let f = env.terminal_frames[e];
+            (
+                env.batch.last().states[e].root_pose.translation.vector,
+                env.reference.states[f].root_pose.translation.vector,
+            )
+        });
+        let dr = planar(r1 - r0);
+        if dr.norm() >= 0.05 {
+            robot += planar(p1 - p0).dot(&dr) / dr.norm();
+            reference += dr.norm();
+        }
+    }
+    (reference > 0.0).then(|| robot / reference)
 }

@@ -8,8 +8,11 @@
 //! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`], [`policy`] (a trained policy
 //! for inference) and [`skills`] (the skill library), [`reference`] (prepared reference motions and the raise-hand generator).
 
+pub mod action;
 pub mod amp;
+pub mod assist;
 pub mod checkpoint;
+pub mod config;
 pub mod env;
 pub mod error;
 pub mod eval;
@@ -18,12 +21,14 @@ pub mod networks;
 #[cfg(feature = "node")]
 pub mod node;
 pub mod normalizer;
+pub mod observation;
 pub mod policy;
 pub mod ppo;
 pub mod reference;
 pub mod runner;
 pub mod skills;
 pub mod storage;
+pub mod tracking;
 
 pub use error::{Result, TrainError};
 pub use runner::{TrainConfig, Trainer};

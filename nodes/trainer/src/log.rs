@@ -11,7 +11,7 @@ use crate::error::{Result, TrainError, io_err};
 use crate::runner::IterationMetrics;
 
 /// CSV columns, in order.
-pub const CSV_HEADER: &str = "iteration,steps,wall_s,collect_steps_per_s,learn_samples_per_s,collect_s,learn_s,disc_s,episodes,mean_episode_len_s,fall_frac,style_reward,task_reward,d_ref,d_pol,disc_loss,grad_penalty,value_loss,surrogate,kl,lr,action_std";
+pub const CSV_HEADER: &str = "iteration,steps,wall_s,collect_steps_per_s,learn_samples_per_s,collect_s,learn_s,disc_s,episodes,mean_episode_len_s,fall_frac,style_reward,task_reward,d_ref,d_pol,disc_loss,grad_penalty,value_loss,surrogate,kl,lr,action_std,steps_per_s,assist_scale,fail_frac";
 
 /// One curve of the reward plot: a metric of an iteration, given the episode length (s).
 type CurveOf = fn(&IterationMetrics, f64) -> f64;
@@ -29,10 +29,10 @@ pub fn append_csv(path: &Path, m: &IterationMetrics) -> Result<()> {
     }
     writeln!(
         f,
-        "{},{},{:.2},{:.1},{:.1},{:.3},{:.3},{:.3},{},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.2e},{:.4}",
+        "{},{},{:.2},{:.1},{:.1},{:.3},{:.3},{:.3},{},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.2e},{:.4},{:.1},{:.3},{:.4}",
         m.iteration, m.steps, m.wall_s, m.collect_steps_per_s, m.learn_samples_per_s, m.collect_s, m.learn_s, m.disc_s,
         m.episodes, m.mean_episode_len_s, m.fall_frac, m.style_reward, m.task_reward, m.d_ref, m.d_pol, m.disc_loss,
-        m.grad_penalty, m.value_loss, m.surrogate, m.kl, m.lr, m.action_std
+        m.grad_penalty, m.value_loss, m.surrogate, m.kl, m.lr, m.action_std, m.steps_per_s, m.assist_scale, m.fail_frac
     )
     .map_err(io_err(path))
 }

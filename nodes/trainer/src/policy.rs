@@ -10,86 +10,16 @@ use std::path::{Path, PathBuf};
 use burn::module::Module;
 use burn::tensor::Device;
 use digit_sim::SimShared;
+use nalgebra::Isometry3;
+use robot_model::KinematicState;
 
+pub use crate::action::ActionMap;
 use crate::checkpoint;
-use crate::env::{ActionMode, ImitationConfig};
 use crate::error::{Result, TrainError};
 use crate::networks::{ActorCritic, tensor2, to_vec};
 use crate::normalizer::Normalizer;
+use crate::observation::{self, ObservationConfig, ObservationInput};
 use crate::reference::PreparedReference;
-
-/// Actions (policy units) → 20 motor position targets, as configured for training.
-#[derive(Clone, Debug)]
-pub struct ActionMap {
-    mode: ActionMode,
-    leg_scale: f64,
-    arm_scale: f64,
-    clip: f64,
-    leg: Vec<bool>,
-    centre: Vec<f64>,
-    half: Vec<f64>,
-}
-
-impl ActionMap {
-    /// The map for the robot in `shared` with the settings of `cfg`.
-    pub fn new(shared: &SimShared, cfg: &ImitationConfig) -> Self {
-        let names = &shared.mechanism.motor_names;
-        let leg = names
-            .iter()
-            .map(|m| !(m.contains("shoulder") || m.contains("elbow")))
-            .collect();
-        let stand = shared.motor_positions(&shared.standing);
-        let n = shared.motors.limits.len();
-        let (mut centre, mut half) = (vec![0.0; n], vec![0.0; n]);
-        for (m, &(lo, hi)) in shared.motors.limits.iter().enumerate() {
-            if lo.is_finite() && hi.is_finite() {
-                centre[m] = 0.5 * (lo + hi);
-                half[m] = 0.5 * (hi - lo);
-            } else {
-                centre[m] = stand[m];
-                half[m] = 1.0;
-            }
-        }
-        Self {
-            mode: cfg.action_mode,
-            leg_scale: cfg.leg_scale,
-            arm_scale: cfg.arm_scale,
-            clip: cfg.action_clip,
-            leg,
-            centre,
-            half,
-        }
-    }
-
-    /// Motors.
-    pub fn len(&self) -> usize {
-        self.leg.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.leg.is_empty()
-    }
-
-    /// Appends the targets of one robot's `actions` to `out`; `next_reference` is the
-    /// reference motor pose of the next frame (the residual mode's base).
-    pub fn targets(&self, actions: &[f32], next_reference: &[f64], out: &mut Vec<f64>) {
-        for (m, &a) in actions.iter().enumerate().take(self.len()) {
-            let a = a as f64;
-            out.push(match self.mode {
-                ActionMode::Residual => {
-                    let s = if self.leg[m] {
-                        self.leg_scale
-                    } else {
-                        self.arm_scale
-                    };
-                    next_reference[m] + s * a.clamp(-self.clip, self.clip)
-                }
-                ActionMode::Absolute => self.centre[m] + self.half[m] * a.clamp(-1.0, 1.0),
-            });
-        }
-    }
-}
 
 /// A trained policy on the inference backend (no autodiff), deterministic (the mean action).
 pub struct Policy {
@@ -104,8 +34,13 @@ pub struct Policy {
     actor: ActorCritic,
     obs_norm: Normalizer,
     actions: ActionMap,
+    observation: ObservationConfig,
+    model: robot_model::RobotModel,
     device: Device,
     obs_dim: usize,
+    previous_action: Vec<f32>,
+    anchor: Option<Isometry3<f64>>,
+    feedforward: bool,
     raw: Vec<f64>,
     norm: Vec<f32>,
 }
@@ -129,8 +64,9 @@ impl Policy {
         let reference =
             PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
         let cfg = &l.manifest.config;
-        let obs_dim = robot_model::observation_dim(&shared.model) + 1;
         let act_dim = shared.motors.len();
+        let observation = cfg.imitation.observation.clone();
+        let obs_dim = observation.dim(robot_model::observation_dim(&shared.model), act_dim);
         if l.state.obs_norm.dim() != obs_dim {
             return Err(TrainError::Checkpoint {
                 path: l.dir.display().to_string(),
@@ -172,8 +108,13 @@ impl Policy {
             actor,
             obs_norm: l.state.obs_norm.clone(),
             actions: ActionMap::new(shared, &cfg.imitation),
+            observation,
+            model: shared.model.clone(),
             device,
             obs_dim,
+            previous_action: vec![0.0; act_dim],
+            anchor: None,
+            feedforward: cfg.imitation.feedforward_velocity,
             raw: Vec::new(),
             norm: Vec::new(),
         })
@@ -189,14 +130,31 @@ impl Policy {
         &self.reference.motor_q[self.reference.clamp(frame)]
     }
 
-    /// Motor targets for the robot observation `observation` (THE observation,
-    /// [`robot_model::observe`]) at reference frame `frame` (clamped to the motion).
-    pub fn act(&mut self, observation: &[f64], frame: usize) -> Vec<f64> {
+    /// Forgets the previous action and the reference's placement: the next [`Policy::act`]
+    /// starts the skill afresh, with the reference placed where the robot then stands.
+    pub fn restart(&mut self) {
+        self.previous_action.fill(0.0);
+        self.anchor = None;
+    }
+
+    /// Motor targets for the robot in `state` at reference frame `frame` (clamped to the
+    /// motion). The first call after loading or [`Policy::restart`] places the reference on
+    /// the robot (same heading and ground position as at `frame`).
+    pub fn act(&mut self, state: &KinematicState, frame: usize) -> Vec<f64> {
         let f = self.reference.clamp(frame);
-        let last = (self.reference.len().max(2) - 1) as f64;
+        let anchor = *self
+            .anchor
+            .get_or_insert_with(|| observation::anchor_at(&self.reference, f, state));
+        let robot = robot_model::observe(&self.model, state);
         self.raw.clear();
-        self.raw.extend_from_slice(observation);
-        self.raw.push(f as f64 / last);
+        let input = ObservationInput {
+            robot: &robot,
+            state,
+            frame: f,
+            previous_action: &self.previous_action,
+            anchor: &anchor,
+        };
+        observation::push(&self.observation, &self.reference, &input, &mut self.raw);
         debug_assert_eq!(self.raw.len(), self.obs_dim);
         self.obs_norm.normalize(&self.raw, &mut self.norm);
         let mean = to_vec(
@@ -206,6 +164,20 @@ impl Policy {
         let next = &self.reference.motor_q[self.reference.clamp(f + 1)];
         let mut out = Vec::with_capacity(self.actions.len());
         self.actions.targets(&mean, next, &mut out);
+        let n = self.previous_action.len();
+        self.previous_action.copy_from_slice(&mean[..n]);
         out
+    }
+
+    /// The reference motor velocities at `frame` (clamped), the feed-forward the skill was
+    /// trained with when [`Policy::feedforward_velocity`] is true.
+    pub fn reference_velocities(&self, frame: usize) -> &[f64] {
+        &self.reference.motor_qd[self.reference.clamp(frame)]
+    }
+
+    /// Whether the skill was trained with the reference's motor velocities as the motors'
+    /// target velocities.
+    pub fn feedforward_velocity(&self) -> bool {
+        self.feedforward
     }
 }

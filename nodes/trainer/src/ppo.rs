@@ -43,6 +43,16 @@ pub struct PpoConfig {
     pub minibatches: usize,
     /// Gradient norm clip (per parameter tensor, burn's clipping).
     pub max_grad_norm: f32,
+    /// Floor of the action standard deviation (policy units; 0: none): a learned σ with no
+    /// entropy bonus only shrinks, and the leg skills need exploration to the end.
+    #[serde(default)]
+    pub min_std: f32,
+    /// Clip the value loss as rsl_rl does: max((V − R)², (V_old + clip(V − V_old, ±c) − R)²).
+    #[serde(default)]
+    pub value_clip: Option<f32>,
+    /// Normalise advantages per minibatch (rsl_rl, MimicKit) instead of over the rollout.
+    #[serde(default)]
+    pub minibatch_advantages: bool,
 }
 
 impl Default for PpoConfig {
@@ -64,6 +74,9 @@ impl Default for PpoConfig {
             epochs: 5,
             minibatches: 4,
             max_grad_norm: 1.0,
+            min_std: 0.05,
+            value_clip: Some(0.2),
+            minibatch_advantages: true,
         }
     }
 }
@@ -122,7 +135,11 @@ impl Ppo {
             .sum::<f32>()
             / n as f32;
         let sd = var.sqrt().max(1e-8);
-        let adv: Vec<f32> = st.advantages.iter().map(|a| (a - mean) / sd).collect();
+        let adv: Vec<f32> = if self.cfg.minibatch_advantages {
+            st.advantages.clone()
+        } else {
+            st.advantages.iter().map(|a| (a - mean) / sd).collect()
+        };
         let mb = n.div_ceil(self.cfg.minibatches.max(1));
         let mut stats = PpoStats::default();
         let mut count = 0.0;
@@ -143,7 +160,11 @@ impl Ppo {
                 let act = tensor2(&gather(&st.actions, ad), m, ad, dev);
                 let old_mu = tensor2(&gather(&st.means, ad), m, ad, dev);
                 let old_lp = tensor1(&gather(&st.log_probs, 1), dev);
-                let a = tensor1(&gather(&adv, 1), dev);
+                let mut a_mb = gather(&adv, 1);
+                if self.cfg.minibatch_advantages {
+                    normalize(&mut a_mb);
+                }
+                let a = tensor1(&a_mb, dev);
                 let ret = tensor1(&gather(&st.returns, 1), dev);
                 let mu = self.model.mean(obs.clone());
                 let lp = self.model.log_prob(mu.clone(), act);
@@ -152,7 +173,16 @@ impl Ppo {
                 let s2 = ratio.clamp(1.0 - self.cfg.clip, 1.0 + self.cfg.clip) * a;
                 let surrogate = -s1.min_pair(s2).mean();
                 let v = self.model.value(obs);
-                let value_loss = (v - ret).square().mean();
+                let value_loss = match self.cfg.value_clip {
+                    Some(c) => {
+                        let old_v = tensor1(&gather(&st.values, 1), dev);
+                        let clipped = old_v.clone() + (v.clone() - old_v).clamp(-c, c);
+                        let l1 = (v - ret.clone()).square();
+                        let l2 = (clipped - ret).square();
+                        l1.max_pair(l2).mean()
+                    }
+                    None => (v - ret).square().mean(),
+                };
                 let entropy = self.model.entropy();
                 let loss = surrogate.clone() + value_loss.clone().mul_scalar(self.cfg.value_coef)
                     - entropy.mul_scalar(self.cfg.entropy_coef);
@@ -173,6 +203,14 @@ impl Ppo {
                 }
                 let grads = GradientsParams::from_grads(loss.backward(), &self.model);
                 self.model = self.optim.step(self.lr, self.model.clone(), grads);
+                if self.cfg.min_std > 0.0 {
+                    let floor = self.cfg.min_std.ln();
+                    self.model.log_std = self
+                        .model
+                        .log_std
+                        .clone()
+                        .map(|t| t.clamp_min(floor).detach().require_grad());
+                }
             }
         }
         stats.surrogate /= count;
@@ -182,6 +220,17 @@ impl Ppo {
         let s = self.model.std();
         stats.action_std = s.iter().sum::<f32>() / s.len() as f32;
         stats
+    }
+}
+
+/// Shifts and scales `v` to mean 0 and standard deviation 1 (in place).
+fn normalize(v: &mut [f32]) {
+    let n = v.len().max(1) as f32;
+    let mean = v.iter().sum::<f32>() / n;
+    let var = v.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / n;
+    let sd = var.sqrt().max(1e-8);
+    for a in v.iter_mut() {
+        *a = (*a - mean) / sd;
     }
 }
 

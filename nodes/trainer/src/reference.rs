@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use nalgebra::Vector3;
 use robot_model::reference::{Provenance, ReferenceMotion};
 use robot_model::{KinematicState, RobotModel, observe};
 use sha2::{Digest, Sha256};
@@ -116,6 +117,11 @@ pub struct PreparedReference {
     pub observations: Vec<Vec<f64>>,
     /// Motor positions (motor order) of every frame.
     pub motor_q: Vec<Vec<f64>>,
+    /// Motor velocities (motor order) of every frame.
+    pub motor_qd: Vec<Vec<f64>>,
+    /// World positions of the end effectors (hands, feet: the key bodies), relative to the
+    /// root position, of every frame.
+    pub key_positions: Vec<Vec<Vector3<f64>>>,
     /// SHA-256 (hex) of the file, or of its JSON when built in memory.
     pub sha256: String,
 }
@@ -153,11 +159,18 @@ impl PreparedReference {
             .iter()
             .map(|s| motor_slots.iter().map(|&j| s.q[j]).collect())
             .collect();
+        let motor_qd = states
+            .iter()
+            .map(|s| motor_slots.iter().map(|&j| s.qd[j]).collect())
+            .collect();
+        let key_positions = states.iter().map(|s| key_positions(model, s)).collect();
         Ok(Self {
             motion,
             states,
             observations,
             motor_q,
+            motor_qd,
+            key_positions,
             sha256,
         })
     }
@@ -176,6 +189,18 @@ impl PreparedReference {
     pub fn clamp(&self, frame: usize) -> usize {
         frame.min(self.states.len() - 1)
     }
+}
+
+/// World positions of the model's end effectors (the key bodies) relative to the root
+/// position — the key-body term of the tracking reward compares these.
+pub fn key_positions(model: &RobotModel, state: &KinematicState) -> Vec<Vector3<f64>> {
+    let poses = model.forward_kinematics(state);
+    let root = state.root_pose.translation.vector;
+    model
+        .end_effectors()
+        .iter()
+        .map(|&l| poses[l].translation.vector - root)
+        .collect()
 }
 
 /// Lower-case hex of bytes.

@@ -16,9 +16,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::amp::{Amp, AmpConfig};
 use crate::checkpoint::{self, Manifest, RngState, TrainState};
-use crate::env::{ImitationConfig, ImitationEnv};
+use crate::env::{EpisodeStats, ImitationConfig, ImitationEnv};
 use crate::error::{Result, TrainError};
-use crate::networks::{tensor2, to_vec};
+use crate::networks::{ActorCritic, tensor2, to_vec};
 use crate::normalizer::Normalizer;
 use crate::ppo::{Ppo, PpoConfig};
 use crate::reference::PreparedReference;
@@ -46,18 +46,27 @@ pub struct TrainConfig {
     pub ppo: PpoConfig,
     /// Discriminator.
     pub amp: AmpConfig,
+    /// The simulation trained on (time step, solver, gains; the episode length comes from
+    /// the imitation settings). Runs stored before it was recorded trained on the fine model.
+    #[serde(default = "SimConfig::default")]
+    pub sim: SimConfig,
     /// On a warm start, keep the parent's hidden layers, critic and normalisers but give the
     /// actor a fresh (near-zero) output layer, so the first actions are ≈ 0 — with residual
     /// actions, plain tracking of the new reference — instead of the parent skill's
     /// corrections for another motion.
     pub warm_start_reset_actor_head: bool,
+    /// Collect the next rollout on another thread while the learner updates on this one.
+    #[serde(default)]
+    pub pipeline: bool,
 }
 
 impl Default for TrainConfig {
     fn default() -> Self {
         Self {
-            envs: 32,
-            rollout: 32,
+            // 4,096 samples per update (the anchors use 4k–130k; 1,024 was too noisy for the
+            // leg skills).
+            envs: 64,
+            rollout: 64,
             total_steps: 1_000_000,
             seed: 1,
             threads: 2,
@@ -65,13 +74,26 @@ impl Default for TrainConfig {
             imitation: ImitationConfig::default(),
             ppo: PpoConfig::default(),
             amp: AmpConfig::default(),
+            // No domain randomisation by default: trained under the paper's from the start, a
+            // raise-hand policy fell as often under it (85 % vs 95 % of episodes) after
+            // 650,000 steps (trainer README); `wia train --randomize` turns it on.
+            sim: SimConfig::training(),
             warm_start_reset_actor_head: false,
+            pipeline: true,
         }
+    }
+}
+
+impl TrainConfig {
+    /// The simulation settings of this run for episodes of at most `episode_s`.
+    pub fn sim_config(&self, episode_s: f64) -> SimConfig {
+        with_episode_limit(self.sim.clone(), episode_s)
     }
 }
 
 /// Metrics of one iteration (one CSV row).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct IterationMetrics {
     /// Iteration number (1-based).
     pub iteration: u64,
@@ -117,6 +139,13 @@ pub struct IterationMetrics {
     pub lr: f64,
     /// Mean action std.
     pub action_std: f64,
+    /// Environment steps per second of this iteration's wall time (collection, rewards and
+    /// learning together).
+    pub steps_per_s: f64,
+    /// Scale of the assistive wrench during this iteration (0: none).
+    pub assist_scale: f64,
+    /// Fraction of the finished episodes that fell or drifted off the reference.
+    pub fail_frac: f64,
 }
 
 /// How [`Trainer::train_with`] ended.
@@ -128,9 +157,13 @@ pub struct TrainOutcome {
     pub stopped: bool,
 }
 
-/// The simulation settings training and evaluation use for an episode length.
+/// The fine simulation (the driver's) for an episode length.
 pub fn sim_config(episode_s: f64) -> SimConfig {
-    let mut c = SimConfig::default();
+    with_episode_limit(SimConfig::default(), episode_s)
+}
+
+/// `c` with its episode limit set to `episode_s`.
+pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
     c.termination.max_episode_steps =
         (episode_s / (c.dt * c.control_decimation as f64)).round() as usize;
     c
@@ -162,6 +195,12 @@ pub struct Trainer {
     /// Manifest (history, counters).
     pub manifest: Manifest,
     storage: RolloutStorage,
+    /// The next rollout, collected beside the last update ([`TrainConfig::pipeline`]).
+    pending: Option<Rollout>,
+    /// Generator of the pipelined collector's action noise.
+    collect_rng: ChaCha8Rng,
+    /// The reference's observations (the discriminator's real transitions).
+    reference_obs: Vec<Vec<f64>>,
     last_checkpoint: Instant,
     /// Where the last checkpoint went.
     pub last_checkpoint_dir: Option<PathBuf>,
@@ -197,15 +236,27 @@ impl Trainer {
                 )));
             }
         }
+        let parent = match (&loaded, init) {
+            (None, Some(init)) => Some(checkpoint::load(init)?),
+            _ => None,
+        };
+        if let Some(p) = &parent {
+            // The networks' input is the parent's: a warm start keeps its observation.
+            let po = &p.manifest.config.imitation.observation;
+            if *po != cfg.imitation.observation {
+                tracing::info!(?po, "warm start: the parent's policy observation is kept");
+                cfg.imitation.observation = po.clone();
+            }
+        }
         let device = Device::flex().autodiff();
         device.seed(cfg.seed);
         let model = RobotModel::digit();
-        let shared = SimShared::new(model, sim_config(cfg.imitation.episode_s))?;
+        let shared = SimShared::new(model, cfg.sim_config(cfg.imitation.episode_s))?;
         let env_seed = loaded
             .as_ref()
             .map(|l| l.state.env_seed)
             .unwrap_or(cfg.seed);
-        let env = ImitationEnv::new(
+        let mut env = ImitationEnv::new(
             shared.clone(),
             reference.clone(),
             cfg.imitation.clone(),
@@ -242,11 +293,13 @@ impl Trainer {
                 &mut rng,
                 &l.dir,
             )?;
+            if let Some(a) = l.state.assist_scale {
+                env.set_assist_scale(a);
+            }
             manifest = l.manifest;
             manifest.config = cfg.clone();
             tracing::info!(dir = %l.dir.display(), steps = manifest.steps, "resuming");
-        } else if let Some(init) = init {
-            let l = checkpoint::load(init)?;
+        } else if let Some(l) = parent {
             let fresh_head = ppo.model.actor.layers.last().cloned();
             checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, false)?;
             if cfg.warm_start_reset_actor_head
@@ -258,12 +311,22 @@ impl Trainer {
             obs_norm = l.state.obs_norm.clone();
             amp.norm = l.state.disc_norm.clone();
             check_dims(&obs_norm, od, &l.dir)?;
+            // A parent that needed no help no longer needs it; one that still did passes on
+            // what it had left.
+            if let Some(a) = l.state.assist_scale {
+                env.set_assist_scale(a.min(env.assist_scale()));
+            }
             manifest.parent = Some(l.dir.display().to_string());
             tracing::info!(parent = %l.dir.display(), "warm start (weights and normalisers, fresh optimisers)");
         }
         std::fs::create_dir_all(run_dir).map_err(crate::error::io_err(run_dir))?;
         let storage = RolloutStorage::new(cfg.envs, od, ad);
+        let collect_rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0xC011EC7 ^ manifest.iterations);
+        let reference_obs = env.reference.observations.clone();
         Ok(Self {
+            pending: None,
+            collect_rng,
+            reference_obs,
             cfg,
             env,
             ppo,
@@ -294,6 +357,7 @@ impl Trainer {
                 .cfg
                 .seed
                 .wrapping_add(self.manifest.iterations.wrapping_mul(7919)),
+            assist_scale: Some(self.env.assist_scale()),
         }
     }
 
@@ -317,163 +381,67 @@ impl Trainer {
         Ok(dir)
     }
 
-    /// One iteration: rollout, rewards, PPO update, discriminator update.
+    /// One iteration: rollout, rewards, PPO update, discriminator update. With
+    /// [`TrainConfig::pipeline`] the next rollout is collected on another thread with the
+    /// current policy while the learner updates on this one (PPO's stored behaviour
+    /// log-probabilities absorb the one-iteration lag), so both cores stay busy.
     pub fn iterate(&mut self) -> Result<IterationMetrics> {
         let t0 = Instant::now();
-        let (n, t_len) = (self.cfg.envs, self.cfg.rollout);
-        let (od, ad, sd) = (
-            self.env.policy_obs_dim(),
-            self.env.action_dim(),
-            self.env.state_dim(),
-        );
-        let infer = self.ppo.model.valid();
-        let dev = self.ppo.device.clone().inner();
-        let std = infer.std();
-        let log_std: Vec<f32> = std.iter().map(|s| s.ln()).collect();
-        let lp_const: f32 =
-            log_std.iter().sum::<f32>() + 0.5 * ad as f32 * (2.0 * std::f32::consts::PI).ln();
-        self.storage.clear();
-        let mut raw = Vec::new();
-        let mut norm = Vec::new();
-        let mut pol_s = Vec::with_capacity(n * t_len * sd);
-        let mut pol_next = Vec::with_capacity(n * t_len * sd);
-        let mut task = Vec::with_capacity(n * t_len);
-        let mut trunc_rows: Vec<usize> = Vec::new();
-        let mut trunc_obs: Vec<f32> = Vec::new();
-        let mut actions = vec![0.0f32; n * ad];
-        let mut sim_s = 0.0;
-        for t in 0..t_len {
-            self.env.policy_obs(&mut raw);
-            self.obs_norm.update(&raw);
-            self.obs_norm.normalize(&raw, &mut norm);
-            let mu = to_vec(infer.mean(tensor2(&norm, n, od, &dev)));
-            for i in 0..n * ad {
-                let eps = normal(&mut self.rng);
-                actions[i] = mu[i] + std[i % ad] * eps;
-            }
-            for e in 0..n {
-                let mut q = 0.0;
-                for k in 0..ad {
-                    let z = (actions[e * ad + k] - mu[e * ad + k]) / std[k];
-                    q += z * z;
-                }
-                self.storage.log_probs.push(-0.5 * q - lp_const);
-            }
-            self.storage.obs.extend_from_slice(&norm);
-            self.storage.actions.extend_from_slice(&actions);
-            self.storage.means.extend_from_slice(&mu);
-            let ts = Instant::now();
-            self.env.step(&actions)?;
-            sim_s += ts.elapsed().as_secs_f64();
-            let step = self.env.batch.last();
-            pol_s.extend_from_slice(&self.env.prev_obs);
-            pol_next.extend_from_slice(&step.terminal_observations);
-            task.extend(step.rewards.iter().map(|&r| r as f32));
-            self.storage.dones.extend_from_slice(&step.done);
-            if step.truncated.iter().any(|&x| x) {
-                let mut tobs = Vec::new();
-                self.env.terminal_policy_obs(&mut tobs);
-                let mut tn = Vec::new();
-                self.obs_norm.normalize(&tobs, &mut tn);
-                for e in 0..n {
-                    if step.truncated[e] {
-                        trunc_rows.push(t * n + e);
-                        trunc_obs.extend_from_slice(&tn[e * od..(e + 1) * od]);
-                    }
-                }
-            }
-        }
-        self.env.policy_obs(&mut raw);
-        self.obs_norm.normalize(&raw, &mut norm);
-        let last_values = to_vec(infer.value(tensor2(&norm, n, od, &dev)));
-        let values = to_vec(infer.value(tensor2(&self.storage.obs, n * t_len, od, &dev)));
-        let collect_s = t0.elapsed().as_secs_f64();
-        // Rewards: style (discriminator) and task, and the time-out bootstrap.
-        let td = Instant::now();
-        let (style, dvals) = if self.cfg.imitation.style_weight > 0.0 {
-            self.amp.style_rewards(&pol_s, &pol_next)
-        } else {
-            (vec![0.0; n * t_len], vec![0.0; n * t_len])
+        let Trainer {
+            cfg,
+            env,
+            ppo,
+            amp,
+            obs_norm,
+            rng,
+            manifest,
+            storage,
+            pending,
+            collect_rng,
+            run_dir,
+            reference_obs,
+            ..
+        } = self;
+        let mut learner = Learner {
+            cfg,
+            ppo,
+            amp,
+            rng,
+            manifest,
+            storage,
+            reference_obs,
         };
-        let (ws, wt) = (
-            self.cfg.imitation.style_weight as f32,
-            self.cfg.imitation.task_weight as f32,
-        );
-        self.storage.rewards = style
-            .iter()
-            .zip(&task)
-            .map(|(s, t)| ws * s + wt * t)
-            .collect();
-        if !trunc_rows.is_empty() {
-            let tv = to_vec(infer.value(tensor2(&trunc_obs, trunc_rows.len(), od, &dev)));
-            for (k, &i) in trunc_rows.iter().enumerate() {
-                self.storage.rewards[i] += self.cfg.ppo.gamma * tv[k];
-            }
-        }
-        self.storage.values = values;
-        let style_s = td.elapsed().as_secs_f64();
-        self.storage
-            .compute_returns(&last_values, self.cfg.ppo.gamma, self.cfg.ppo.lambda);
-        let tl = Instant::now();
-        let ps = self.ppo.update(&self.storage, &mut self.rng);
-        let learn_s = tl.elapsed().as_secs_f64();
-        let ta = Instant::now();
-        let amp_stats = if self.cfg.imitation.style_weight > 0.0 {
-            self.amp.update(
-                &pol_s,
-                &pol_next,
-                &self.env.reference.observations,
-                &mut self.rng,
-            )
+        let infer = learner.ppo.model.valid();
+        let (metrics, next_assist) = if cfg.pipeline {
+            let rollout = match pending.take() {
+                Some(r) => r,
+                None => collect(env, &infer, obs_norm, collect_rng, cfg.rollout)?,
+            };
+            let (next, learned) = std::thread::scope(|s| {
+                let h = s.spawn(|| collect(env, &infer, obs_norm, collect_rng, cfg.rollout));
+                let learned = learner.learn(rollout, &infer);
+                (h.join(), learned)
+            });
+            let next =
+                next.map_err(|_| TrainError::Diverged("the collector thread panicked".into()))??;
+            *pending = Some(next);
+            learned?
         } else {
-            Default::default()
+            // Sequentially the learner's generator also draws the action noise (as runs
+            // always have, so a resumed sequential run continues its stream).
+            let rollout = collect(env, &infer, obs_norm, learner.rng, cfg.rollout)?;
+            learner.learn(rollout, &infer)?
         };
-        let disc_s = ta.elapsed().as_secs_f64() + style_s;
-        if !ps.value_loss.is_finite() || !ps.surrogate.is_finite() {
-            return Err(TrainError::Diverged(format!("PPO losses {ps:?}")));
-        }
-        let finished = self.env.take_finished();
-        let ctrl_dt = self.env.shared.config.dt * self.env.shared.config.control_decimation as f64;
-        let samples = (n * t_len) as f64;
-        self.manifest.steps += (n * t_len) as u64;
-        self.manifest.iterations += 1;
+        env.set_assist_scale(next_assist);
+        // Wall time after the collector has joined: the iteration's real cost.
+        let mut metrics = metrics;
         let wall = t0.elapsed().as_secs_f64();
-        self.manifest.wall_s += wall;
-        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
-        let m = IterationMetrics {
-            iteration: self.manifest.iterations,
-            steps: self.manifest.steps,
-            wall_s: self.manifest.wall_s,
-            collect_steps_per_s: samples / collect_s,
-            learn_samples_per_s: samples * self.cfg.ppo.epochs as f64 / learn_s,
-            collect_s,
-            learn_s,
-            disc_s,
-            episodes: finished.len(),
-            mean_episode_len_s: if finished.is_empty() {
-                0.0
-            } else {
-                finished.iter().map(|e| e.steps as f64).sum::<f64>() * ctrl_dt
-                    / finished.len() as f64
-            },
-            fall_frac: finished.iter().filter(|e| e.fell).count() as f64
-                / finished.len().max(1) as f64,
-            style_reward: mean(&style),
-            task_reward: mean(&task),
-            d_ref: amp_stats.d_ref as f64,
-            d_pol: mean(&dvals),
-            disc_loss: amp_stats.loss as f64,
-            grad_penalty: amp_stats.grad_penalty as f64,
-            value_loss: ps.value_loss as f64,
-            surrogate: ps.surrogate as f64,
-            kl: ps.kl as f64,
-            lr: ps.lr,
-            action_std: ps.action_std as f64,
-        };
-        tracing::debug!(sim_s, "iteration {}", m.iteration);
-        crate::log::append_csv(&self.run_dir.join("progress.csv"), &m)?;
-        self.manifest.history.push(m.clone());
-        Ok(m)
+        learner.manifest.wall_s += wall;
+        metrics.wall_s = learner.manifest.wall_s;
+        metrics.steps_per_s = (cfg.envs * cfg.rollout) as f64 / wall;
+        crate::log::append_csv(&run_dir.join("progress.csv"), &metrics)?;
+        learner.manifest.history.push(metrics.clone());
+        Ok(metrics)
     }
 
     /// Trains until the step budget; checkpoints periodically and at the end.
@@ -498,8 +466,14 @@ impl Trainer {
             let m = self.iterate()?;
             pb.set_position(m.steps);
             pb.set_message(format!(
-                "len {:.1}s fall {:.2} style {:.3} task {:.3}",
-                m.mean_episode_len_s, m.fall_frac, m.style_reward, m.task_reward
+                "len {:.1}s fall {:.2} fail {:.2} task {:.3} assist {:.2} | {:.0} steps/s (collect {:.0})",
+                m.mean_episode_len_s,
+                m.fall_frac,
+                m.fail_frac,
+                m.task_reward,
+                m.assist_scale,
+                m.steps_per_s,
+                m.collect_steps_per_s
             ));
             if hook(&m).is_break() {
                 stopped = self.manifest.steps < self.cfg.total_steps;
@@ -514,6 +488,220 @@ impl Trainer {
             checkpoint: self.checkpoint()?,
             stopped,
         })
+    }
+}
+
+/// One rollout as collected, before the discriminator's rewards and the advantages.
+pub struct Rollout {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    log_probs: Vec<f32>,
+    means: Vec<f32>,
+    dones: Vec<bool>,
+    pol_s: Vec<f64>,
+    pol_next: Vec<f64>,
+    task: Vec<f32>,
+    trunc_rows: Vec<usize>,
+    trunc_obs: Vec<f32>,
+    last_obs: Vec<f32>,
+    finished: Vec<EpisodeStats>,
+    collect_s: f64,
+    assist_scale: f64,
+}
+
+/// Collects `t_len` steps of every environment with the (stochastic) policy `infer`.
+fn collect(
+    env: &mut ImitationEnv,
+    infer: &ActorCritic,
+    obs_norm: &mut Normalizer,
+    rng: &mut ChaCha8Rng,
+    t_len: usize,
+) -> Result<Rollout> {
+    let t0 = Instant::now();
+    let n = env.len();
+    let (od, ad, sd) = (env.policy_obs_dim(), env.action_dim(), env.state_dim());
+    let dev = infer.log_std.val().device();
+    let std = infer.std();
+    let log_std: Vec<f32> = std.iter().map(|s| s.ln()).collect();
+    let lp_const: f32 =
+        log_std.iter().sum::<f32>() + 0.5 * ad as f32 * (2.0 * std::f32::consts::PI).ln();
+    let cap = n * t_len;
+    let mut r = Rollout {
+        obs: Vec::with_capacity(cap * od),
+        actions: Vec::with_capacity(cap * ad),
+        log_probs: Vec::with_capacity(cap),
+        means: Vec::with_capacity(cap * ad),
+        dones: Vec::with_capacity(cap),
+        pol_s: Vec::with_capacity(cap * sd),
+        pol_next: Vec::with_capacity(cap * sd),
+        task: Vec::with_capacity(cap),
+        trunc_rows: Vec::new(),
+        trunc_obs: Vec::new(),
+        last_obs: Vec::new(),
+        finished: Vec::new(),
+        collect_s: 0.0,
+        assist_scale: env.assist_scale(),
+    };
+    let mut raw = Vec::new();
+    let mut norm = Vec::new();
+    let mut actions = vec![0.0f32; n * ad];
+    for t in 0..t_len {
+        env.policy_obs(&mut raw);
+        obs_norm.update(&raw);
+        obs_norm.normalize(&raw, &mut norm);
+        let mu = to_vec(infer.mean(tensor2(&norm, n, od, &dev)));
+        for i in 0..n * ad {
+            actions[i] = mu[i] + std[i % ad] * normal(rng);
+        }
+        for e in 0..n {
+            let mut q = 0.0;
+            for k in 0..ad {
+                let z = (actions[e * ad + k] - mu[e * ad + k]) / std[k];
+                q += z * z;
+            }
+            r.log_probs.push(-0.5 * q - lp_const);
+        }
+        r.obs.extend_from_slice(&norm);
+        r.actions.extend_from_slice(&actions);
+        r.means.extend_from_slice(&mu);
+        env.step(&actions)?;
+        let step = env.batch.last();
+        r.pol_s.extend_from_slice(&env.prev_obs);
+        r.pol_next.extend_from_slice(&step.terminal_observations);
+        r.task.extend(step.rewards.iter().map(|&x| x as f32));
+        r.dones.extend_from_slice(&step.done);
+        if step.truncated.iter().any(|&x| x) {
+            let truncated = step.truncated.clone();
+            let mut tobs = Vec::new();
+            env.terminal_policy_obs(&mut tobs);
+            let mut tn = Vec::new();
+            obs_norm.normalize(&tobs, &mut tn);
+            for (e, _) in truncated.iter().enumerate().filter(|(_, x)| **x) {
+                r.trunc_rows.push(t * n + e);
+                r.trunc_obs.extend_from_slice(&tn[e * od..(e + 1) * od]);
+            }
+        }
+    }
+    env.policy_obs(&mut raw);
+    obs_norm.normalize(&raw, &mut r.last_obs);
+    r.finished = env.take_finished();
+    r.collect_s = t0.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+/// The learner's side of a run: what a PPO and discriminator update touch.
+struct Learner<'a> {
+    cfg: &'a TrainConfig,
+    ppo: &'a mut Ppo,
+    amp: &'a mut Amp,
+    rng: &'a mut ChaCha8Rng,
+    manifest: &'a mut Manifest,
+    storage: &'a mut RolloutStorage,
+    reference_obs: &'a [Vec<f64>],
+}
+
+impl Learner<'_> {
+    /// Rewards, advantages, the PPO and discriminator updates on `r`; returns the iteration's
+    /// metrics (wall-time fields are the caller's) and the assist scale for the coming
+    /// rollouts. `infer` is the policy before this update (values of the rollout's states).
+    fn learn(&mut self, r: Rollout, infer: &ActorCritic) -> Result<(IterationMetrics, f64)> {
+        let cfg = self.cfg;
+        let n = cfg.envs;
+        let t_len = r.dones.len() / n.max(1);
+        let od = r.obs.len() / r.dones.len().max(1);
+        let dev = infer.log_std.val().device();
+        let st = &mut *self.storage;
+        st.clear();
+        st.obs = r.obs;
+        st.actions = r.actions;
+        st.log_probs = r.log_probs;
+        st.means = r.means;
+        st.dones = r.dones;
+        let last_values = to_vec(infer.value(tensor2(&r.last_obs, n, od, &dev)));
+        let values = to_vec(infer.value(tensor2(&st.obs, n * t_len, od, &dev)));
+        // Rewards: style (discriminator) and task, and the time-out bootstrap.
+        let td = Instant::now();
+        let im = &cfg.imitation;
+        let (style, dvals) = if im.style_weight > 0.0 {
+            self.amp.style_rewards(&r.pol_s, &r.pol_next)
+        } else {
+            (vec![0.0; n * t_len], vec![0.0; n * t_len])
+        };
+        let (ws, wt) = (im.style_weight as f32, im.task_weight as f32);
+        st.rewards = style
+            .iter()
+            .zip(&r.task)
+            .map(|(s, t)| ws * s + wt * t)
+            .collect();
+        if !r.trunc_rows.is_empty() {
+            let tv = to_vec(infer.value(tensor2(&r.trunc_obs, r.trunc_rows.len(), od, &dev)));
+            for (k, &i) in r.trunc_rows.iter().enumerate() {
+                st.rewards[i] += cfg.ppo.gamma * tv[k];
+            }
+        }
+        st.values = values;
+        let style_s = td.elapsed().as_secs_f64();
+        st.compute_returns(&last_values, cfg.ppo.gamma, cfg.ppo.lambda);
+        let tl = Instant::now();
+        let ps = self.ppo.update(st, self.rng);
+        let learn_s = tl.elapsed().as_secs_f64();
+        let ta = Instant::now();
+        let amp_stats = if im.style_weight > 0.0 {
+            self.amp
+                .update(&r.pol_s, &r.pol_next, self.reference_obs, self.rng)
+        } else {
+            Default::default()
+        };
+        let disc_s = ta.elapsed().as_secs_f64() + style_s;
+        if !ps.value_loss.is_finite() || !ps.surrogate.is_finite() {
+            return Err(TrainError::Diverged(format!("PPO losses {ps:?}")));
+        }
+        let finished = &r.finished;
+        let fall_frac = (!finished.is_empty())
+            .then(|| finished.iter().filter(|e| e.fell).count() as f64 / finished.len() as f64);
+        // The curriculum reads failures: falls and early ends for drifting off the reference.
+        let fail_frac = (!finished.is_empty()).then(|| {
+            finished.iter().filter(|e| e.fell || e.deviated).count() as f64 / finished.len() as f64
+        });
+        let next_assist = im.assist.next_scale(r.assist_scale, fail_frac);
+        let ctrl_dt = cfg.sim.dt * cfg.sim.control_decimation as f64;
+        let samples = (n * t_len) as f64;
+        self.manifest.steps += (n * t_len) as u64;
+        self.manifest.iterations += 1;
+        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+        let m = IterationMetrics {
+            iteration: self.manifest.iterations,
+            steps: self.manifest.steps,
+            wall_s: self.manifest.wall_s,
+            collect_steps_per_s: samples / r.collect_s,
+            learn_samples_per_s: samples * cfg.ppo.epochs as f64 / learn_s,
+            collect_s: r.collect_s,
+            learn_s,
+            disc_s,
+            episodes: finished.len(),
+            mean_episode_len_s: if finished.is_empty() {
+                0.0
+            } else {
+                finished.iter().map(|e| e.steps as f64).sum::<f64>() * ctrl_dt
+                    / finished.len() as f64
+            },
+            fall_frac: fall_frac.unwrap_or(0.0),
+            style_reward: mean(&style),
+            task_reward: mean(&r.task),
+            d_ref: amp_stats.d_ref as f64,
+            d_pol: mean(&dvals),
+            disc_loss: amp_stats.loss as f64,
+            grad_penalty: amp_stats.grad_penalty as f64,
+            value_loss: ps.value_loss as f64,
+            surrogate: ps.surrogate as f64,
+            kl: ps.kl as f64,
+            lr: ps.lr,
+            action_std: ps.action_std as f64,
+            steps_per_s: 0.0,
+            assist_scale: r.assist_scale,
+            fail_frac: fail_frac.unwrap_or(0.0),
+        };
+        Ok((m, next_assist))
     }
 }
 
@@ -550,8 +738,10 @@ pub fn restore_state(
     Ok(())
 }
 
-/// The shared simulation for a config (evaluation uses it too).
+/// The shared simulation a run trained on, for episodes of at most `episode_s`.
 pub fn shared_for(cfg: &TrainConfig, episode_s: f64) -> Result<Arc<SimShared>> {
-    let _ = cfg;
-    Ok(SimShared::new(RobotModel::digit(), sim_config(episode_s))?)
+    Ok(SimShared::new(
+        RobotModel::digit(),
+        cfg.sim_config(episode_s),
+    )?)
 }

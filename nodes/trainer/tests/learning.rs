@@ -89,6 +89,30 @@ fn ppo_learns_an_easy_task() {
     assert!(last > 0.3 * first, "reward {first:.3} -> {last:.3}");
 }
 
+#[test]
+fn the_action_std_never_falls_below_its_floor() {
+    // The easy task rewards a σ → 0; the floor holds it at 0.3 (from 0.5).
+    let dev = Device::flex().autodiff();
+    dev.seed(7);
+    let cfg = PpoConfig {
+        min_std: 0.3,
+        lr: 3e-2,
+        ..small()
+    };
+    let mut ppo = Ppo::new(OBS, ACT, cfg, &dev);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for _ in 0..30 {
+        let (st, _) = rollout(&ppo, &mut rng, 256);
+        ppo.update(&st, &mut rng);
+    }
+    let std = ppo.model.std();
+    assert!(std.iter().all(|&s| s >= 0.3 - 1e-6), "{std:?}");
+    assert!(
+        std.iter().any(|&s| s < 0.31),
+        "σ should have reached the floor: {std:?}"
+    );
+}
+
 fn manifest() -> Manifest {
     Manifest {
         name: "t".into(),
@@ -113,6 +137,7 @@ fn state(rng: &ChaCha8Rng, lr: f64) -> TrainState {
         rng: RngState::capture(rng),
         lr,
         env_seed: 1,
+        assist_scale: None,
     }
 }
 

@@ -1,7 +1,7 @@
 //! The trainer node over DDS, inside a private network namespace: a request trains (warm
 //! start from the shipped skill) with queued/running/done progress and a `skill_ready`; bad
 //! requests fail with a message naming the cause while the node keeps serving; cancel stops
-//! a running job with a checkpoint that a later request resumes. Tiny budgets (2 envs × 32
+//! a running job with a checkpoint that a later request resumes. Tiny budgets (2 envs × 64
 //! steps per iteration) keep each test to seconds.
 
 use std::path::{Path, PathBuf};
@@ -20,8 +20,8 @@ const REFERENCE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../skills/raise_right_hand/reference.ref.json"
 );
-/// Environment steps per iteration with `envs:=2` (× the default 32-step rollout).
-const ITER: u64 = 64;
+/// Environment steps per iteration with `envs:=2` (× the default 64-step rollout).
+const ITER: u64 = 128;
 
 fn start(skills: &Path, reference_dir: &Path) -> (Shutdown, JoinHandle<Result<(), NodeError>>) {
     let shutdown = Shutdown::manual();

@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context;
 use clap::Args;
+use trainer::eval::{EvalOptions, EvalPhysics};
 
 /// `wia eval` arguments.
 #[derive(Args)]
@@ -24,6 +26,23 @@ pub struct EvalArgs {
     /// Seed of the evaluation environments.
     #[arg(long, default_value_t = 12345)]
     pub seed: u64,
+    /// Start episodes at random reference frames (reference-state initialisation) instead
+    /// of frame 0.
+    #[arg(long)]
+    pub random_phases: bool,
+    /// The paper's domain randomisation during the episodes (observation and action noise
+    /// 0.02, gravity 0.4).
+    #[arg(long)]
+    pub randomize: bool,
+    /// Domain randomisation from a JSON file (`digit_sim::DomainRandomization` fields:
+    /// observation_noise, action_noise, gravity_noise, friction_range, mass_scale_range),
+    /// instead of --randomize's.
+    #[arg(long, conflicts_with = "randomize")]
+    pub randomization: Option<PathBuf>,
+    /// Run on the fine simulation (the simulated driver's 2 ms steps) instead of the one the
+    /// skill trained on.
+    #[arg(long)]
+    pub fine: bool,
     /// Store the result in the checkpoint's manifest (`eval`).
     #[arg(long)]
     pub save: bool,
@@ -37,14 +56,27 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
     let roots = crate::skills::roots();
     let dir = trainer::skills::find(&a.skill, &roots)
         .ok_or_else(|| anyhow::anyhow!("no checkpoint or skill named '{}'", a.skill))?;
-    let r = trainer::eval::evaluate(
-        &dir,
-        a.reference.as_deref(),
-        a.episodes,
-        a.seconds,
-        a.threads,
-        a.seed,
-    )?;
+    let opts = EvalOptions {
+        episodes: a.episodes,
+        seconds: a.seconds,
+        threads: a.threads,
+        seed: a.seed,
+        random_phases: a.random_phases,
+        randomization: match (&a.randomization, a.randomize) {
+            (Some(p), _) => serde_json::from_str(
+                &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+            )
+            .with_context(|| format!("parsing {} as a domain randomisation", p.display()))?,
+            (None, true) => digit_sim::DomainRandomization::paper(),
+            (None, false) => digit_sim::DomainRandomization::off(),
+        },
+        physics: if a.fine {
+            EvalPhysics::Fine
+        } else {
+            EvalPhysics::Trained
+        },
+    };
+    let r = trainer::eval::evaluate_with(&dir, a.reference.as_deref(), &opts)?;
     if a.save {
         let ck = trainer::checkpoint::resolve(&dir)?;
         let p = ck.join(trainer::checkpoint::MANIFEST);
@@ -56,11 +88,17 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "fall rate {:.2}, mean episode {:.2} s, style reward {:.3}, right-hand tracking error {:.3} m ({} episodes of {} s)",
+            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3} ({} episodes of {} s)",
             r.fall_rate,
             r.mean_episode_len_s,
-            r.style_reward,
+            r.root_error_m,
+            r.key_body_error_m,
+            r.distance_ratio
+                .map(|d| format!("{:.0} % of the reference's", 100.0 * d))
+                .unwrap_or_else(|| "n/a (the reference stays in place)".into()),
             r.tracking_error_m,
+            r.task_reward,
+            r.style_reward,
             r.episodes,
             r.seconds
         );

@@ -53,8 +53,12 @@ pub struct LearnArgs {
     /// Do not add the trained skill to the local skill library.
     #[arg(long)]
     pub no_library: bool,
+    /// Add the skill to the library even when its evaluation misses the bar (it fell, in
+    /// evaluation or on the simulated Digit).
+    #[arg(long)]
+    pub keep_unlearned: bool,
     /// Parallel environments.
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = TrainConfig::default().envs)]
     pub envs: usize,
     /// Simulation threads.
     #[arg(long, default_value_t = 2)]
@@ -160,7 +164,8 @@ impl LearnArgs {
             conversation: None,
             no_warm_start: false,
             no_library: false,
-            envs: 32,
+            keep_unlearned: false,
+            envs: TrainConfig::default().envs,
             threads: 2,
             seed: 1,
             json,
@@ -183,16 +188,21 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         bail!("--motion must be auto, t2m or procedural, got '{source}'");
     }
     let per_iteration = (a.envs * TrainConfig::default().rollout) as u64;
-    println!(
+    let plan = format!(
         "wia learn \"{}\": training budget {} environment steps ({} PPO iterations of {} envs × {} steps; \
-         about {:.1} min at the ~700 steps/s measured on a 2-core CPU)",
+         the progress line shows the rate)",
         a.command,
         a.budget_steps,
         a.budget_steps.div_ceil(per_iteration),
         a.envs,
         TrainConfig::default().rollout,
-        a.budget_steps as f64 / 700.0 / 60.0
     );
+    // With --json, stdout carries the summary object only.
+    if a.json {
+        eprintln!("{plan}");
+    } else {
+        println!("{plan}");
+    }
     let pb = if a.json {
         ProgressBar::hidden()
     } else {
@@ -348,8 +358,8 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     let outcome_train = trainer.train_with(true, &mut |m| {
         pb.set_position(300 + (100 * m.steps / budget).min(100));
         pb.set_message(format!(
-            "training: {} / {budget} steps, task reward {:.3}, style {:.3}, falls {:.2}",
-            m.steps, m.task_reward, m.style_reward, m.fall_frac
+            "training: {} / {budget} steps ({:.0}/s), task reward {:.3}, falls {:.2}, assist {:.2}",
+            m.steps, m.steps_per_s, m.task_reward, m.fall_frac, m.assist_scale
         ));
         if let Err(e) = bag.write(
             "/train_progress",
@@ -397,7 +407,23 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         seconds,
         Some(&rollout_path),
     )?;
-    let skill_dir = if a.no_library {
+    // The bar: no fall in evaluation and none on the simulated Digit. A run that misses it
+    // stays a resumable run in `out/run` and does not become anyone's closest skill.
+    let learned = eval.fall_rate == 0.0 && !rollout.fell;
+    let per_s = trainer.steps() as f64 / trainer.manifest.wall_s.max(1e-9);
+    let not_learned = (!learned).then(|| {
+        format!(
+            "not learned: it fell in {:.0} % of evaluation episodes{} after {} steps; resume it with \
+             a larger budget, e.g. `--budget-steps {}` (about {:.0} min at this run's {:.0} steps/s)",
+            100.0 * eval.fall_rate,
+            if rollout.fell { " and on the simulated Digit" } else { "" },
+            trainer.steps(),
+            10 * a.budget_steps,
+            9.0 * a.budget_steps as f64 / per_s / 60.0,
+            per_s
+        )
+    });
+    let skill_dir = if a.no_library || (!learned && !a.keep_unlearned) {
         None
     } else {
         let local = roots
@@ -450,6 +476,8 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         },
         "eval": eval,
         "rollout": rollout,
+        "learned": learned,
+        "not_learned": not_learned,
         "skill": name,
         "skill_dir": skill_dir,
         "checkpoint": checkpoint,
@@ -465,8 +493,13 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         println!("{summary}");
     } else {
         println!(
-            "learned \"{}\" in {:.0} s: {} steps{}; evaluation: falls {:.0}%, right-hand tracking {:.1} cm, style {:.2}; \
+            "{} \"{}\" in {:.0} s: {} steps{}; evaluation: falls {:.0}%, right-hand tracking {:.1} cm, style {:.2}; \
              on the simulated Digit: {}; files in {}",
+            if learned {
+                "learned"
+            } else {
+                "trained (not learned)"
+            },
             r.prompt,
             wall.elapsed().as_secs_f64(),
             trainer.steps(),
@@ -483,6 +516,9 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
                 d.display()
             );
         }
+    }
+    if let Some(why) = not_learned {
+        bail!("{why}");
     }
     Ok(())
 }

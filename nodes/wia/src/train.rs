@@ -47,6 +47,10 @@ pub struct TrainArgs {
     /// On a warm start (--init), give the actor a fresh output layer (first actions ≈ 0).
     #[arg(long)]
     pub reset_actor_head: bool,
+    /// Train under the paper's domain randomisation (observation and action noise 0.02,
+    /// gravity 0.4, friction 0.7–1.3, masses ±10 %).
+    #[arg(long)]
+    pub randomize: bool,
     /// Skill name for the manifest (default: the output directory's name).
     #[arg(long)]
     pub name: Option<String>,
@@ -83,6 +87,9 @@ pub fn run(a: TrainArgs) -> anyhow::Result<()> {
             other => anyhow::bail!("unknown action mode '{other}' (residual or absolute)"),
         };
     }
+    if a.randomize {
+        cfg.sim.randomization = digit_sim::DomainRandomization::paper();
+    }
     if a.reset_actor_head {
         cfg.warm_start_reset_actor_head = true;
     }
@@ -112,16 +119,30 @@ pub fn run(a: TrainArgs) -> anyhow::Result<()> {
     let dir = t.train(a.json)?;
     let last = t.manifest.history.last().cloned();
     if a.json {
+        let steps_per_s = t.steps() as f64 / t.manifest.wall_s.max(1e-9);
+        let (collect, learn) = last
+            .as_ref()
+            .map(|m| (m.collect_steps_per_s, m.learn_samples_per_s))
+            .unwrap_or_default();
         println!(
             "{}",
-            serde_json::json!({ "checkpoint": dir, "steps": t.steps(), "wall_s": t.manifest.wall_s, "last": last })
+            serde_json::json!({
+                "checkpoint": dir,
+                "steps": t.steps(),
+                "wall_s": t.manifest.wall_s,
+                "steps_per_s": steps_per_s,
+                "collect_steps_per_s": collect,
+                "learn_samples_per_s": learn,
+                "last": last,
+            })
         );
     } else {
         println!(
-            "checkpoint {} after {} steps, {:.0} s",
+            "checkpoint {} after {} steps, {:.0} s ({:.0} environment steps/s)",
             dir.display(),
             t.steps(),
-            t.manifest.wall_s
+            t.manifest.wall_s,
+            t.steps() as f64 / t.manifest.wall_s.max(1e-9)
         );
     }
     Ok(())

@@ -1,0 +1,196 @@
+//! The imitation task on the training simulation: the policy observation shows the reference
+//! ahead, episodes end at the clip's end (no bootstrap) or on deviation, a reference at the
+//! wrong frame rate is refused, the assist holds up a walk the PD alone cannot, an untrained
+//! walk fails its evaluation, and pipelined training counts its steps and resumes.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use digit_sim::SimShared;
+use robot_model::RobotModel;
+use trainer::env::{ImitationConfig, ImitationEnv};
+use trainer::reference::PreparedReference;
+use trainer::runner::{TrainConfig, Trainer, with_episode_limit};
+
+fn reference_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("references")
+        .join(name)
+}
+
+fn shared(episode_s: f64) -> Arc<SimShared> {
+    let c = with_episode_limit(digit_sim::SimConfig::training(), episode_s);
+    SimShared::new(RobotModel::digit(), c).unwrap()
+}
+
+fn reference(shared: &SimShared, name: &str) -> PreparedReference {
+    PreparedReference::load(
+        &reference_path(name),
+        &shared.model,
+        &shared.motors.state_index,
+    )
+    .unwrap()
+}
+
+fn env(name: &str, cfg: ImitationConfig) -> ImitationEnv {
+    let sh = shared(cfg.episode_s);
+    let r = reference(&sh, name);
+    ImitationEnv::new(sh, r, cfg, 1, 3, 1).unwrap()
+}
+
+/// Steps with zero actions until the episode ends; the number of steps and how it ended.
+fn run_zero(env: &mut ImitationEnv) -> (usize, trainer::env::EpisodeStats, bool) {
+    let zeros = vec![0.0f32; env.action_dim()];
+    for k in 1..=2000 {
+        let step = env.step(&zeros).unwrap();
+        if step.done[0] {
+            let truncated = step.truncated[0];
+            let stats = env.take_finished()[0];
+            return (k, stats, truncated);
+        }
+    }
+    panic!("the episode did not end");
+}
+
+#[test]
+fn the_policy_observation_shows_the_reference_ahead() {
+    let cfg = ImitationConfig {
+        rsi: false,
+        ..ImitationConfig::default()
+    };
+    let e = env("walk_forward.ref.json", cfg);
+    let motors = e.action_dim();
+    assert_eq!(
+        e.policy_obs_dim(),
+        e.state_dim() + 1 + 3 * (9 + motors) + motors
+    );
+    let mut obs = Vec::new();
+    e.policy_obs(&mut obs);
+    assert_eq!(obs.len(), e.policy_obs_dim());
+    // At frame 0 of the reference, one frame ahead: the root a step forward (a walk moves
+    // about 1 m/s: 2 cm per 20 ms), level, and the reference's next motor pose.
+    let ahead = &obs[e.state_dim() + 1..e.state_dim() + 1 + 9 + motors];
+    let dp = (ahead[0].powi(2) + ahead[1].powi(2) + ahead[2].powi(2)).sqrt();
+    assert!(dp < 0.05, "root offset one frame ahead {dp} m");
+    assert!(
+        (ahead[8] - 1.0).abs() < 0.05,
+        "reference up axis {:?}",
+        &ahead[6..9]
+    );
+    for (a, b) in ahead[9..].iter().zip(&e.reference.motor_q[1]) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    // The previous action starts at zero.
+    assert!(obs[obs.len() - motors..].iter().all(|&a| a == 0.0));
+}
+
+#[test]
+fn episodes_end_at_the_clip_without_bootstrap_and_early_on_deviation() {
+    let cfg = ImitationConfig {
+        rsi: false,
+        max_deviation_m: None,
+        episode_s: 20.0,
+        ..ImitationConfig::default()
+    };
+    let mut e = env("raise_right_hand.ref.json", cfg.clone());
+    let frames = e.reference.len();
+    let (steps, stats, truncated) = run_zero(&mut e);
+    assert_eq!(
+        steps,
+        frames - 1,
+        "the episode ends at the clip's last frame"
+    );
+    assert!(!truncated && !stats.fell && !stats.deviated);
+    let tight = ImitationConfig {
+        max_deviation_m: Some(1e-4),
+        ..cfg
+    };
+    let mut e = env("raise_right_hand.ref.json", tight);
+    let (steps, stats, _) = run_zero(&mut e);
+    assert!(
+        steps < 5 && stats.deviated && !stats.fell,
+        "{steps} {stats:?}"
+    );
+}
+
+#[test]
+fn a_reference_at_another_frame_rate_is_refused() {
+    let sh = shared(10.0);
+    let mut motion = reference(&sh, "raise_right_hand.ref.json").motion;
+    motion.fps = 25.0;
+    let r = PreparedReference::from_motion(motion, &sh.model, &sh.motors.state_index).unwrap();
+    let err = ImitationEnv::new(sh, r, ImitationConfig::default(), 1, 1, 1)
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("25 frames/s"), "{err}");
+}
+
+#[test]
+fn the_assist_holds_up_a_walk_that_the_pd_alone_cannot() {
+    let cfg = ImitationConfig {
+        rsi: false,
+        max_deviation_m: None,
+        ..ImitationConfig::default()
+    };
+    let mut alone = env("walk_forward.ref.json", cfg.clone());
+    alone.set_assist_scale(0.0);
+    let (_, a, _) = run_zero(&mut alone);
+    let mut helped = env("walk_forward.ref.json", cfg);
+    helped.set_assist_scale(1.0);
+    let (_, h, _) = run_zero(&mut helped);
+    assert!(a.fell, "the reference alone falls: {a:?}");
+    assert!(!h.fell && h.steps > a.steps, "alone {a:?}, assisted {h:?}");
+}
+
+#[test]
+fn an_untrained_walk_fails_its_evaluation_and_pipelined_training_resumes() {
+    let sh = shared(10.0);
+    let path = reference_path("walk_forward.ref.json");
+    let cfg = TrainConfig {
+        envs: 2,
+        rollout: 8,
+        threads: 1,
+        total_steps: 32,
+        pipeline: true,
+        ..TrainConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("walk");
+    let mut t = Trainer::new(
+        cfg.clone(),
+        reference(&sh, "walk_forward.ref.json"),
+        &path.display().to_string(),
+        &run,
+        None,
+        "walk",
+    )
+    .unwrap();
+    let ckpt = t.train(true).unwrap();
+    assert_eq!(t.steps(), 32);
+    assert!(t.manifest.history.iter().all(|m| m.steps_per_s > 0.0));
+    drop(t);
+    let more = TrainConfig {
+        total_steps: 48,
+        ..cfg
+    };
+    let mut t = Trainer::new(
+        more,
+        reference(&sh, "walk_forward.ref.json"),
+        &path.display().to_string(),
+        &run,
+        None,
+        "walk",
+    )
+    .unwrap();
+    t.train(true).unwrap();
+    assert_eq!(t.steps(), 48, "resumed where it stopped");
+    let opts = trainer::eval::EvalOptions {
+        episodes: 2,
+        seconds: 5.0,
+        threads: 1,
+        ..Default::default()
+    };
+    let r = trainer::eval::evaluate_with(&ckpt, Some(&path), &opts).unwrap();
+    assert!(r.fall_rate > 0.0, "{r:?}");
+    assert!(r.distance_ratio.is_some_and(|d| d < 0.8), "{r:?}");
+}
