@@ -412,7 +412,7 @@ impl Trainer {
             reference_obs,
         };
         let infer = learner.ppo.model.valid();
-        let (metrics, next_assist) = if cfg.pipeline {
+        let (metrics, fail_frac) = if cfg.pipeline {
             let rollout = match pending.take() {
                 Some(r) => r,
                 None => collect(env, &infer, obs_norm, collect_rng, cfg.rollout)?,
@@ -432,7 +432,13 @@ impl Trainer {
             let rollout = collect(env, &infer, obs_norm, learner.rng, cfg.rollout)?;
             learner.learn(rollout, &infer)?
         };
-        env.set_assist_scale(next_assist);
+        // From the scale in force now: pipelined, the next rollout has already started with
+        // it, and each iteration's failures move it once.
+        let next = cfg
+            .imitation
+            .assist
+            .next_scale(env.assist_scale(), fail_frac);
+        env.set_assist_scale(next);
         // Wall time after the collector has joined: the iteration's real cost.
         let mut metrics = metrics;
         let wall = t0.elapsed().as_secs_f64();
@@ -602,9 +608,13 @@ struct Learner<'a> {
 
 impl Learner<'_> {
     /// Rewards, advantages, the PPO and discriminator updates on `r`; returns the iteration's
-    /// metrics (wall-time fields are the caller's) and the assist scale for the coming
-    /// rollouts. `infer` is the policy before this update (values of the rollout's states).
-    fn learn(&mut self, r: Rollout, infer: &ActorCritic) -> Result<(IterationMetrics, f64)> {
+    /// metrics (wall-time fields are the caller's) and the rollout's failure fraction (None:
+    /// no episode ended). `infer` is the policy before this update (values of its states).
+    fn learn(
+        &mut self,
+        r: Rollout,
+        infer: &ActorCritic,
+    ) -> Result<(IterationMetrics, Option<f64>)> {
         let cfg = self.cfg;
         let n = cfg.envs;
         let t_len = r.dones.len() / n.max(1);
@@ -663,7 +673,6 @@ impl Learner<'_> {
         let fail_frac = (!finished.is_empty()).then(|| {
             finished.iter().filter(|e| e.fell || e.deviated).count() as f64 / finished.len() as f64
         });
-        let next_assist = im.assist.next_scale(r.assist_scale, fail_frac);
         let ctrl_dt = cfg.sim.dt * cfg.sim.control_decimation as f64;
         let samples = (n * t_len) as f64;
         self.manifest.steps += (n * t_len) as u64;
@@ -701,7 +710,7 @@ impl Learner<'_> {
             assist_scale: r.assist_scale,
             fail_frac: fail_frac.unwrap_or(0.0),
         };
-        Ok((m, next_assist))
+        Ok((m, fail_frac))
     }
 }
 
