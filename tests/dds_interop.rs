@@ -306,6 +306,62 @@ dds_test!(
 );
 
 dds_test!(
+    fn default_qos_cyclone_subscribers_receive_joint_states() {
+        // rclpy's `create_subscription(JointState, 'joint_states', cb, 10)`: reliable,
+        // volatile, keep last 10 — it matches only a reliable writer, as ros2_control's
+        // joint_state_broadcaster is. A best-effort reader matches as well.
+        let shutdown = wia_runtime::shutdown::Shutdown::manual();
+        let sim_shutdown = shutdown.clone();
+        let params = end_to_end::repo_root().join("params/digit_sim.yaml");
+        let (_, args) = RosArgs::split(
+            [
+                "digit_sim",
+                "--ros-args",
+                "--params-file",
+                params.to_str().unwrap(),
+                "-p",
+                "max_sim_seconds:=60.0",
+            ]
+            .map(String::from),
+        )
+        .unwrap();
+        let sim = std::thread::spawn(move || digit_sim::node::run(&args, &sim_shutdown));
+        let mut reliable = end_to_end::cyclone_listen(
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            20,
+            &["--depth", "10", "--timeout", "40"],
+        );
+        let mut best_effort = end_to_end::cyclone_listen(
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            20,
+            &["--best-effort", "--timeout", "40"],
+        );
+        for (what, p) in [
+            ("reliable", &mut reliable),
+            ("best effort", &mut best_effort),
+        ] {
+            p.wait_json(T, "ready");
+            let m = p
+                .poll_json(T, "message")
+                .unwrap_or_else(|| panic!("the {what} reader got no /joint_states"));
+            let names: Vec<String> = serde_json::from_value(m["name"].clone()).unwrap();
+            assert_eq!(names.len(), 30, "{what}: {names:?}");
+        }
+        let (ok, lines) = reliable.finish(T);
+        assert!(ok, "the reliable reader did not get 20 messages: {lines:?}");
+        let (ok, lines) = best_effort.finish(T);
+        assert!(
+            ok,
+            "the best-effort reader did not get 20 messages: {lines:?}"
+        );
+        shutdown.request();
+        sim.join().unwrap().unwrap();
+    }
+);
+
+dds_test!(
     fn wia_topic_list_and_hz_see_a_cyclone_publisher() {
         let _publisher = end_to_end::cyclone_publish(
             "/command",
@@ -535,7 +591,7 @@ dds_test!(
         let node = std::thread::spawn(move || refine_chat::node::run(&args, &node_shutdown));
         let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
         let prompts = peer
-            .subscription::<std_msgs::String>("motion_prompt", qos::reliable())
+            .subscription::<msgs::wia_msgs::MotionPrompt>("motion_prompt", qos::reliable())
             .unwrap();
         let status = peer
             .subscription::<msgs::wia_msgs::RefineResult>("refine_status", qos::reliable())
@@ -552,9 +608,11 @@ dds_test!(
         let (mut prompt, mut result) = (None, None);
         while start.elapsed() < T && (prompt.is_none() || result.is_none()) {
             if let Ok(Some((m, _))) = prompts.take() {
-                prompt = Some(m.data);
+                prompt = Some(m.prompt);
             }
-            if let Ok(Some((m, _))) = status.take() {
+            if let Ok(Some((m, _))) = status.take()
+                && m.status == "refined"
+            {
                 result = Some(m);
             }
             std::thread::sleep(Duration::from_millis(20));

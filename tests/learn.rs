@@ -100,7 +100,7 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
         .as_array()
         .unwrap()
         .iter()
-        .filter(|m| m["topic"] == "joint_targets")
+        .filter(|m| m["topic"] == "/joint_targets")
         .count();
     assert!(n_targets > 50, "{n_targets} joint_targets in rollout.mcap");
 

@@ -56,6 +56,8 @@ pub const ALL: &[(&str, &str)] = &[
     ours!("TrainProgress"),
     ours!("SkillReady"),
     ours!("RefineResult"),
+    ours!("MotionPrompt"),
+    ours!("ReferenceReady"),
 ];
 
 /// The definition text of a type given as `pkg/msg/Type` or `pkg/Type`.

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct HumanMotion {
     pub header: Header,
+    pub request_id: String,
     pub prompt: String,
     pub fps: f32,
     pub frame_count: u32,
@@ -65,6 +66,9 @@ ros_message!(SkillReady, "wia_msgs/msg/SkillReady");
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RefineResult {
     pub header: Header,
+    pub request_id: String,
+    pub status: String,
+    pub message: String,
     pub command: String,
     pub prompt: String,
     pub has_closest: bool,
@@ -74,3 +78,26 @@ pub struct RefineResult {
     pub backend: String,
 }
 ros_message!(RefineResult, "wia_msgs/msg/RefineResult");
+
+/// wia_msgs/msg/MotionPrompt: a motion description for text_to_motion, with its request id.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MotionPrompt {
+    pub header: Header,
+    pub request_id: String,
+    pub prompt: String,
+}
+ros_message!(MotionPrompt, "wia_msgs/msg/MotionPrompt");
+
+/// wia_msgs/msg/ReferenceReady: the retarget node wrote one request's reference motion
+/// (`reference_path` empty and `message` set when it could not).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceReady {
+    pub header: Header,
+    pub request_id: String,
+    pub prompt: String,
+    pub reference_path: String,
+    pub frames: u32,
+    pub ee_error_mean_m: f64,
+    pub message: String,
+}
+ros_message!(ReferenceReady, "wia_msgs/msg/ReferenceReady");

@@ -120,6 +120,8 @@ fn every_struct_matches_its_definition() {
         wia_msgs::TrainProgress,
         wia_msgs::SkillReady,
         wia_msgs::RefineResult,
+        wia_msgs::MotionPrompt,
+        wia_msgs::ReferenceReady,
     );
     // Every definition has a struct, and every struct a definition.
     let mut defined: Vec<&str> = definitions::ALL.iter().map(|(n, _)| *n).collect();

@@ -18,7 +18,7 @@ from ros_types import TYPES, from_dict
 
 
 def qos(args):
-    policies = [Policy.History.KeepLast(100)]
+    policies = [Policy.History.KeepLast(args.depth)]
     policies.append(Policy.Reliability.BestEffort if args.best_effort else Policy.Reliability.Reliable(duration(seconds=1)))
     policies.append(Policy.Durability.TransientLocal if args.transient_local else Policy.Durability.Volatile)
     return Qos(*policies)
@@ -35,6 +35,9 @@ def main():
     p.add_argument("--timeout", type=float, default=20.0)
     p.add_argument("--best-effort", action="store_true")
     p.add_argument("--transient-local", action="store_true")
+    p.add_argument("--depth", type=int, default=100, help="keep-last history depth")
+    p.add_argument("--settle", type=float, default=0.0,
+                   help="seconds to wait after the first match before publishing (the other side matches us later)")
     args = p.parse_args()
     cls = TYPES[args.type]
 
@@ -63,6 +66,7 @@ def main():
     # Wait for a matched subscriber: volatile samples sent before a match are lost.
     while writer.get_matched_subscriptions() == [] and time.time() < deadline:
         time.sleep(0.05)
+    time.sleep(args.settle)
     for i in range(args.count):
         writer.write(message)
         print(json.dumps({"published": i + 1}), flush=True)

@@ -10,7 +10,7 @@ use msgs::std_msgs;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, qos};
+use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
 use crate::config::SimConfig;
 use crate::driver::{DriverConfig, SimDriver};
@@ -123,14 +123,15 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         },
     )?;
 
-    let targets = node
-        .subscription::<msgs::trajectory_msgs::JointTrajectory>("joint_targets", qos::reliable())?;
-    let joint_states =
-        node.publisher::<msgs::sensor_msgs::JointState>("joint_states", qos::sensor_data())?;
-    let odom = node.publisher::<msgs::nav_msgs::Odometry>("odom", qos::reliable())?;
-    let imu = node.publisher::<msgs::sensor_msgs::Imu>("imu", qos::sensor_data())?;
-    let tf = node.publisher::<msgs::tf2_msgs::TFMessage>("tf", qos::reliable())?;
-    let description = node.publisher::<std_msgs::String>("robot_description", qos::latched())?;
+    let targets = node.subscribe_to(&topics::JOINT_TARGETS)?;
+    // Reliable, as ros2_control's joint_state_broadcaster publishes: default-QoS (reliable)
+    // subscribers such as rclpy's `create_subscription(JointState, 'joint_states', cb, 10)`
+    // receive it, and best-effort readers match it too.
+    let joint_states = node.publish_on(&topics::JOINT_STATES)?;
+    let odom = node.publish_on(&topics::ODOM)?;
+    let imu = node.publish_on(&topics::IMU)?;
+    let tf = node.publish_on(&topics::TF)?;
+    let description = node.publish_on(&topics::ROBOT_DESCRIPTION)?;
     description
         .publish(std_msgs::String { data: urdf })
         .map_err(|e| NodeError::Publish("robot_description", format!("{e:?}")))?;

@@ -345,3 +345,68 @@ pub fn joint_targets(
         }],
     }
 }
+
+/// The targets as a command that ros2_control's JointTrajectoryController accepts: header
+/// stamp zero ("start now"), one point reached one control period (`period_s`) later,
+/// positions by motor name, zero velocities.
+pub fn trajectory_command(
+    names: &[String],
+    targets: &[f64],
+    period_s: f64,
+) -> msgs::trajectory_msgs::JointTrajectory {
+    let mut m = joint_targets(names, targets, msgs::builtin_interfaces::Time::default());
+    let ns = (period_s.max(0.0) * 1e9).round() as u64;
+    m.points[0].time_from_start = msgs::builtin_interfaces::Duration {
+        sec: (ns / 1_000_000_000) as i32,
+        nanosec: (ns % 1_000_000_000) as u32,
+    };
+    m
+}
+
+/// Indices into the motor order for each name of `order` (a forward command controller's
+/// joint order); empty `order` keeps the motor order. An unknown name is an error naming it.
+pub fn joint_order(motor_names: &[String], order: &[String]) -> Result<Vec<usize>, String> {
+    if order.is_empty() {
+        return Ok((0..motor_names.len()).collect());
+    }
+    order
+        .iter()
+        .map(|n| {
+            motor_names.iter().position(|m| m == n).ok_or_else(|| {
+                format!(
+                    "command_joint_order: '{n}' is not a motor (motors: {})",
+                    motor_names.join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names() -> Vec<String> {
+        ["a", "b", "c"].map(String::from).to_vec()
+    }
+
+    #[test]
+    fn trajectory_command_starts_now_and_reaches_the_targets_in_one_period() {
+        let m = trajectory_command(&names(), &[1.0, 2.0, 3.0], 0.02);
+        assert_eq!(m.header.stamp, msgs::builtin_interfaces::Time::default());
+        assert_eq!(m.points.len(), 1);
+        assert_eq!(m.points[0].time_from_start.sec, 0);
+        assert_eq!(m.points[0].time_from_start.nanosec, 20_000_000);
+        assert_eq!(m.points[0].positions, vec![1.0, 2.0, 3.0]);
+        assert_eq!(m.joint_names, names());
+    }
+
+    #[test]
+    fn joint_order_maps_names_and_names_an_unknown_one() {
+        assert_eq!(joint_order(&names(), &[]).unwrap(), vec![0, 1, 2]);
+        let order = ["c", "a"].map(String::from);
+        assert_eq!(joint_order(&names(), &order).unwrap(), vec![2, 0]);
+        let e = joint_order(&names(), &["z".to_string()]).unwrap_err();
+        assert!(e.contains("'z'"), "{e}");
+    }
+}

@@ -26,6 +26,9 @@ pub enum RunnerError {
     /// The node runtime failed.
     #[error(transparent)]
     Runtime(#[from] wia_runtime::RuntimeError),
+    /// A parameter value the robot does not allow (e.g. an unknown joint name).
+    #[error("parameters: {0}")]
+    Config(String),
     /// A skill name or path that is not in the library.
     #[error("unknown skill or checkpoint '{0}' (see `wia skills`)")]
     UnknownSkill(String),

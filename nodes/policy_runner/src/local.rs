@@ -72,6 +72,16 @@ pub fn push_sample(samples: &mut Vec<f64>, value: f64) {
     }
 }
 
+/// A topic name as bags record it: fully qualified in the root namespace (`/joint_states`),
+/// as rosbag2 records a node's topics.
+fn absolute(topic: &str) -> String {
+    if topic.starts_with('/') {
+        topic.to_string()
+    } else {
+        format!("/{topic}")
+    }
+}
+
 struct Recorder {
     bag: BagWriter,
     epoch_ns: u64,
@@ -81,7 +91,11 @@ impl Recorder {
     fn new(path: &Path) -> Result<Self> {
         let mut bag = BagWriter::create(path)?;
         for (topic, ty, qos) in topics::recorded() {
-            bag.add_topic(topic, &msgs::TypeName::parse(ty).expect("known type"), &qos)?;
+            bag.add_topic(
+                &absolute(topic),
+                &msgs::TypeName::parse(ty).expect("known type"),
+                &qos,
+            )?;
         }
         let epoch_ns = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -93,7 +107,8 @@ impl Recorder {
     fn write<M: Message>(&mut self, topic: &str, m: &M, sim_ns: u64) -> Result<()> {
         let bytes = msgs::cdr::to_bytes(m).map_err(|e| RunnerError::Encode(e.to_string()))?;
         let t = self.epoch_ns + sim_ns;
-        self.bag.write(topic, &SerializedMessage(bytes), t, t)?;
+        self.bag
+            .write(&absolute(topic), &SerializedMessage(bytes), t, t)?;
         Ok(())
     }
 }
@@ -224,7 +239,8 @@ pub fn replay(
     let mut policy = Some(policy);
     let (mut compared, mut max_diff) = (0u64, 0.0f64);
     for m in &messages {
-        match m.topic.as_str() {
+        // Bags name topics fully qualified (`/joint_states`); older ones relative.
+        match m.topic.trim_start_matches('/') {
             topics::JOINT_STATES => {
                 let js: JointState = msgs::cdr::from_bytes(&m.data)
                     .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;

@@ -1,14 +1,19 @@
 //! The `policy_runner` ROS 2 node: a trained skill in closed loop on a Digit driver's
-//! topics. Subscribes `joint_states`, `odom` and `policy_command`; publishes
-//! `joint_targets` (trajectory_msgs/JointTrajectory), optionally the same targets as
+//! topics. Subscribes `joint_states`, `odom`, `policy_command` and (with
+//! `follow_skill_ready`) `skill_ready`; publishes `joint_targets`
+//! (trajectory_msgs/JointTrajectory), optionally the same targets as
 //! std_msgs/Float64MultiArray on `command_topic` (a ros2_control forward command
 //! controller), and `diagnostics` (diagnostic_msgs/DiagnosticArray).
+//!
+//! With `follow_skill_ready` a skill the trainer announces is loaded and blended into, as a
+//! `switch` would; `/policy_command` still overrides: after `stop`, announced skills are not
+//! started until the next `start`/`switch`. When several loads overlap, the one asked for
+//! last wins.
 //!
 //! The loop runs on its own clock at `control_rate_hz`; skills load on a worker thread, so a
 //! `start`/`switch` never stalls control or message handling.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -19,9 +24,9 @@ use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
 use trainer::policy::Policy;
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, params::Parameters, qos};
+use wia_runtime::{Node, RosArgs, params::Parameters, qos, topics as table};
 
-use crate::controller::{Controller, ControllerConfig, joint_targets};
+use crate::controller::{Controller, ControllerConfig, joint_order, trajectory_command};
 use crate::error::{Result, RunnerError};
 use crate::local::{percentile, push_sample};
 use crate::state::StateAssembler;
@@ -45,10 +50,15 @@ pub struct PolicyRunnerParams {
     /// Also publish the targets as std_msgs/Float64MultiArray here (empty: off), e.g.
     /// `forward_position_controller/commands`.
     pub command_topic: String,
+    /// Joint order of the `command_topic` array (the controller's `joints` list); empty:
+    /// the motor order of `/joint_targets`.
+    pub command_joint_order: Vec<String>,
     /// Rate of `diagnostics` (Hz).
     pub status_rate_hz: f64,
     /// Stop after this many seconds (0: run until shut down).
     pub max_seconds: f64,
+    /// Start each skill announced on `skill_ready` (blending into it).
+    pub follow_skill_ready: bool,
 }
 
 impl Default for PolicyRunnerParams {
@@ -60,8 +70,10 @@ impl Default for PolicyRunnerParams {
             blend_s: ControllerConfig::default().blend_s,
             max_step_rad: ControllerConfig::default().max_step_rad,
             command_topic: String::new(),
+            command_joint_order: Vec::new(),
             status_rate_hz: 2.0,
             max_seconds: 0.0,
+            follow_skill_ready: false,
         }
     }
 }
@@ -157,6 +169,13 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         Some(node.publisher::<std_msgs::Float64MultiArray>(&p.command_topic, qos::reliable())?)
     };
     let status_pub = node.publisher::<DiagnosticArray>(topics::DIAGNOSTICS, qos::reliable())?;
+    let ready = if p.follow_skill_ready {
+        Some(node.subscribe_to(&table::SKILL_READY)?)
+    } else {
+        None
+    };
+    // A `stop` on /policy_command pauses following until the next start.
+    let mut follow = p.follow_skill_ready;
 
     let mut controller = Controller::new(
         shared.clone(),
@@ -166,20 +185,24 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         },
     );
     let names = controller.motor_names().to_vec();
+    let order = joint_order(&names, &p.command_joint_order).map_err(RunnerError::Config)?;
     let mut assembler = StateAssembler::new(&shared.model, p.max_state_age_s);
-    let (load_tx, load_rx) = mpsc::channel::<std::result::Result<Policy, String>>();
-    let load = |name: String,
-                tx: mpsc::Sender<std::result::Result<Policy, String>>,
-                sh: Arc<SimShared>| {
+    let (load_tx, load_rx) = mpsc::channel::<(u64, std::result::Result<Policy, String>)>();
+    let mut asked = 0u64;
+    let mut load = |name: String| {
+        asked += 1;
+        let (seq, tx, sh) = (asked, load_tx.clone(), shared.clone());
         std::thread::spawn(move || {
             let r = resolve_skill(&name)
                 .and_then(|dir| Policy::load(&dir, None, &sh).map_err(RunnerError::from))
                 .map_err(|e| e.to_string());
-            let _ = tx.send(r);
+            let _ = tx.send((seq, r));
         });
+        seq
     };
+    let mut wanted = 0u64;
     if !p.skill.is_empty() {
-        load(p.skill.clone(), load_tx.clone(), shared.clone());
+        wanted = load(p.skill.clone());
     }
     tracing::info!(node = node.fully_qualified_name(), "policy_runner running");
 
@@ -213,19 +236,47 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 Ok(PolicyCommand::Stop) => {
                     tracing::info!("stop");
                     controller.stop();
+                    // Loads in flight are dropped; announced skills wait for a start.
+                    wanted = u64::MAX;
+                    follow = false;
                 }
                 Ok(PolicyCommand::Start(name)) => {
                     tracing::info!("loading skill {name}");
-                    load(name, load_tx.clone(), shared.clone());
+                    wanted = load(name);
+                    follow = p.follow_skill_ready;
                 }
                 Err(e) => tracing::error!("{e}"),
             }
         }
-        while let Ok(r) = load_rx.try_recv() {
+        if let Some(ready) = &ready {
+            while let Ok(Some((m, _))) = ready.take() {
+                if follow {
+                    tracing::info!(
+                        request = m.request_id,
+                        skill = m.skill_name,
+                        checkpoint = m.checkpoint,
+                        "new skill ready; switching to it"
+                    );
+                    wanted = load(m.checkpoint);
+                } else {
+                    tracing::info!(
+                        skill = m.skill_name,
+                        "new skill ready; not started (stopped by /policy_command)"
+                    );
+                }
+            }
+        }
+        while let Ok((seq, r)) = load_rx.try_recv() {
             match r {
-                Ok(policy) => {
+                Ok(policy) if seq == wanted => {
                     tracing::info!(skill = policy.name, "skill started");
                     controller.start(policy, now);
+                }
+                Ok(policy) => {
+                    tracing::info!(
+                        skill = policy.name,
+                        "skill loaded but superseded; not started"
+                    )
                 }
                 Err(e) => tracing::error!("cannot start skill: {e}"),
             }
@@ -234,13 +285,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         let t_obs = Instant::now();
         let tick = controller.tick(now, assembler.state(now));
         if let Some(t) = &tick.targets {
-            let stamp = msgs::builtin_interfaces::Time::now();
             targets_pub
-                .publish(joint_targets(&names, t, stamp))
+                .publish(trajectory_command(&names, t, period.as_secs_f64()))
                 .map_err(|e| RunnerError::Encode(format!("joint_targets: {e:?}")))?;
             if let Some(f) = &forward {
                 f.publish(std_msgs::Float64MultiArray {
-                    data: t.clone(),
+                    data: order.iter().map(|&k| t[k]).collect(),
                     ..Default::default()
                 })
                 .map_err(|e| RunnerError::Encode(format!("{}: {e:?}", p.command_topic)))?;

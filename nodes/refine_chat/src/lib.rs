@@ -23,6 +23,7 @@ pub mod intent;
 pub mod library;
 #[cfg(feature = "node")]
 pub mod node;
+pub mod pipeline;
 pub mod session;
 
 use serde::{Deserialize, Serialize};

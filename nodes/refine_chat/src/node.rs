@@ -1,21 +1,30 @@
-//! The `refine_chat` ROS 2 node (feature `node`): subscribes `command` (std_msgs/String),
-//! refines on a worker thread (the text encoder takes ~100 ms, an LLM seconds; the node
-//! keeps taking messages meanwhile) and publishes `motion_prompt` (std_msgs/String, for
-//! text_to_motion), `train_request` (wia_msgs/TrainRequest, warm-started from the
-//! closest skill's checkpoint) and `refine_status` (wia_msgs/RefineResult). The
-//! conversation (current prompt, turns) is kept in the conversation file shared with
-//! `wia refine`; the history is the skill library, re-read for every command. Empty
-//! commands are logged as errors and publish nothing.
+//! The `refine_chat` ROS 2 node (feature `node`) and the coordinator of the language →
+//! skill pipeline. Subscribes `command` (std_msgs/String), refines on a worker thread (the
+//! text encoder takes ~100 ms, an LLM seconds; the node keeps taking messages meanwhile),
+//! and for each new command (a repeat within `repeat_window_s` is not one) gives a request
+//! id that travels with it: `motion_prompt` (wia_msgs/MotionPrompt, for text_to_motion) →
+//! `human_motion` → the retarget node's `reference_ready` → `train_request`
+//! (wia_msgs/TrainRequest with the reference's path, warm-started from the closest skill's
+//! checkpoint), sent only when that request's reference is ready and no other request is
+//! training ([`crate::pipeline`] has the rules). `refine_status` (wia_msgs/RefineResult)
+//! reports each request's state; `train_progress` closes it. The conversation (current
+//! prompt, turns) is kept in the conversation file shared with `wia refine`; the history is
+//! the skill library, re-read for every command. Empty commands are logged as errors and
+//! publish nothing.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::mpsc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use msgs::std_msgs;
-use msgs::wia_msgs::{RefineResult, TrainRequest};
+use msgs::wia_msgs::{MotionPrompt, RefineResult, TrainRequest};
 use serde::{Deserialize, Serialize};
+use wia_runtime::node::Publisher;
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, params::Parameters, qos};
+use wia_runtime::{Node, RosArgs, params::Parameters, topics};
+
+use crate::pipeline::{Action, Pipeline, PipelineConfig, Status, status};
 
 use crate::chat::{ChatConfig, ChatRefiner};
 use crate::conversation::Conversation;
@@ -53,6 +62,13 @@ pub struct RefineChatParams {
     pub skills_dir: String,
     /// Locally trained skills ("" = `$WIA_LOCAL_SKILLS` or `~/.local/share/wia/skills`).
     pub local_skills_dir: String,
+    /// A command equal to the previous one within this many seconds of its last copy is
+    /// the same command (0: every copy is new).
+    pub repeat_window_s: f64,
+    /// Seconds to wait for a request's reference motion before it fails.
+    pub reference_timeout_s: f64,
+    /// Seconds to wait for the trainer's first answer to a train request before it fails.
+    pub trainer_ack_timeout_s: f64,
 }
 
 impl Default for RefineChatParams {
@@ -69,6 +85,9 @@ impl Default for RefineChatParams {
             text_encoder_dir: String::new(),
             skills_dir: String::new(),
             local_skills_dir: String::new(),
+            repeat_window_s: PipelineConfig::default().repeat_window_s,
+            reference_timeout_s: PipelineConfig::default().reference_timeout_s,
+            trainer_ack_timeout_s: PipelineConfig::default().trainer_ack_timeout_s,
         }
     }
 }
@@ -105,6 +124,20 @@ impl Parameters for RefineChatParams {
                 self.similarity_threshold
             ));
         }
+        if !(self.repeat_window_s.is_finite() && (0.0..=3600.0).contains(&self.repeat_window_s)) {
+            return Err(format!(
+                "repeat_window_s must be in [0, 3600], got {}",
+                self.repeat_window_s
+            ));
+        }
+        for (name, v) in [
+            ("reference_timeout_s", self.reference_timeout_s),
+            ("trainer_ack_timeout_s", self.trainer_ack_timeout_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} must be positive, got {v}"));
+            }
+        }
         Ok(())
     }
 }
@@ -116,6 +149,15 @@ impl RefineChatParams {
             crate::conversation::default_path()
         } else {
             PathBuf::from(&self.conversation)
+        }
+    }
+
+    /// The pipeline's timing rules.
+    pub fn pipeline_config(&self) -> PipelineConfig {
+        PipelineConfig {
+            repeat_window_s: self.repeat_window_s,
+            reference_timeout_s: self.reference_timeout_s,
+            trainer_ack_timeout_s: self.trainer_ack_timeout_s,
         }
     }
 
@@ -163,16 +205,20 @@ pub enum NodeError {
     Publish(&'static str, String),
 }
 
-/// The messages for an outcome: (motion_prompt, train_request, refine_status).
+fn header() -> std_msgs::Header {
+    std_msgs::Header {
+        stamp: msgs::builtin_interfaces::Time::now(),
+        frame_id: String::new(),
+    }
+}
+
+/// The messages for a refined request: (motion_prompt, train_request without its
+/// reference, refine_status `refined`).
 pub fn messages(
     o: &Outcome,
     request_id: &str,
     budget_steps: u64,
-) -> (std_msgs::String, TrainRequest, RefineResult) {
-    let header = std_msgs::Header {
-        stamp: msgs::builtin_interfaces::Time::now(),
-        frame_id: String::new(),
-    };
+) -> (MotionPrompt, TrainRequest, RefineResult) {
     let r = &o.refinement;
     let init = o
         .closest
@@ -180,11 +226,13 @@ pub fn messages(
         .map(|e| e.checkpoint.display().to_string())
         .unwrap_or_default();
     (
-        std_msgs::String {
-            data: r.prompt.clone(),
+        MotionPrompt {
+            header: header(),
+            request_id: request_id.to_string(),
+            prompt: r.prompt.clone(),
         },
         TrainRequest {
-            header: header.clone(),
+            header: header(),
             request_id: request_id.to_string(),
             skill_name: robot_model::reference::slug(&r.prompt),
             prompt: r.prompt.clone(),
@@ -193,7 +241,10 @@ pub fn messages(
             budget_steps,
         },
         RefineResult {
-            header,
+            header: header(),
+            request_id: request_id.to_string(),
+            status: status::REFINED.into(),
+            message: "motion prompt sent; waiting for its reference motion".into(),
             command: o.command.clone(),
             prompt: r.prompt.clone(),
             has_closest: r.closest_prompt_in_history.is_some(),
@@ -205,53 +256,156 @@ pub fn messages(
     )
 }
 
+/// The /refine_status message of a pipeline status.
+pub fn status_message(s: &Status) -> RefineResult {
+    RefineResult {
+        header: header(),
+        request_id: s.request_id.clone(),
+        status: s.status.into(),
+        message: s.message.clone(),
+        command: s.command.clone(),
+        prompt: s.prompt.clone(),
+        ..Default::default()
+    }
+}
+
+/// The node's publishers.
+struct Outputs {
+    prompts: Publisher<MotionPrompt>,
+    requests: Publisher<TrainRequest>,
+    status: Publisher<RefineResult>,
+}
+
+/// Carries out the pipeline's actions: refinement jobs to the worker, train requests and
+/// statuses to their topics.
+fn act(
+    actions: Vec<Action>,
+    out: &Outputs,
+    jobs: &mpsc::Sender<(String, String)>,
+    pending: &mut HashMap<String, TrainRequest>,
+) -> Result<(), NodeError> {
+    for a in actions {
+        match a {
+            Action::Refine {
+                request_id,
+                command,
+            } => {
+                tracing::info!(request = request_id, command, "command queued");
+                let _ = jobs.send((request_id, command));
+            }
+            Action::Train {
+                request_id,
+                reference_path,
+            } => {
+                let Some(mut t) = pending.remove(&request_id) else {
+                    tracing::error!(request = request_id, "no train request kept; skipped");
+                    continue;
+                };
+                t.header = header();
+                t.reference_path = reference_path;
+                tracing::info!(
+                    request = request_id,
+                    reference = t.reference_path,
+                    "train request sent"
+                );
+                out.requests
+                    .publish(t)
+                    .map_err(|e| NodeError::Publish("train_request", format!("{e:?}")))?;
+            }
+            Action::Status(s) => {
+                if s.status == status::FAILED {
+                    tracing::error!(request = s.request_id, "{}", s.message);
+                } else {
+                    tracing::info!(request = s.request_id, status = s.status, "{}", s.message);
+                }
+                if !matches!(s.status, status::QUEUED | status::TRAINING | status::REPEAT) {
+                    pending.remove(&s.request_id);
+                }
+                out.status
+                    .publish(status_message(&s))
+                    .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+type Refined = (String, Result<Outcome, String>);
+
+/// The refinement worker: (request id, command) in, (request id, outcome) out, in order, so
+/// each turn refines the conversation the previous one left.
+struct Worker {
+    jobs: mpsc::Sender<(String, String)>,
+    done: mpsc::Receiver<Refined>,
+    thread: std::thread::JoinHandle<()>,
+}
+
+impl Worker {
+    fn spawn(
+        mut refiner: Box<dyn Refiner + Send>,
+        conv_path: PathBuf,
+        roots: Vec<(PathBuf, &'static str)>,
+    ) -> Result<Worker, NodeError> {
+        let (jobs, job_rx) = mpsc::channel::<(String, String)>();
+        let (done_tx, done) = mpsc::channel::<Refined>();
+        let thread = std::thread::Builder::new()
+            .name("refine worker".into())
+            .spawn(move || {
+                for (id, command) in job_rx {
+                    let r = turn(refiner.as_mut(), &command, &conv_path, &roots, true)
+                        .map_err(|e| format!("{command:?}: {e}"));
+                    if done_tx.send((id, r)).is_err() {
+                        break;
+                    }
+                }
+            })
+            .map_err(|e| wia_runtime::RuntimeError::Dds(e.to_string()))?;
+        Ok(Worker { jobs, done, thread })
+    }
+}
+
 /// Runs the node until `shutdown`.
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, p): (Node, RefineChatParams) = Node::with_parameters("refine_chat", args)?;
-    let commands = node.subscription::<std_msgs::String>("command", qos::reliable())?;
-    let prompts = node.publisher::<std_msgs::String>("motion_prompt", qos::reliable())?;
-    let requests = node.publisher::<TrainRequest>("train_request", qos::reliable())?;
-    let status = node.publisher::<RefineResult>("refine_status", qos::reliable())?;
+    let commands = node.subscribe_to(&topics::COMMAND)?;
+    let references = node.subscribe_to(&topics::REFERENCE_READY)?;
+    let progress = node.subscribe_to(&topics::TRAIN_PROGRESS)?;
+    let out = Outputs {
+        prompts: node.publish_on(&topics::MOTION_PROMPT)?,
+        requests: node.publish_on(&topics::TRAIN_REQUEST)?,
+        status: node.publish_on(&topics::REFINE_STATUS)?,
+    };
     // Set up before serving so a missing encoder or a corrupt conversation is a start-up
     // error, not a silent node.
-    let mut refiner = p.refiner()?;
+    let refiner = p.refiner()?;
     let conv_path = p.conversation_path();
     Conversation::load(&conv_path)?;
-    let roots = p.skill_roots();
-    let (job_tx, job_rx) = mpsc::channel::<String>();
-    let (done_tx, done_rx) = mpsc::channel::<Result<Outcome, String>>();
-    let worker_path = conv_path.clone();
-    let worker = std::thread::Builder::new()
-        .name("refine worker".into())
-        .spawn(move || {
-            for command in job_rx {
-                let r = turn(refiner.as_mut(), &command, &worker_path, &roots, true)
-                    .map_err(|e| format!("{command:?}: {e}"));
-                if done_tx.send(r).is_err() {
-                    break;
-                }
-            }
-        })
-        .map_err(|e| wia_runtime::RuntimeError::Dds(e.to_string()))?;
+    let Worker {
+        jobs: job_tx,
+        done: done_rx,
+        thread: worker,
+    } = Worker::spawn(refiner, conv_path.clone(), p.skill_roots())?;
     tracing::info!(
         node = node.fully_qualified_name(),
         backend = p.backend,
         conversation = %conv_path.display(),
+        repeat_window_s = p.repeat_window_s,
         "refine_chat running"
     );
     let start_ms = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_millis())
         .unwrap_or(0);
-    let mut index = 0usize;
+    let mut pipeline = Pipeline::new(p.pipeline_config(), &format!("refine-{start_ms}"));
+    let mut pending: HashMap<String, TrainRequest> = HashMap::new();
+    let start = Instant::now();
     while !shutdown.is_requested() {
+        let now = start.elapsed().as_secs_f64();
+        let mut actions = Vec::new();
         loop {
             match commands.take() {
                 Ok(Some((msg, _))) => match check_command(&msg.data) {
-                    Ok(c) => {
-                        tracing::info!(command = c, "command queued");
-                        let _ = job_tx.send(c.to_string());
-                    }
+                    Ok(c) => actions.push(pipeline.command(c, now)),
                     Err(e) => tracing::error!("rejected command: {e}"),
                 },
                 Ok(None) => break,
@@ -261,32 +415,43 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                 }
             }
         }
-        while let Ok(done) = done_rx.try_recv() {
+        while let Ok(Some((r, _))) = references.take() {
+            let path = if r.reference_path.is_empty() {
+                Err(r.message.as_str())
+            } else {
+                Ok(r.reference_path.as_str())
+            };
+            actions.extend(pipeline.reference(&r.request_id, path, now));
+        }
+        while let Ok(Some((m, _))) = progress.take() {
+            actions.extend(pipeline.progress(&m.request_id, &m.state, &m.message, now));
+        }
+        while let Ok((id, done)) = done_rx.try_recv() {
             match done {
                 Ok(o) => {
-                    let id = format!("refine-{start_ms}-{index}");
-                    index += 1;
                     let (m, t, s) = messages(&o, &id, p.budget_steps as u64);
-                    prompts
+                    out.prompts
                         .publish(m)
                         .map_err(|e| NodeError::Publish("motion_prompt", format!("{e:?}")))?;
-                    requests
-                        .publish(t)
-                        .map_err(|e| NodeError::Publish("train_request", format!("{e:?}")))?;
-                    status
+                    out.status
                         .publish(s)
                         .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
                     tracing::info!(
+                        request = id,
                         command = o.command,
                         prompt = o.refinement.prompt,
                         closest = ?o.refinement.closest_prompt_in_history,
                         backend = o.refinement.backend,
                         "refined"
                     );
+                    pipeline.refined(&id, &o.refinement.prompt, now);
+                    pending.insert(id, t);
                 }
-                Err(e) => tracing::error!("refinement failed: {e}"),
+                Err(e) => actions.extend(pipeline.refine_failed(&id, &e)),
             }
         }
+        actions.extend(pipeline.tick(now));
+        act(actions, &out, &job_tx, &mut pending)?;
         shutdown.sleep(Duration::from_millis(10));
     }
     drop(job_tx);

@@ -1,15 +1,45 @@
 //! The refine_chat node over DDS, inside a private network namespace: a command on
-//! `command` yields `motion_prompt`, `train_request` (warm-started from the shipped
-//! raise-hand skill) and `refine_status`; an empty command publishes nothing; a second
-//! command refines the first through the conversation file. Needs the text encoder.
+//! `command` yields `motion_prompt` and `refine_status` with one request id; repeats are
+//! one request; the `train_request` (warm-started from the shipped raise-hand skill) goes
+//! out only once `reference_ready` names that request, with the reference's path; a second
+//! command refines the first through the conversation file and waits while the first
+//! trains; an empty command publishes nothing. Needs the text encoder.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use msgs::std_msgs;
-use msgs::wia_msgs::{RefineResult, TrainRequest};
+use msgs::wia_msgs::{MotionPrompt, ReferenceReady, RefineResult, TrainProgress, TrainRequest};
+use wia_runtime::node::Subscription;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, qos};
+
+/// What the peer received.
+#[derive(Debug, Default)]
+struct Got {
+    prompts: Vec<MotionPrompt>,
+    requests: Vec<TrainRequest>,
+    status: Vec<RefineResult>,
+}
+
+impl Got {
+    fn pump(
+        &mut self,
+        prompts: &Subscription<MotionPrompt>,
+        requests: &Subscription<TrainRequest>,
+        status: &Subscription<RefineResult>,
+    ) {
+        while let Ok(Some((m, _))) = prompts.take() {
+            self.prompts.push(m);
+        }
+        while let Ok(Some((m, _))) = requests.take() {
+            self.requests.push(m);
+        }
+        while let Ok(Some((m, _))) = status.take() {
+            self.status.push(m);
+        }
+    }
+}
 
 wia_runtime::dds_test!(
     fn command_in_prompt_and_train_request_out() {
@@ -42,6 +72,9 @@ wia_runtime::dds_test!(
             format!("local_skills_dir:={}", local.display()),
             "-p".into(),
             "budget_steps:=1234".into(),
+            // The peer plays the trainer and answers late on purpose.
+            "-p".into(),
+            "trainer_ack_timeout_s:=120".into(),
         ];
         let node = std::thread::spawn(move || {
             let (_, args) = RosArgs::split(args).unwrap();
@@ -49,7 +82,7 @@ wia_runtime::dds_test!(
         });
         let mut peer = Node::new("peer", &RosArgs::default()).unwrap();
         let prompts = peer
-            .subscription::<std_msgs::String>("motion_prompt", qos::reliable())
+            .subscription::<MotionPrompt>("motion_prompt", qos::reliable())
             .unwrap();
         let requests = peer
             .subscription::<TrainRequest>("train_request", qos::reliable())
@@ -60,62 +93,137 @@ wia_runtime::dds_test!(
         let commands = peer
             .publisher::<std_msgs::String>("command", qos::reliable())
             .unwrap();
-        let mut got_prompts: Vec<String> = Vec::new();
-        let mut got_requests: Vec<TrainRequest> = Vec::new();
-        let mut got_status: Vec<RefineResult> = Vec::new();
-        // Each command is re-sent until its status arrives (volatile QoS drops what
-        // precedes matching); repeating either command does not change its answer.
-        for command in ["wave to a friend", "slow down"] {
-            let deadline = Instant::now() + Duration::from_secs(60);
+        let references = peer
+            .publisher::<ReferenceReady>("reference_ready", qos::reliable())
+            .unwrap();
+        let progress = peer
+            .publisher::<TrainProgress>("train_progress", qos::reliable())
+            .unwrap();
+        let mut got = Got::default();
+        let deadline = Instant::now() + Duration::from_secs(90);
+        // Waits until `done(&got)`, calling `send` every `every` (volatile QoS drops what
+        // precedes matching, so stimuli are repeated until answered).
+        let wait = |got: &mut Got, every: f64, send: &dyn Fn(), done: &dyn Fn(&Got) -> bool| {
             let mut sent_at: Option<Instant> = None;
-            loop {
-                assert!(Instant::now() < deadline, "no answer to {command:?}");
+            while !done(got) {
+                assert!(Instant::now() < deadline, "timed out; got {got:#?}");
                 assert!(!node.is_finished(), "node stopped");
-                if sent_at.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
-                    commands
-                        .publish(std_msgs::String { data: "  ".into() })
-                        .unwrap();
-                    commands
-                        .publish(std_msgs::String {
-                            data: command.into(),
-                        })
-                        .unwrap();
+                if sent_at.is_none_or(|t| t.elapsed().as_secs_f64() > every) {
+                    send();
                     sent_at = Some(Instant::now());
                 }
-                while let Ok(Some((m, _))) = prompts.take() {
-                    got_prompts.push(m.data);
-                }
-                while let Ok(Some((m, _))) = requests.take() {
-                    got_requests.push(m);
-                }
-                while let Ok(Some((m, _))) = status.take() {
-                    got_status.push(m);
-                }
-                let done = got_status.iter().any(|s| s.command == command)
-                    && got_requests.iter().any(|r| {
-                        got_status
-                            .iter()
-                            .any(|s| s.command == command && s.prompt == r.prompt)
-                    })
-                    && got_status
-                        .last()
-                        .is_some_and(|s| got_prompts.contains(&s.prompt));
-                if done {
-                    break;
-                }
+                got.pump(&prompts, &requests, &status);
                 std::thread::sleep(Duration::from_millis(20));
             }
+        };
+        let say = |c: &str| {
+            commands
+                .publish(std_msgs::String { data: c.into() })
+                .unwrap()
+        };
+        let refined = |g: &Got, c: &str| {
+            g.status
+                .iter()
+                .find(|s| s.command == c && s.status == "refined")
+                .cloned()
+        };
+        // A command (an empty one first, which publishes nothing), re-sent until refined.
+        wait(
+            &mut got,
+            2.0,
+            &|| {
+                say("  ");
+                say("wave to a friend");
+            },
+            &|g| refined(g, "wave to a friend").is_some(),
+        );
+        let wave = refined(&got, "wave to a friend").unwrap();
+        // Three more copies at once: repeats of the same request, not new ones.
+        for _ in 0..3 {
+            say("wave to a friend");
         }
+        let repeats = |g: &Got| {
+            g.status
+                .iter()
+                .filter(|s| s.status == "repeat" && s.request_id == wave.request_id)
+                .count()
+        };
+        wait(&mut got, 1e9, &|| {}, &|g| repeats(g) >= 3);
+        // Its motion prompt carries its request id; no train request before the reference.
+        wait(&mut got, 1e9, &|| {}, &|g| {
+            g.prompts.iter().any(|p| p.request_id == wave.request_id)
+        });
+        std::thread::sleep(Duration::from_millis(500));
+        got.pump(&prompts, &requests, &status);
+        assert!(
+            got.requests.is_empty(),
+            "train request before the reference: {got:#?}"
+        );
+        // The reference for another id releases nothing; the right one releases the request.
+        let announce = |id: &str| {
+            references
+                .publish(ReferenceReady {
+                    request_id: id.into(),
+                    reference_path: format!("/refs/{id}.ref.json"),
+                    ..Default::default()
+                })
+                .unwrap()
+        };
+        announce("someone-else");
+        wait(&mut got, 1.0, &|| announce(&wave.request_id), &|g| {
+            !g.requests.is_empty()
+        });
+        // The next command refines the first through the conversation; its reference comes
+        // while the first trains, so it waits.
+        wait(&mut got, 2.0, &|| say("slow down"), &|g| {
+            refined(g, "slow down").is_some()
+        });
+        let slow = refined(&got, "slow down").unwrap();
+        assert_ne!(slow.request_id, wave.request_id);
+        wait(&mut got, 1.0, &|| announce(&slow.request_id), &|g| {
+            g.status
+                .iter()
+                .any(|s| s.request_id == slow.request_id && s.status == "queued")
+        });
+        // The trainer finishes the first: the second goes out.
+        let finish = || {
+            progress
+                .publish(TrainProgress {
+                    request_id: wave.request_id.clone(),
+                    state: "done".into(),
+                    message: "checkpoint c".into(),
+                    ..Default::default()
+                })
+                .unwrap()
+        };
+        wait(&mut got, 1.0, &finish, &|g| {
+            g.requests.iter().any(|r| r.request_id == slow.request_id)
+        });
+        wait(&mut got, 1e9, &|| {}, &|g| {
+            g.status
+                .iter()
+                .any(|s| s.request_id == wave.request_id && s.status == "done")
+        });
         shutdown.request();
         node.join().unwrap().expect("node ran");
-
+        let (got_status, got_requests) = (got.status.clone(), got.requests.clone());
+        let got_prompts: Vec<String> = got.prompts.iter().map(|p| p.prompt.clone()).collect();
+        // One request per command, however often it was sent.
+        for c in ["wave to a friend", "slow down"] {
+            let n = got_status
+                .iter()
+                .filter(|s| s.command == c && s.status == "refined")
+                .count();
+            assert_eq!(n, 1, "{c:?} refined {n} times");
+        }
+        assert_eq!(got_requests.len(), 2, "{got_requests:#?}");
         assert!(
             got_status.iter().all(|s| !s.command.trim().is_empty()),
             "empty command answered"
         );
         let wave = got_status
             .iter()
-            .find(|s| s.command == "wave to a friend")
+            .find(|s| s.command == "wave to a friend" && s.status == "refined")
             .unwrap();
         assert_eq!(
             wave.prompt,
@@ -146,13 +254,16 @@ wia_runtime::dds_test!(
         assert_eq!(req.init_checkpoint, wave.init_checkpoint);
         assert_eq!(req.budget_steps, 1234);
         assert_eq!(req.skill_name, "waves_to_a_friend_with_the_right_hand");
-        assert_eq!(req.reference_path, "");
-        assert!(!req.request_id.is_empty());
+        assert_eq!(req.request_id, wave.request_id);
+        assert_eq!(
+            req.reference_path,
+            format!("/refs/{}.ref.json", wave.request_id)
+        );
         assert!(got_prompts.contains(&wave.prompt));
 
         let slow = got_status
             .iter()
-            .find(|s| s.command == "slow down")
+            .find(|s| s.command == "slow down" && s.status == "refined")
             .unwrap();
         assert_eq!(
             slow.prompt,

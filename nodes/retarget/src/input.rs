@@ -99,6 +99,7 @@ pub fn motion_from_msg(msg: &HumanMotion) -> Result<Motion, RetargetError> {
 pub fn msg_from_motion(motion: &Motion, prompt: &str) -> HumanMotion {
     HumanMotion {
         header: Default::default(),
+        request_id: String::new(),
         prompt: prompt.to_string(),
         fps: motion.fps,
         frame_count: motion.frames.len() as u32,

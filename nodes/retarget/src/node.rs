@@ -4,8 +4,11 @@
 //! retargets it, writes `<output_dir>/<prompt slug>.ref.json` and publishes
 //! `reference_trajectory` (trajectory_msgs/JointTrajectory) and `reference_base_trajectory`
 //! (trajectory_msgs/MultiDOFJointTrajectory, joint `base`), both reliable and latched so a
-//! trainer that starts later still gets the last reference. Bad clips are logged with the
-//! reason and skipped; the node keeps running. Topic names are relative (namespaces work).
+//! trainer that starts later still gets the last reference. Then it announces the file on
+//! `reference_ready` (wia_msgs/ReferenceReady, with the clip's `request_id` and the file's
+//! absolute path), which is what refine_chat waits for before it sends the train request. A
+//! bad clip is logged with the reason and announced on `reference_ready` with an empty path
+//! and the reason; the node keeps running. Topic names are relative (namespaces work).
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -13,12 +16,12 @@ use std::time::Duration;
 
 use msgs::builtin_interfaces::Time;
 use msgs::trajectory_msgs::{JointTrajectory, MultiDOFJointTrajectory};
-use msgs::wia_msgs::HumanMotion;
+use msgs::wia_msgs::{HumanMotion, ReferenceReady};
 use robot_model::RobotModel;
 use robot_model::reference::Provenance;
 use serde::{Deserialize, Serialize};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, qos};
+use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
 use crate::error::RetargetError;
 use crate::input::motion_from_msg;
@@ -26,11 +29,11 @@ use crate::pipeline::{RetargetConfig, RetargetReport, Retargeter};
 use crate::ros::{base_trajectory, joint_trajectory};
 
 /// Input topic.
-pub const HUMAN_MOTION_TOPIC: &str = "human_motion";
+pub const HUMAN_MOTION_TOPIC: &str = topics::HUMAN_MOTION.name;
 /// Joint reference output topic.
-pub const REFERENCE_TOPIC: &str = "reference_trajectory";
+pub const REFERENCE_TOPIC: &str = topics::REFERENCE_TRAJECTORY.name;
 /// Base reference output topic.
-pub const BASE_TOPIC: &str = "reference_base_trajectory";
+pub const BASE_TOPIC: &str = topics::REFERENCE_BASE_TRAJECTORY.name;
 
 /// Parameters of the `retarget` node (`params/retarget.yaml`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -127,6 +130,10 @@ pub enum NodeError {
 /// What one clip produced.
 #[derive(Debug, Clone)]
 pub struct ClipOutput {
+    /// The request the clip belongs to.
+    pub request_id: String,
+    /// The clip's prompt.
+    pub prompt: String,
     /// The reference file written.
     pub path: PathBuf,
     /// The joint trajectory to publish.
@@ -162,17 +169,27 @@ pub fn handle_clip(
         robot_model::reference::slug(&msg.prompt)
     ));
     out.reference.save(&path)?;
+    let path = std::path::absolute(&path).unwrap_or(path);
     let stamp = if msg.header.stamp == Time::default() {
         Time::now()
     } else {
         msg.header.stamp
     };
     Ok(ClipOutput {
+        request_id: msg.request_id.clone(),
+        prompt: msg.prompt.clone(),
         joints: joint_trajectory(&out.reference, stamp),
         base: base_trajectory(&out.reference, stamp, world_frame),
         path,
         report: out.report,
     })
+}
+
+fn header() -> msgs::std_msgs::Header {
+    msgs::std_msgs::Header {
+        stamp: Time::now(),
+        frame_id: String::new(),
+    }
 }
 
 /// Runs the node until `shutdown` is requested.
@@ -184,31 +201,34 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         why: e.to_string(),
     })?;
     let retargeter = Retargeter::new(&RobotModel::digit(), params.config())?;
-    let sub = node.subscription::<HumanMotion>(HUMAN_MOTION_TOPIC, qos::reliable())?;
-    let joints_pub = node.publisher::<JointTrajectory>(REFERENCE_TOPIC, qos::latched())?;
-    let base_pub = node.publisher::<MultiDOFJointTrajectory>(BASE_TOPIC, qos::latched())?;
+    let sub = node.subscribe_to(&topics::HUMAN_MOTION)?;
+    let joints_pub = node.publish_on(&topics::REFERENCE_TRAJECTORY)?;
+    let base_pub = node.publish_on(&topics::REFERENCE_BASE_TRAJECTORY)?;
+    let ready_pub = node.publish_on(&topics::REFERENCE_READY)?;
     tracing::info!(node = node.fully_qualified_name(), output_dir = %output_dir.display(), "retarget ready");
 
     // Solving runs on its own thread so the subscription keeps draining while a long clip
     // is solved; clips queue in order.
     let (clip_tx, clip_rx) = mpsc::channel::<HumanMotion>();
-    let (out_tx, out_rx) = mpsc::channel::<ClipOutput>();
+    let (out_tx, out_rx) = mpsc::channel::<Result<ClipOutput, ReferenceReady>>();
     let world_frame = params.world_frame.clone();
     let worker_dir = output_dir.clone();
     let worker = std::thread::Builder::new()
         .name("retarget solver".into())
         .spawn(move || {
             for msg in clip_rx {
-                let prompt = msg.prompt.clone();
-                match handle_clip(&retargeter, &msg, &worker_dir, &world_frame) {
-                    Ok(out) => {
-                        if out_tx.send(out).is_err() {
-                            break;
-                        }
+                let r = handle_clip(&retargeter, &msg, &worker_dir, &world_frame).map_err(|e| {
+                    tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
+                    ReferenceReady {
+                        header: header(),
+                        request_id: msg.request_id.clone(),
+                        prompt: msg.prompt.clone(),
+                        message: format!("cannot retarget this human motion: {e}"),
+                        ..Default::default()
                     }
-                    Err(e) => {
-                        tracing::error!(prompt = %prompt, "cannot retarget this human motion: {e}")
-                    }
+                });
+                if out_tx.send(r).is_err() {
+                    break;
                 }
             }
         })
@@ -218,7 +238,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         loop {
             match sub.take() {
                 Ok(Some((msg, _))) => {
-                    tracing::info!(prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
+                    tracing::info!(request = %msg.request_id, prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
                     if clip_tx.send(msg).is_err() {
                         break;
                     }
@@ -232,7 +252,26 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             }
         }
         while let Ok(out) = out_rx.try_recv() {
+            let out = match out {
+                Ok(o) => o,
+                Err(failed) => {
+                    ready_pub.publish(failed).map_err(|e| NodeError::Publish {
+                        topic: topics::REFERENCE_READY.name.into(),
+                        why: format!("{e:?}"),
+                    })?;
+                    continue;
+                }
+            };
             let r = &out.report;
+            let ready = ReferenceReady {
+                header: header(),
+                request_id: out.request_id.clone(),
+                prompt: out.prompt.clone(),
+                reference_path: out.path.display().to_string(),
+                frames: r.frames as u32,
+                ee_error_mean_m: r.ee_error_mean_m,
+                message: String::new(),
+            };
             let log = format!(
                 "reference written to {} ({} frames, ee error mean {:.3} m / max {:.3} m, loop {:.1e} m, {:.0} frames/s)",
                 out.path.display(),
@@ -252,7 +291,11 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                 topic: BASE_TOPIC.into(),
                 why: format!("{e:?}"),
             })?;
-            tracing::info!("{log}");
+            ready_pub.publish(ready).map_err(|e| NodeError::Publish {
+                topic: topics::REFERENCE_READY.name.into(),
+                why: format!("{e:?}"),
+            })?;
+            tracing::info!(request = %out.request_id, "{log}");
         }
         shutdown.sleep(Duration::from_millis(10));
     }

@@ -1,11 +1,12 @@
 //! The retarget node over DDS (inside a private network namespace): a HumanMotion in,
-//! the JointTrajectory and the base trajectory out, and the reference file written.
+//! the JointTrajectory and the base trajectory out, the reference file written and announced
+//! on /reference_ready with the clip's request id (a bad clip announced with its reason).
 
 use std::time::{Duration, Instant};
 
 use human_motion::corpus::Skill;
 use msgs::trajectory_msgs::{JointTrajectory, MultiDOFJointTrajectory};
-use msgs::wia_msgs::HumanMotion;
+use msgs::wia_msgs::{HumanMotion, ReferenceReady};
 use retarget::input::msg_from_motion;
 use retarget::skill_motion;
 use wia_runtime::shutdown::Shutdown;
@@ -38,13 +39,21 @@ wia_runtime::dds_test!(
         let base = node
             .subscription::<MultiDOFJointTrajectory>("/reference_base_trajectory", qos::latched())
             .unwrap();
+        let ready = node
+            .subscription::<ReferenceReady>("/reference_ready", qos::reliable())
+            .unwrap();
         let mut bad = msg_from_motion(&skill_motion(Skill::Wave, 0), "broken");
         bad.joint_names[0] = "tail".into();
-        let good = msg_from_motion(&skill_motion(Skill::Wave, 0), "wave hello");
+        bad.request_id = "bad-1".into();
+        let mut good = msg_from_motion(&skill_motion(Skill::Wave, 0), "wave hello");
+        good.request_id = "good-1".into();
         let start = Instant::now();
         let (mut got_j, mut got_b) = (None, None);
+        let (mut ready_good, mut ready_bad) = (None::<ReferenceReady>, None::<ReferenceReady>);
         let mut last_pub = None::<Instant>;
-        while (got_j.is_none() || got_b.is_none()) && start.elapsed() < T {
+        while (got_j.is_none() || got_b.is_none() || ready_good.is_none() || ready_bad.is_none())
+            && start.elapsed() < T
+        {
             // Volatile samples before discovery are lost: send again until answered (each
             // resend is a new clip, so wait long enough for one to be solved).
             if last_pub.is_none_or(|t| t.elapsed() > Duration::from_secs(3)) {
@@ -57,6 +66,13 @@ wia_runtime::dds_test!(
             }
             if got_b.is_none() {
                 got_b = base.take().ok().flatten().map(|(m, _)| m);
+            }
+            while let Ok(Some((r, _))) = ready.take() {
+                match r.request_id.as_str() {
+                    "good-1" => ready_good = Some(r),
+                    "bad-1" => ready_bad = Some(r),
+                    other => panic!("reference_ready for unknown request {other}"),
+                }
             }
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -75,5 +91,15 @@ wia_runtime::dds_test!(
         assert_eq!(reference.prompt.as_deref(), Some("wave hello"));
         // The bad clip was refused without a file; the node kept running.
         assert!(!out_dir.join("broken.ref.json").exists());
+        let good = ready_good.expect("no /reference_ready for the good clip");
+        assert_eq!(
+            std::path::Path::new(&good.reference_path),
+            std::path::absolute(&file).unwrap()
+        );
+        assert_eq!(good.prompt, "wave hello");
+        assert_eq!(good.frames as usize, reference.frames.len());
+        let bad = ready_bad.expect("no /reference_ready for the bad clip");
+        assert!(bad.reference_path.is_empty());
+        assert!(bad.message.contains("tail"), "{}", bad.message);
     }
 );

@@ -8,6 +8,7 @@
 //! - [`shutdown`]: clean shutdown on SIGINT/SIGTERM;
 //! - [`raw`]: type-agnostic readers and writers of serialized messages (for tools);
 //! - [`topic`]: `wia topic list/echo/pub/hz`;
+//! - [`topics`]: the project's topics (name, type, QoS) in one table;
 //! - [`bag`]: MCAP bags exactly as rosbag2 writes them;
 //! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS.
 
@@ -21,6 +22,7 @@ pub mod raw;
 pub mod ros_args;
 pub mod shutdown;
 pub mod topic;
+pub mod topics;
 
 pub use node::{Node, RuntimeError};
 pub use ros_args::RosArgs;

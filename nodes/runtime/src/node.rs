@@ -189,6 +189,22 @@ impl Node {
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))
     }
 
+    /// A publisher on a topic of the project's table, with its QoS.
+    pub fn publish_on<M: Message>(
+        &mut self,
+        topic: &crate::topics::Topic<M>,
+    ) -> Result<Publisher<M>, RuntimeError> {
+        self.publisher(topic.name, topic.qos())
+    }
+
+    /// A subscription to a topic of the project's table, with its QoS.
+    pub fn subscribe_to<M: Message>(
+        &mut self,
+        topic: &crate::topics::Topic<M>,
+    ) -> Result<Subscription<M>, RuntimeError> {
+        self.subscription(topic.name, topic.qos())
+    }
+
     /// A subscription to `M` on `topic`.
     pub fn subscription<M: Message>(
         &mut self,

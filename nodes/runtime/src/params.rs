@@ -8,6 +8,10 @@ use serde::{Serialize, de::DeserializeOwned};
 use serde_yaml::{Mapping, Value};
 use std::path::Path;
 
+/// Parameters every ROS 2 node has, which a node's own parameter struct need not declare:
+/// accepted in files and on the command line; [`use_sim_time`] reads the one there is.
+pub const STANDARD: &[&str] = &["use_sim_time"];
+
 /// A parameter problem, found at start.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamError {
@@ -39,7 +43,30 @@ pub fn load<P: Parameters>(
         node: fq_name.to_string(),
         why,
     };
-    let mut merged = serde_yaml::to_value(P::default()).map_err(|e| invalid(e.to_string()))?;
+    let defaults = serde_yaml::to_value(P::default()).map_err(|e| invalid(e.to_string()))?;
+    let mut merged = overlay(defaults, node_name, fq_name, args)?;
+    if let Value::Mapping(m) = &mut merged {
+        for name in STANDARD {
+            m.remove(*name);
+        }
+    }
+    // serde_path_to_error names the offending parameter, which serde_yaml alone does not.
+    let params: P = serde_path_to_error::deserialize(merged).map_err(|e| {
+        let path = e.path().to_string();
+        invalid(format!("parameter '{path}': {}", e.into_inner()))
+    })?;
+    params.validate().map_err(invalid)?;
+    Ok(params)
+}
+
+/// `base` with each params file's section for this node, then the `-p` overrides, laid
+/// over it.
+fn overlay(
+    mut merged: Value,
+    node_name: &str,
+    fq_name: &str,
+    args: &RosArgs,
+) -> Result<Value, ParamError> {
     for path in &args.params_files {
         let section = file_section(path, node_name, fq_name)?;
         merge(&mut merged, section);
@@ -54,13 +81,20 @@ pub fn load<P: Parameters>(
         }
         merge(&mut merged, nested);
     }
-    // serde_path_to_error names the offending parameter, which serde_yaml alone does not.
-    let params: P = serde_path_to_error::deserialize(merged).map_err(|e| {
-        let path = e.path().to_string();
-        invalid(format!("parameter '{path}': {}", e.into_inner()))
-    })?;
-    params.validate().map_err(invalid)?;
-    Ok(params)
+    Ok(merged)
+}
+
+/// ROS's standard `use_sim_time` for this node (files, then `-p`; default false).
+pub fn use_sim_time(node_name: &str, fq_name: &str, args: &RosArgs) -> Result<bool, ParamError> {
+    let v = overlay(Value::Mapping(Mapping::new()), node_name, fq_name, args)?;
+    match v.get("use_sim_time") {
+        None => Ok(false),
+        Some(Value::Bool(b)) => Ok(*b),
+        Some(other) => Err(ParamError::Invalid {
+            node: fq_name.to_string(),
+            why: format!("parameter 'use_sim_time': expected a boolean, got {other:?}"),
+        }),
+    }
 }
 
 fn file_section(path: &Path, node_name: &str, fq_name: &str) -> Result<Value, ParamError> {
@@ -279,5 +313,27 @@ mod tests {
         let (a, _file) = args("", Some("digit_sim: {no_params: 1}"));
         let r = load::<SimParams>("digit_sim", "/digit_sim", &a);
         assert!(matches!(r, Err(ParamError::Format { .. })), "{r:?}");
+    }
+
+    #[test]
+    fn use_sim_time_is_accepted_everywhere_and_read_apart() {
+        let file = "digit_sim:\n  ros__parameters:\n    use_sim_time: true\n    rate_hz: 100.0\n";
+        let (a, _f) = args("", Some(file));
+        let p: SimParams = load("digit_sim", "/digit_sim", &a).unwrap();
+        assert_eq!(p.rate_hz, 100.0);
+        assert!(use_sim_time("digit_sim", "/digit_sim", &a).unwrap());
+        let (a, _) = args("-p use_sim_time:=false", None);
+        load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap();
+        assert!(!use_sim_time("digit_sim", "/digit_sim", &a).unwrap());
+        let (a, _) = args("-p use_sim_time:=sometimes", None);
+        let e = use_sim_time("digit_sim", "/digit_sim", &a).unwrap_err();
+        assert!(e.to_string().contains("use_sim_time"), "{e}");
+        // A key the node does not know in a file is an error naming it.
+        let (a, _f) = args(
+            "",
+            Some("digit_sim:\n  ros__parameters:\n    rate_hx: 1.0\n"),
+        );
+        let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err();
+        assert!(e.to_string().contains("rate_hx"), "{e}");
     }
 }

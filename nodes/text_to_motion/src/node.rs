@@ -1,7 +1,8 @@
 //! The `text_to_motion` ROS 2 node (feature `node`): subscribes `motion_prompt`
-//! (std_msgs/String), generates on a worker thread (so the node keeps taking messages
-//! while a motion is generated), publishes `human_motion` (wia_msgs/HumanMotion) and
-//! writes each motion as `.npy` (float32 (frames, 22, 3), z up) in `output_dir`.
+//! (wia_msgs/MotionPrompt), generates on a worker thread (so the node keeps taking messages
+//! while a motion is generated), publishes `human_motion` (wia_msgs/HumanMotion, with the
+//! prompt's `request_id`; a prompt without one gets `t2m-<n>`) and writes each motion as
+//! `.npy` (float32 (frames, 22, 3), z up) in `output_dir`.
 //! Empty or whitespace prompts are rejected with an error; prompts longer than
 //! `max_prompt_tokens` are truncated with a warning.
 
@@ -17,7 +18,7 @@ use msgs::std_msgs;
 use msgs::wia_msgs::HumanMotion;
 use serde::{Deserialize, Serialize};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, params::Parameters, qos};
+use wia_runtime::{Node, RosArgs, params::Parameters, topics};
 
 use crate::model::{GenerateOptions, T2m, default_model_dir};
 
@@ -105,13 +106,14 @@ pub fn check_prompt(prompt: &str) -> Result<&str, crate::Error> {
     }
 }
 
-/// The message for a motion.
-pub fn to_message(prompt: &str, motion: &Motion) -> HumanMotion {
+/// The message for a motion of request `request_id`.
+pub fn to_message(request_id: &str, prompt: &str, motion: &Motion) -> HumanMotion {
     HumanMotion {
         header: std_msgs::Header {
             stamp: msgs::builtin_interfaces::Time::now(),
             frame_id: "world".into(),
         },
+        request_id: request_id.into(),
         prompt: prompt.into(),
         fps: motion.fps,
         frame_count: motion.num_frames() as u32,
@@ -131,18 +133,20 @@ pub fn to_message(prompt: &str, motion: &Motion) -> HumanMotion {
 }
 
 struct Job {
+    request_id: String,
     prompt: String,
     seed: u64,
     index: usize,
 }
 
-type Done = Result<(String, Motion, PathBuf, f64), String>;
+/// A generated motion: (prompt, motion, file, milliseconds), or why not.
+type Generated = Result<(String, Motion, PathBuf, f64), String>;
 
 /// Runs the node until `shutdown`.
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, p): (Node, TextToMotionParams) = Node::with_parameters("text_to_motion", args)?;
-    let prompts = node.subscription::<std_msgs::String>("motion_prompt", qos::reliable())?;
-    let out = node.publisher::<HumanMotion>("human_motion", qos::reliable())?;
+    let prompts = node.subscribe_to(&topics::MOTION_PROMPT)?;
+    let out = node.publish_on(&topics::HUMAN_MOTION)?;
     let model_dir = if p.model_dir.is_empty() {
         default_model_dir()
     } else {
@@ -157,14 +161,15 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let t2m = T2m::load(&model_dir, &text_dir, &Device::flex())?;
     let out_dir = PathBuf::from(&p.output_dir);
     let (job_tx, job_rx) = mpsc::channel::<Job>();
-    let (done_tx, done_rx) = mpsc::channel::<Done>();
+    let (done_tx, done_rx) = mpsc::channel::<(String, Generated)>();
     let params = p.clone();
     let worker = std::thread::Builder::new()
         .name("t2m worker".into())
         .spawn(move || {
             for job in job_rx {
+                let id = job.request_id.clone();
                 let r = generate(&t2m, &params, &out_dir, job);
-                if done_tx.send(r).is_err() {
+                if done_tx.send((id, r)).is_err() {
                     break;
                 }
             }
@@ -175,10 +180,15 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     while !shutdown.is_requested() {
         loop {
             match prompts.take() {
-                Ok(Some((msg, _))) => match check_prompt(&msg.data) {
+                Ok(Some((msg, _))) => match check_prompt(&msg.prompt) {
                     Ok(prompt) => {
-                        tracing::info!(prompt, "prompt queued");
+                        let request_id = match msg.request_id.trim() {
+                            "" => format!("t2m-{index}"),
+                            id => id.to_string(),
+                        };
+                        tracing::info!(request = request_id, prompt, "prompt queued");
                         let _ = job_tx.send(Job {
+                            request_id,
                             prompt: prompt.to_string(),
                             seed: p.seed as u64 + index as u64,
                             index,
@@ -194,14 +204,14 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                 }
             }
         }
-        while let Ok(done) = done_rx.try_recv() {
+        while let Ok((request_id, done)) = done_rx.try_recv() {
             match done {
                 Ok((prompt, motion, path, ms)) => {
-                    out.publish(to_message(&prompt, &motion))
+                    out.publish(to_message(&request_id, &prompt, &motion))
                         .map_err(|e| NodeError::Publish("human_motion", format!("{e:?}")))?;
-                    tracing::info!(prompt, frames = motion.num_frames(), ms, file = %path.display(), "motion published");
+                    tracing::info!(request = request_id, prompt, frames = motion.num_frames(), ms, file = %path.display(), "motion published");
                 }
-                Err(e) => tracing::error!("generation failed: {e}"),
+                Err(e) => tracing::error!(request = request_id, "generation failed: {e}"),
             }
         }
         shutdown.sleep(Duration::from_millis(10));
@@ -211,7 +221,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     Ok(())
 }
 
-fn generate(t2m: &T2m, p: &TextToMotionParams, out_dir: &std::path::Path, job: Job) -> Done {
+fn generate(t2m: &T2m, p: &TextToMotionParams, out_dir: &std::path::Path, job: Job) -> Generated {
     let max = p.max_prompt_tokens as usize;
     let (prompt, cut) = t2m
         .text

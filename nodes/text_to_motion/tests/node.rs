@@ -5,8 +5,7 @@
 
 use std::time::{Duration, Instant};
 
-use msgs::std_msgs;
-use msgs::wia_msgs::HumanMotion;
+use msgs::wia_msgs::{HumanMotion, MotionPrompt};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, qos};
 
@@ -33,7 +32,7 @@ wia_runtime::dds_test!(
             .subscription::<HumanMotion>("human_motion", qos::reliable())
             .unwrap();
         let prompts = peer
-            .publisher::<std_msgs::String>("motion_prompt", qos::reliable())
+            .publisher::<MotionPrompt>("motion_prompt", qos::reliable())
             .unwrap();
         let deadline = Instant::now() + Duration::from_secs(60);
         let mut got: Option<HumanMotion> = None;
@@ -46,11 +45,17 @@ wia_runtime::dds_test!(
             // prompt first, which the node must reject without publishing.
             if sent_at.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
                 prompts
-                    .publish(std_msgs::String { data: "   ".into() })
+                    .publish(MotionPrompt {
+                        request_id: "blank".into(),
+                        prompt: "   ".into(),
+                        ..Default::default()
+                    })
                     .unwrap();
                 prompts
-                    .publish(std_msgs::String {
-                        data: "a person waves with the right hand".into(),
+                    .publish(MotionPrompt {
+                        request_id: "req-7".into(),
+                        prompt: "a person waves with the right hand".into(),
+                        ..Default::default()
                     })
                     .unwrap();
                 sent_at = Some(Instant::now());
@@ -65,6 +70,10 @@ wia_runtime::dds_test!(
         result.expect("node ran");
         let m = got.expect("no human_motion received");
         assert_eq!(m.prompt, "a person waves with the right hand");
+        assert_eq!(
+            m.request_id, "req-7",
+            "the request id travels with the motion"
+        );
         assert_eq!(m.joint_names.len(), 22);
         assert_eq!(m.frame_count, 40, "2 s at 20 fps");
         assert_eq!(m.positions.len(), 40 * 22);

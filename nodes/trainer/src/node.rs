@@ -27,19 +27,19 @@ use msgs::wia_msgs::{SkillReady, TrainProgress, TrainRequest};
 use serde::{Deserialize, Serialize};
 use wia_runtime::node::Publisher;
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, qos};
+use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
 use crate::reference::PreparedReference;
 use crate::runner::{IterationMetrics, TrainConfig, Trainer};
 
 /// Request topic.
-pub const REQUEST_TOPIC: &str = "train_request";
+pub const REQUEST_TOPIC: &str = topics::TRAIN_REQUEST.name;
 /// Cancel topic.
-pub const CANCEL_TOPIC: &str = "train_cancel";
+pub const CANCEL_TOPIC: &str = topics::TRAIN_CANCEL.name;
 /// Progress topic.
-pub const PROGRESS_TOPIC: &str = "train_progress";
+pub const PROGRESS_TOPIC: &str = topics::TRAIN_PROGRESS.name;
 /// Skill-ready topic.
-pub const READY_TOPIC: &str = "skill_ready";
+pub const READY_TOPIC: &str = topics::SKILL_READY.name;
 
 /// Progress states (`TrainProgress::state`).
 pub mod state {
@@ -302,10 +302,10 @@ fn progress(job: &Job, state: &str, steps: u64, message: impl Into<String>) -> T
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, p) = Node::with_parameters::<TrainerParams>("trainer", args)?;
     let skills_dir = p.skills_root();
-    let requests = node.subscription::<TrainRequest>(REQUEST_TOPIC, qos::reliable())?;
-    let cancels = node.subscription::<std_msgs::String>(CANCEL_TOPIC, qos::reliable())?;
-    let progress_pub = node.publisher::<TrainProgress>(PROGRESS_TOPIC, qos::reliable())?;
-    let ready_pub = node.publisher::<SkillReady>(READY_TOPIC, qos::latched())?;
+    let requests = node.subscribe_to(&topics::TRAIN_REQUEST)?;
+    let cancels = node.subscribe_to(&topics::TRAIN_CANCEL)?;
+    let progress_pub = node.publish_on(&topics::TRAIN_PROGRESS)?;
+    let ready_pub = node.publish_on(&topics::SKILL_READY)?;
 
     let (job_tx, job_rx) = mpsc::channel::<Job>();
     let (ev_tx, ev_rx) = mpsc::channel::<Event>();

@@ -67,6 +67,9 @@ pub struct LearnArgs {
     pub json: bool,
 }
 
+/// The request id of the one request `wia learn` records in its session bag.
+const LEARN_REQUEST_ID: &str = "learn-0";
+
 /// Records what the pipeline's nodes would publish, on their topics.
 struct Session {
     bag: BagWriter,
@@ -83,7 +86,7 @@ impl Session {
             ),
             (
                 "/motion_prompt",
-                msgs::std_msgs::String::TYPE_NAME,
+                msgs::wia_msgs::MotionPrompt::TYPE_NAME,
                 qos::reliable(),
             ),
             ("/refine_status", RefineResult::TYPE_NAME, qos::reliable()),
@@ -235,14 +238,19 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     )?;
     bag.write(
         "/motion_prompt",
-        &msgs::std_msgs::String {
-            data: r.prompt.clone(),
+        &msgs::wia_msgs::MotionPrompt {
+            header: header(),
+            request_id: LEARN_REQUEST_ID.into(),
+            prompt: r.prompt.clone(),
         },
     )?;
     bag.write(
         "/refine_status",
         &RefineResult {
             header: header(),
+            request_id: LEARN_REQUEST_ID.into(),
+            status: refine_chat::pipeline::status::REFINED.into(),
+            message: String::new(),
             command: a.command.clone(),
             prompt: r.prompt.clone(),
             has_closest: r.closest_prompt_in_history.is_some(),
@@ -272,7 +280,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     motion.save_npy(&out.join("human_motion.npy"))?;
     bag.write(
         "/human_motion",
-        &text_to_motion::node::to_message(&r.prompt, &motion),
+        &text_to_motion::node::to_message(LEARN_REQUEST_ID, &r.prompt, &motion),
     )?;
     pb.println(format!(
         "human motion: {} frames ({:.1} s) from {motion_source}",
@@ -355,7 +363,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
             "/train_progress",
             &TrainProgress {
                 header: header(),
-                request_id: name.clone(),
+                request_id: LEARN_REQUEST_ID.into(),
                 skill_name: name.clone(),
                 state: "running".into(),
                 steps: m.steps,
@@ -411,7 +419,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         "/skill_ready",
         &SkillReady {
             header: header(),
-            request_id: name.clone(),
+            request_id: LEARN_REQUEST_ID.into(),
             skill_name: name.clone(),
             prompt: r.prompt.clone(),
             checkpoint: skill_dir
