@@ -9,5 +9,7 @@ policy_runner:
     blend_s: 0.25             # smooth blend into a new skill (and back from a hold); 0.5 made the wave fall
     max_step_rad: 0.2         # largest change of a motor target per period (0.2 rad in 20 ms ≈ 10 rad/s, about the slowest motor limit, 9–20 rad/s)
     command_topic: ""         # e.g. forward_position_controller/commands (std_msgs/Float64MultiArray)
+    command_joint_order: []   # that array's joint order (the controller's joints); [] = the motor order of /joint_targets
     status_rate_hz: 2.0       # /diagnostics (diagnostic_msgs/DiagnosticArray)
     max_seconds: 0.0          # 0: run until shut down
+    follow_skill_ready: false # start each skill the trainer announces on /skill_ready (wia launch turns it on)

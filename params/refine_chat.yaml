@@ -14,3 +14,6 @@ refine_chat:
     text_encoder_dir: ""       # "" = $WIA_TEXT_ENCODER_DIR or ~/.cache/wia/all-MiniLM-L6-v2
     skills_dir: ""             # "" = $WIA_SKILLS or ./skills
     local_skills_dir: ""       # "" = $WIA_LOCAL_SKILLS or ~/.local/share/wia/skills
+    repeat_window_s: 3.0       # the same command again within this many seconds of its last copy is one command (0: off)
+    reference_timeout_s: 60.0  # a request whose reference motion has not arrived by then fails
+    trainer_ack_timeout_s: 10.0 # a train request the trainer has not answered by then fails
