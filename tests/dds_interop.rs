@@ -631,3 +631,100 @@ dds_test!(
         );
     }
 );
+
+/// Starts digit_sim and policy_runner in this process with `extra` ROS arguments each;
+/// returns their shutdown and threads.
+fn sim_and_runner(
+    extra: &[&str],
+) -> (
+    wia_runtime::shutdown::Shutdown,
+    Vec<std::thread::JoinHandle<()>>,
+) {
+    let shutdown = wia_runtime::shutdown::Shutdown::manual();
+    let root = end_to_end::repo_root();
+    let mut threads = Vec::new();
+    for name in ["digit_sim", "policy_runner"] {
+        let params = root.join(format!("params/{name}.yaml"));
+        let mut line = vec![
+            name.to_string(),
+            "--ros-args".into(),
+            "--params-file".into(),
+            params.display().to_string(),
+        ];
+        line.extend(extra.iter().map(|s| s.to_string()));
+        let (_, args) = RosArgs::split(line).unwrap();
+        let s = shutdown.clone();
+        threads.push(std::thread::spawn(move || match name {
+            "digit_sim" => digit_sim::node::run(&args, &s).unwrap(),
+            _ => {
+                policy_runner::node::run(&args, &s).unwrap();
+            }
+        }));
+    }
+    (shutdown, threads)
+}
+
+/// The first stamps of /clock, /joint_states and /diagnostics (seconds).
+fn first_stamps() -> (f64, f64, f64) {
+    use wia_runtime::topics;
+    let mut peer = Node::new("stamp_observer", &RosArgs::default()).unwrap();
+    let clock = peer.subscribe_to(&topics::CLOCK).unwrap();
+    let states = peer
+        .subscription::<msgs::sensor_msgs::JointState>("joint_states", qos::sensor_data())
+        .unwrap();
+    let diagnostics = peer
+        .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
+        .unwrap();
+    let s = |t: msgs::builtin_interfaces::Time| t.as_nanos() as f64 * 1e-9;
+    let (mut c, mut j, mut d) = (None, None, None);
+    let start = Instant::now();
+    while (c.is_none() || j.is_none() || d.is_none()) && start.elapsed() < T {
+        if let Ok(Some((m, _))) = clock.take() {
+            c.get_or_insert(s(m.clock));
+        }
+        if let Ok(Some((m, _))) = states.take() {
+            j.get_or_insert(s(m.header.stamp));
+        }
+        if let Ok(Some((m, _))) = diagnostics.take() {
+            // The runner's first status may precede the first /clock it hears.
+            if m.header.stamp.as_nanos() > 0 {
+                d.get_or_insert(s(m.header.stamp));
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    (
+        c.expect("no /clock"),
+        j.expect("no /joint_states"),
+        d.expect("no stamped /diagnostics"),
+    )
+}
+
+dds_test!(
+    fn use_sim_time_stamps_with_the_simulated_clock_and_wall_time_otherwise() {
+        let wall = msgs::builtin_interfaces::Time::now().as_nanos() as f64 * 1e-9;
+        // Simulated time: digit_sim publishes /clock from 0 and stamps with it; the runner,
+        // also with use_sim_time, stamps /diagnostics with the /clock it hears.
+        let (shutdown, threads) = sim_and_runner(&["-p", "use_sim_time:=true"]);
+        let (c, j, d) = first_stamps();
+        shutdown.request();
+        threads.into_iter().for_each(|t| t.join().unwrap());
+        assert!(c < 60.0, "/clock at {c} s is not simulated time");
+        assert!(j < 60.0, "/joint_states stamped {j} s with use_sim_time");
+        assert!(d < 60.0, "/diagnostics stamped {d} s with use_sim_time");
+        // Wall time without it (the simulator still publishes /clock).
+        let (shutdown, threads) = sim_and_runner(&[]);
+        let (c, j, d) = first_stamps();
+        shutdown.request();
+        threads.into_iter().for_each(|t| t.join().unwrap());
+        assert!(c < 60.0, "/clock at {c} s");
+        assert!(
+            (j - wall).abs() < 120.0,
+            "/joint_states stamped {j}, wall {wall}"
+        );
+        assert!(
+            (d - wall).abs() < 120.0,
+            "/diagnostics stamped {d}, wall {wall}"
+        );
+    }
+);

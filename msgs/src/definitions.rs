@@ -48,6 +48,7 @@ pub const ALL: &[(&str, &str)] = &[
     standard!("sensor_msgs", "Imu"),
     standard!("nav_msgs", "Odometry"),
     standard!("tf2_msgs", "TFMessage"),
+    standard!("rosgraph_msgs", "Clock"),
     standard!("diagnostic_msgs", "KeyValue"),
     standard!("diagnostic_msgs", "DiagnosticStatus"),
     standard!("diagnostic_msgs", "DiagnosticArray"),

@@ -112,6 +112,7 @@ fn every_struct_matches_its_definition() {
         sensor_msgs::Imu,
         nav_msgs::Odometry,
         tf2_msgs::TFMessage,
+        rosgraph_msgs::Clock,
         diagnostic_msgs::KeyValue,
         diagnostic_msgs::DiagnosticStatus,
         diagnostic_msgs::DiagnosticArray,

@@ -109,6 +109,9 @@ impl Every {
     }
 }
 
+/// Rate of `/clock` in simulated time (a control period's resolution at 50 Hz is plenty).
+const CLOCK_RATE_HZ: f64 = 250.0;
+
 /// Runs the node until `shutdown` (or `max_sim_seconds`).
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, p): (Node, DigitSimParams) = Node::with_parameters("digit_sim", args)?;
@@ -132,11 +135,17 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let imu = node.publish_on(&topics::IMU)?;
     let tf = node.publish_on(&topics::TF)?;
     let description = node.publish_on(&topics::ROBOT_DESCRIPTION)?;
+    // The simulator owns time: `/clock` carries the simulated time (as Gazebo publishes it)
+    // for nodes run with use_sim_time; digit_sim's own stamps are simulated time with
+    // use_sim_time and wall time without.
+    let clock_pub = node.publish_on(&topics::CLOCK)?;
+    let sim_stamps = node.clock().is_simulated();
     description
         .publish(std_msgs::String { data: urdf })
         .map_err(|e| NodeError::Publish("robot_description", format!("{e:?}")))?;
     tracing::info!(node = node.fully_qualified_name(), "digit_sim running");
 
+    let mut clock_every = Every::new(CLOCK_RATE_HZ);
     let (mut js_every, mut odom_every, mut imu_every) = (
         Every::new(p.joint_state_rate_hz),
         Every::new(p.odom_rate_hz),
@@ -161,8 +170,19 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         }
         driver.step()?;
         let t = driver.time_s();
-        let stamp = driver.stamp();
+        let stamp = if sim_stamps {
+            driver.stamp()
+        } else {
+            msgs::builtin_interfaces::Time::now()
+        };
         let fail = |what: &'static str| move |e: String| NodeError::Publish(what, e);
+        if clock_every.due(t) {
+            clock_pub
+                .publish(msgs::rosgraph_msgs::Clock {
+                    clock: driver.stamp(),
+                })
+                .map_err(|e| fail("clock")(format!("{e:?}")))?;
+        }
         if js_every.due(t) {
             joint_states
                 .publish(driver.joint_state(stamp))

@@ -169,6 +169,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         Some(node.publisher::<std_msgs::Float64MultiArray>(&p.command_topic, qos::reliable())?)
     };
     let status_pub = node.publisher::<DiagnosticArray>(topics::DIAGNOSTICS, qos::reliable())?;
+    let clock = node.clock();
     let ready = if p.follow_skill_ready {
         Some(node.subscribe_to(&table::SKILL_READY)?)
     } else {
@@ -301,7 +302,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         if stats.periods % status_every == 1 || status_every == 1 {
             let status = DiagnosticArray {
                 header: msgs::std_msgs::Header {
-                    stamp: msgs::builtin_interfaces::Time::now(),
+                    stamp: clock.now(),
                     frame_id: String::new(),
                 },
                 status: vec![controller.status(assembler.age_s(now))],

@@ -17,9 +17,11 @@ use std::path::PathBuf;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use msgs::builtin_interfaces::Time;
 use msgs::std_msgs;
 use msgs::wia_msgs::{MotionPrompt, RefineResult, TrainRequest};
 use serde::{Deserialize, Serialize};
+use wia_runtime::clock::Clock;
 use wia_runtime::node::Publisher;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, params::Parameters, topics};
@@ -205,19 +207,20 @@ pub enum NodeError {
     Publish(&'static str, String),
 }
 
-fn header() -> std_msgs::Header {
+fn header(stamp: Time) -> std_msgs::Header {
     std_msgs::Header {
-        stamp: msgs::builtin_interfaces::Time::now(),
+        stamp,
         frame_id: String::new(),
     }
 }
 
-/// The messages for a refined request: (motion_prompt, train_request without its
-/// reference, refine_status `refined`).
+/// The messages for a refined request, stamped `stamp`: (motion_prompt, train_request
+/// without its reference, refine_status `refined`).
 pub fn messages(
     o: &Outcome,
     request_id: &str,
     budget_steps: u64,
+    stamp: Time,
 ) -> (MotionPrompt, TrainRequest, RefineResult) {
     let r = &o.refinement;
     let init = o
@@ -227,12 +230,12 @@ pub fn messages(
         .unwrap_or_default();
     (
         MotionPrompt {
-            header: header(),
+            header: header(stamp),
             request_id: request_id.to_string(),
             prompt: r.prompt.clone(),
         },
         TrainRequest {
-            header: header(),
+            header: header(stamp),
             request_id: request_id.to_string(),
             skill_name: robot_model::reference::slug(&r.prompt),
             prompt: r.prompt.clone(),
@@ -241,7 +244,7 @@ pub fn messages(
             budget_steps,
         },
         RefineResult {
-            header: header(),
+            header: header(stamp),
             request_id: request_id.to_string(),
             status: status::REFINED.into(),
             message: "motion prompt sent; waiting for its reference motion".into(),
@@ -256,10 +259,10 @@ pub fn messages(
     )
 }
 
-/// The /refine_status message of a pipeline status.
-pub fn status_message(s: &Status) -> RefineResult {
+/// The /refine_status message of a pipeline status, stamped `stamp`.
+pub fn status_message(s: &Status, stamp: Time) -> RefineResult {
     RefineResult {
-        header: header(),
+        header: header(stamp),
         request_id: s.request_id.clone(),
         status: s.status.into(),
         message: s.message.clone(),
@@ -274,6 +277,7 @@ struct Outputs {
     prompts: Publisher<MotionPrompt>,
     requests: Publisher<TrainRequest>,
     status: Publisher<RefineResult>,
+    clock: Clock,
 }
 
 /// Carries out the pipeline's actions: refinement jobs to the worker, train requests and
@@ -301,7 +305,7 @@ fn act(
                     tracing::error!(request = request_id, "no train request kept; skipped");
                     continue;
                 };
-                t.header = header();
+                t.header = header(out.clock.now());
                 t.reference_path = reference_path;
                 tracing::info!(
                     request = request_id,
@@ -322,7 +326,7 @@ fn act(
                     pending.remove(&s.request_id);
                 }
                 out.status
-                    .publish(status_message(&s))
+                    .publish(status_message(&s, out.clock.now()))
                     .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
             }
         }
@@ -374,6 +378,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         prompts: node.publish_on(&topics::MOTION_PROMPT)?,
         requests: node.publish_on(&topics::TRAIN_REQUEST)?,
         status: node.publish_on(&topics::REFINE_STATUS)?,
+        clock: node.clock(),
     };
     // Set up before serving so a missing encoder or a corrupt conversation is a start-up
     // error, not a silent node.
@@ -429,7 +434,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         while let Ok((id, done)) = done_rx.try_recv() {
             match done {
                 Ok(o) => {
-                    let (m, t, s) = messages(&o, &id, p.budget_steps as u64);
+                    let (m, t, s) = messages(&o, &id, p.budget_steps as u64, out.clock.now());
                     out.prompts
                         .publish(m)
                         .map_err(|e| NodeError::Publish("motion_prompt", format!("{e:?}")))?;

@@ -145,12 +145,14 @@ pub struct ClipOutput {
 }
 
 /// Handles one `/human_motion` message: checks it, retargets, writes the reference file
-/// into `output_dir` and builds the two messages. Errors name what is wrong with the clip.
+/// into `output_dir` and builds the two messages (stamped as the clip, or `now` when the
+/// clip has no stamp). Errors name what is wrong with the clip.
 pub fn handle_clip(
     r: &Retargeter,
     msg: &HumanMotion,
     output_dir: &Path,
     world_frame: &str,
+    now: Time,
 ) -> Result<ClipOutput, RetargetError> {
     let motion = motion_from_msg(msg)?;
     let provenance = Provenance {
@@ -171,7 +173,7 @@ pub fn handle_clip(
     out.reference.save(&path)?;
     let path = std::path::absolute(&path).unwrap_or(path);
     let stamp = if msg.header.stamp == Time::default() {
-        Time::now()
+        now
     } else {
         msg.header.stamp
     };
@@ -185,9 +187,9 @@ pub fn handle_clip(
     })
 }
 
-fn header() -> msgs::std_msgs::Header {
+fn header(stamp: Time) -> msgs::std_msgs::Header {
     msgs::std_msgs::Header {
-        stamp: Time::now(),
+        stamp,
         frame_id: String::new(),
     }
 }
@@ -205,6 +207,8 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let joints_pub = node.publish_on(&topics::REFERENCE_TRAJECTORY)?;
     let base_pub = node.publish_on(&topics::REFERENCE_BASE_TRAJECTORY)?;
     let ready_pub = node.publish_on(&topics::REFERENCE_READY)?;
+    let clock = node.clock();
+    let worker_clock = clock.clone();
     tracing::info!(node = node.fully_qualified_name(), output_dir = %output_dir.display(), "retarget ready");
 
     // Solving runs on its own thread so the subscription keeps draining while a long clip
@@ -217,10 +221,10 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         .name("retarget solver".into())
         .spawn(move || {
             for msg in clip_rx {
-                let r = handle_clip(&retargeter, &msg, &worker_dir, &world_frame).map_err(|e| {
+                let r = handle_clip(&retargeter, &msg, &worker_dir, &world_frame, worker_clock.now()).map_err(|e| {
                     tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
                     ReferenceReady {
-                        header: header(),
+                        header: header(worker_clock.now()),
                         request_id: msg.request_id.clone(),
                         prompt: msg.prompt.clone(),
                         message: format!("cannot retarget this human motion: {e}"),
@@ -264,7 +268,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             };
             let r = &out.report;
             let ready = ReferenceReady {
-                header: header(),
+                header: header(clock.now()),
                 request_id: out.request_id.clone(),
                 prompt: out.prompt.clone(),
                 reference_path: out.path.display().to_string(),

@@ -4,6 +4,7 @@
 //!   --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to`);
 //! - [`params`]: typed node parameters with defaults, files, overrides and validation;
 //! - [`node`]: a node (name, namespace, `ROS_DOMAIN_ID`, topics, remapping, spinner);
+//! - [`clock`]: wall or simulated time (`use_sim_time`, `/clock`) for message stamps;
 //! - [`qos`]: the QoS presets the project uses;
 //! - [`shutdown`]: clean shutdown on SIGINT/SIGTERM;
 //! - [`raw`]: type-agnostic readers and writers of serialized messages (for tools);
@@ -13,6 +14,7 @@
 //! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS.
 
 pub mod bag;
+pub mod clock;
 pub mod logging;
 pub mod netns;
 pub mod node;

@@ -58,6 +58,7 @@ pub struct Node {
     context: Context,
     args: RosArgs,
     fq_name: String,
+    clock: crate::clock::Clock,
 }
 
 impl Drop for Node {
@@ -131,18 +132,33 @@ impl Node {
             .map_err(|e| RuntimeError::Dds(e.to_string()))?;
         let fq_name = fully_qualified(&namespace, &name);
         tracing::debug!(node = %fq_name, domain = context.domain_id(), "node started");
-        Ok(Node {
+        let mut node = Node {
             context,
             inner: Some(inner),
             spinner: Some(spinner),
             args: args.clone(),
             fq_name,
-        })
+            clock: crate::clock::Clock::wall(),
+        };
+        if params::use_sim_time(&name, &node.fq_name, args)? {
+            let clock = node.subscribe_to(&crate::topics::CLOCK)?;
+            node.clock = crate::clock::Clock::simulated(clock);
+            // ros2-client's own time (parameter events) follows too.
+            let _ = node
+                .inner()
+                .set_parameter("use_sim_time", ros2_client::ParameterValue::Boolean(true));
+        }
+        Ok(node)
     }
 
     /// The node's fully qualified name, e.g. `/robot1/digit_sim`.
     pub fn fully_qualified_name(&self) -> &str {
         &self.fq_name
+    }
+
+    /// The node's time source (simulated with `use_sim_time`), for message stamps.
+    pub fn clock(&self) -> crate::clock::Clock {
+        self.clock.clone()
     }
 
     /// The absolute name of a topic: relative names live in the node's namespace.

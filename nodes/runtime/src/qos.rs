@@ -21,6 +21,15 @@ pub fn latched() -> QosProfile {
         .history(History::KeepLast { depth: 1 })
 }
 
+/// `/clock`, as rosgraph publishes it: best effort, keep the last 1 (only the newest time
+/// matters); readers of any reliability match.
+pub fn clock() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(Reliability::BestEffort)
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 1 })
+}
+
 /// High-rate state (`/joint_states`, `/imu`): best effort, keep the last 5; a late sample is
 /// worth less than the next one.
 pub fn sensor_data() -> QosProfile {

@@ -38,7 +38,11 @@ impl<M> Topic<M> {
 
     /// The absolute name in the root namespace (`/joint_states`), as bags record it.
     pub fn absolute(&self) -> String {
-        format!("/{}", self.name)
+        if self.name.starts_with('/') {
+            self.name.to_string()
+        } else {
+            format!("/{}", self.name)
+        }
     }
 }
 
@@ -85,6 +89,8 @@ pub const JOINT_STATES: Topic<sensor_msgs::JointState> = Topic::new("joint_state
 pub const ODOM: Topic<nav_msgs::Odometry> = Topic::new("odom", qos::reliable);
 /// IMU (high rate, best effort).
 pub const IMU: Topic<sensor_msgs::Imu> = Topic::new("imu", qos::sensor_data);
+/// Simulated time, published by digit_sim; nodes with `use_sim_time` stamp with it.
+pub const CLOCK: Topic<msgs::rosgraph_msgs::Clock> = Topic::new("/clock", qos::clock);
 /// Transforms of every link.
 pub const TF: Topic<tf2_msgs::TFMessage> = Topic::new("tf", qos::reliable);
 /// The URDF (latched, as robot_state_publisher does).
@@ -106,6 +112,7 @@ mod tests {
     #[test]
     fn absolute_names_are_rooted_and_types_are_ros_names() {
         assert_eq!(JOINT_STATES.absolute(), "/joint_states");
+        assert_eq!(CLOCK.absolute(), "/clock");
         assert_eq!(JOINT_STATES.type_name(), "sensor_msgs/msg/JointState");
         assert_eq!(MOTION_PROMPT.type_name(), "wia_msgs/msg/MotionPrompt");
     }

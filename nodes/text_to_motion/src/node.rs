@@ -106,11 +106,16 @@ pub fn check_prompt(prompt: &str) -> Result<&str, crate::Error> {
     }
 }
 
-/// The message for a motion of request `request_id`.
-pub fn to_message(request_id: &str, prompt: &str, motion: &Motion) -> HumanMotion {
+/// The message for a motion of request `request_id`, stamped `stamp`.
+pub fn to_message(
+    request_id: &str,
+    prompt: &str,
+    motion: &Motion,
+    stamp: msgs::builtin_interfaces::Time,
+) -> HumanMotion {
     HumanMotion {
         header: std_msgs::Header {
-            stamp: msgs::builtin_interfaces::Time::now(),
+            stamp,
             frame_id: "world".into(),
         },
         request_id: request_id.into(),
@@ -147,6 +152,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, p): (Node, TextToMotionParams) = Node::with_parameters("text_to_motion", args)?;
     let prompts = node.subscribe_to(&topics::MOTION_PROMPT)?;
     let out = node.publish_on(&topics::HUMAN_MOTION)?;
+    let clock = node.clock();
     let model_dir = if p.model_dir.is_empty() {
         default_model_dir()
     } else {
@@ -207,7 +213,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         while let Ok((request_id, done)) = done_rx.try_recv() {
             match done {
                 Ok((prompt, motion, path, ms)) => {
-                    out.publish(to_message(&request_id, &prompt, &motion))
+                    out.publish(to_message(&request_id, &prompt, &motion, clock.now()))
                         .map_err(|e| NodeError::Publish("human_motion", format!("{e:?}")))?;
                     tracing::info!(request = request_id, prompt, frames = motion.num_frames(), ms, file = %path.display(), "motion published");
                 }

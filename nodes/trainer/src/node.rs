@@ -267,6 +267,8 @@ struct Job {
     init_checkpoint: String,
     budget_steps: u64,
     cancel: Arc<AtomicBool>,
+    /// Stamps of the job's messages.
+    clock: wia_runtime::clock::Clock,
 }
 
 /// What the worker reports (published by the message thread, in order).
@@ -275,16 +277,13 @@ enum Event {
     Ready(SkillReady),
 }
 
-fn header() -> std_msgs::Header {
-    std_msgs::Header {
-        stamp: msgs::builtin_interfaces::Time::now(),
-        frame_id: String::new(),
-    }
+fn header(job: &Job) -> std_msgs::Header {
+    job.clock.header("")
 }
 
 fn progress(job: &Job, state: &str, steps: u64, message: impl Into<String>) -> TrainProgress {
     TrainProgress {
-        header: header(),
+        header: header(job),
         request_id: job.request_id.clone(),
         skill_name: job.skill_name.clone(),
         state: state.into(),
@@ -306,6 +305,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let cancels = node.subscribe_to(&topics::TRAIN_CANCEL)?;
     let progress_pub = node.publish_on(&topics::TRAIN_PROGRESS)?;
     let ready_pub = node.publish_on(&topics::SKILL_READY)?;
+    let clock = node.clock();
 
     let (job_tx, job_rx) = mpsc::channel::<Job>();
     let (ev_tx, ev_rx) = mpsc::channel::<Event>();
@@ -365,7 +365,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             match requests.take() {
                 Ok(Some((msg, _))) => {
                     counter += 1;
-                    let Some(job) = accept(msg, &p, counter, &mut seen) else {
+                    let Some(job) = accept(msg, &p, counter, &mut seen, &clock) else {
                         continue;
                     };
                     if let Err(why) = check_skill_name(&job.skill_name) {
@@ -507,6 +507,7 @@ fn accept(
     p: &TrainerParams,
     counter: u64,
     seen: &mut HashSet<String>,
+    clock: &wia_runtime::clock::Clock,
 ) -> Option<Job> {
     let request_id = if msg.request_id.trim().is_empty() {
         format!("request_{counter}")
@@ -534,6 +535,7 @@ fn accept(
             msg.budget_steps
         },
         cancel: Arc::new(AtomicBool::new(false)),
+        clock: clock.clone(),
     })
 }
 
@@ -715,7 +717,7 @@ fn execute(
         .and_then(|l| l.manifest.prompt)
         .unwrap_or_else(|| job.prompt.clone());
     send(Event::Ready(SkillReady {
-        header: header(),
+        header: header(job),
         request_id: job.request_id.clone(),
         skill_name: job.skill_name.clone(),
         prompt,

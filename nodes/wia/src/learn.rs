@@ -280,7 +280,12 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     motion.save_npy(&out.join("human_motion.npy"))?;
     bag.write(
         "/human_motion",
-        &text_to_motion::node::to_message(LEARN_REQUEST_ID, &r.prompt, &motion),
+        &text_to_motion::node::to_message(
+            LEARN_REQUEST_ID,
+            &r.prompt,
+            &motion,
+            msgs::builtin_interfaces::Time::now(),
+        ),
     )?;
     pb.println(format!(
         "human motion: {} frames ({:.1} s) from {motion_source}",
