@@ -306,6 +306,62 @@ dds_test!(
 );
 
 dds_test!(
+    fn default_qos_cyclone_subscribers_receive_joint_states() {
+        // rclpy's `create_subscription(JointState, 'joint_states', cb, 10)`: reliable,
+        // volatile, keep last 10 — it matches only a reliable writer, as ros2_control's
+        // joint_state_broadcaster is. A best-effort reader matches as well.
+        let shutdown = wia_runtime::shutdown::Shutdown::manual();
+        let sim_shutdown = shutdown.clone();
+        let params = end_to_end::repo_root().join("params/digit_sim.yaml");
+        let (_, args) = RosArgs::split(
+            [
+                "digit_sim",
+                "--ros-args",
+                "--params-file",
+                params.to_str().unwrap(),
+                "-p",
+                "max_sim_seconds:=60.0",
+            ]
+            .map(String::from),
+        )
+        .unwrap();
+        let sim = std::thread::spawn(move || digit_sim::node::run(&args, &sim_shutdown));
+        let mut reliable = end_to_end::cyclone_listen(
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            20,
+            &["--depth", "10", "--timeout", "40"],
+        );
+        let mut best_effort = end_to_end::cyclone_listen(
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            20,
+            &["--best-effort", "--timeout", "40"],
+        );
+        for (what, p) in [
+            ("reliable", &mut reliable),
+            ("best effort", &mut best_effort),
+        ] {
+            p.wait_json(T, "ready");
+            let m = p
+                .poll_json(T, "message")
+                .unwrap_or_else(|| panic!("the {what} reader got no /joint_states"));
+            let names: Vec<String> = serde_json::from_value(m["name"].clone()).unwrap();
+            assert_eq!(names.len(), 30, "{what}: {names:?}");
+        }
+        let (ok, lines) = reliable.finish(T);
+        assert!(ok, "the reliable reader did not get 20 messages: {lines:?}");
+        let (ok, lines) = best_effort.finish(T);
+        assert!(
+            ok,
+            "the best-effort reader did not get 20 messages: {lines:?}"
+        );
+        shutdown.request();
+        sim.join().unwrap().unwrap();
+    }
+);
+
+dds_test!(
     fn wia_topic_list_and_hz_see_a_cyclone_publisher() {
         let _publisher = end_to_end::cyclone_publish(
             "/command",
@@ -535,7 +591,7 @@ dds_test!(
         let node = std::thread::spawn(move || refine_chat::node::run(&args, &node_shutdown));
         let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
         let prompts = peer
-            .subscription::<std_msgs::String>("motion_prompt", qos::reliable())
+            .subscription::<msgs::wia_msgs::MotionPrompt>("motion_prompt", qos::reliable())
             .unwrap();
         let status = peer
             .subscription::<msgs::wia_msgs::RefineResult>("refine_status", qos::reliable())
@@ -552,9 +608,11 @@ dds_test!(
         let (mut prompt, mut result) = (None, None);
         while start.elapsed() < T && (prompt.is_none() || result.is_none()) {
             if let Ok(Some((m, _))) = prompts.take() {
-                prompt = Some(m.data);
+                prompt = Some(m.prompt);
             }
-            if let Ok(Some((m, _))) = status.take() {
+            if let Ok(Some((m, _))) = status.take()
+                && m.status == "refined"
+            {
                 result = Some(m);
             }
             std::thread::sleep(Duration::from_millis(20));
@@ -570,6 +628,103 @@ dds_test!(
             result.init_checkpoint.contains("raise_right_hand")
                 || result.init_checkpoint.contains("wave"),
             "{result:?}"
+        );
+    }
+);
+
+/// Starts digit_sim and policy_runner in this process with `extra` ROS arguments each;
+/// returns their shutdown and threads.
+fn sim_and_runner(
+    extra: &[&str],
+) -> (
+    wia_runtime::shutdown::Shutdown,
+    Vec<std::thread::JoinHandle<()>>,
+) {
+    let shutdown = wia_runtime::shutdown::Shutdown::manual();
+    let root = end_to_end::repo_root();
+    let mut threads = Vec::new();
+    for name in ["digit_sim", "policy_runner"] {
+        let params = root.join(format!("params/{name}.yaml"));
+        let mut line = vec![
+            name.to_string(),
+            "--ros-args".into(),
+            "--params-file".into(),
+            params.display().to_string(),
+        ];
+        line.extend(extra.iter().map(|s| s.to_string()));
+        let (_, args) = RosArgs::split(line).unwrap();
+        let s = shutdown.clone();
+        threads.push(std::thread::spawn(move || match name {
+            "digit_sim" => digit_sim::node::run(&args, &s).unwrap(),
+            _ => {
+                policy_runner::node::run(&args, &s).unwrap();
+            }
+        }));
+    }
+    (shutdown, threads)
+}
+
+/// The first stamps of /clock, /joint_states and /diagnostics (seconds).
+fn first_stamps() -> (f64, f64, f64) {
+    use wia_runtime::topics;
+    let mut peer = Node::new("stamp_observer", &RosArgs::default()).unwrap();
+    let clock = peer.subscribe_to(&topics::CLOCK).unwrap();
+    let states = peer
+        .subscription::<msgs::sensor_msgs::JointState>("joint_states", qos::sensor_data())
+        .unwrap();
+    let diagnostics = peer
+        .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
+        .unwrap();
+    let s = |t: msgs::builtin_interfaces::Time| t.as_nanos() as f64 * 1e-9;
+    let (mut c, mut j, mut d) = (None, None, None);
+    let start = Instant::now();
+    while (c.is_none() || j.is_none() || d.is_none()) && start.elapsed() < T {
+        if let Ok(Some((m, _))) = clock.take() {
+            c.get_or_insert(s(m.clock));
+        }
+        if let Ok(Some((m, _))) = states.take() {
+            j.get_or_insert(s(m.header.stamp));
+        }
+        if let Ok(Some((m, _))) = diagnostics.take() {
+            // The runner's first status may precede the first /clock it hears.
+            if m.header.stamp.as_nanos() > 0 {
+                d.get_or_insert(s(m.header.stamp));
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    (
+        c.expect("no /clock"),
+        j.expect("no /joint_states"),
+        d.expect("no stamped /diagnostics"),
+    )
+}
+
+dds_test!(
+    fn use_sim_time_stamps_with_the_simulated_clock_and_wall_time_otherwise() {
+        let wall = msgs::builtin_interfaces::Time::now().as_nanos() as f64 * 1e-9;
+        // Simulated time: digit_sim publishes /clock from 0 and stamps with it; the runner,
+        // also with use_sim_time, stamps /diagnostics with the /clock it hears.
+        let (shutdown, threads) = sim_and_runner(&["-p", "use_sim_time:=true"]);
+        let (c, j, d) = first_stamps();
+        shutdown.request();
+        threads.into_iter().for_each(|t| t.join().unwrap());
+        assert!(c < 60.0, "/clock at {c} s is not simulated time");
+        assert!(j < 60.0, "/joint_states stamped {j} s with use_sim_time");
+        assert!(d < 60.0, "/diagnostics stamped {d} s with use_sim_time");
+        // Wall time without it (the simulator still publishes /clock).
+        let (shutdown, threads) = sim_and_runner(&[]);
+        let (c, j, d) = first_stamps();
+        shutdown.request();
+        threads.into_iter().for_each(|t| t.join().unwrap());
+        assert!(c < 60.0, "/clock at {c} s");
+        assert!(
+            (j - wall).abs() < 120.0,
+            "/joint_states stamped {j}, wall {wall}"
+        );
+        assert!(
+            (d - wall).abs() < 120.0,
+            "/diagnostics stamped {d}, wall {wall}"
         );
     }
 );

@@ -48,6 +48,7 @@ pub const ALL: &[(&str, &str)] = &[
     standard!("sensor_msgs", "Imu"),
     standard!("nav_msgs", "Odometry"),
     standard!("tf2_msgs", "TFMessage"),
+    standard!("rosgraph_msgs", "Clock"),
     standard!("diagnostic_msgs", "KeyValue"),
     standard!("diagnostic_msgs", "DiagnosticStatus"),
     standard!("diagnostic_msgs", "DiagnosticArray"),
@@ -56,6 +57,8 @@ pub const ALL: &[(&str, &str)] = &[
     ours!("TrainProgress"),
     ours!("SkillReady"),
     ours!("RefineResult"),
+    ours!("MotionPrompt"),
+    ours!("ReferenceReady"),
 ];
 
 /// The definition text of a type given as `pkg/msg/Type` or `pkg/Type`.

@@ -112,6 +112,7 @@ fn every_struct_matches_its_definition() {
         sensor_msgs::Imu,
         nav_msgs::Odometry,
         tf2_msgs::TFMessage,
+        rosgraph_msgs::Clock,
         diagnostic_msgs::KeyValue,
         diagnostic_msgs::DiagnosticStatus,
         diagnostic_msgs::DiagnosticArray,
@@ -120,6 +121,8 @@ fn every_struct_matches_its_definition() {
         wia_msgs::TrainProgress,
         wia_msgs::SkillReady,
         wia_msgs::RefineResult,
+        wia_msgs::MotionPrompt,
+        wia_msgs::ReferenceReady,
     );
     // Every definition has a struct, and every struct a definition.
     let mut defined: Vec<&str> = definitions::ALL.iter().map(|(n, _)| *n).collect();

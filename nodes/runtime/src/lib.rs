@@ -4,14 +4,17 @@
 //!   --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to`);
 //! - [`params`]: typed node parameters with defaults, files, overrides and validation;
 //! - [`node`]: a node (name, namespace, `ROS_DOMAIN_ID`, topics, remapping, spinner);
+//! - [`clock`]: wall or simulated time (`use_sim_time`, `/clock`) for message stamps;
 //! - [`qos`]: the QoS presets the project uses;
 //! - [`shutdown`]: clean shutdown on SIGINT/SIGTERM;
 //! - [`raw`]: type-agnostic readers and writers of serialized messages (for tools);
 //! - [`topic`]: `wia topic list/echo/pub/hz`;
+//! - [`topics`]: the project's topics (name, type, QoS) in one table;
 //! - [`bag`]: MCAP bags exactly as rosbag2 writes them;
 //! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS.
 
 pub mod bag;
+pub mod clock;
 pub mod logging;
 pub mod netns;
 pub mod node;
@@ -21,6 +24,7 @@ pub mod raw;
 pub mod ros_args;
 pub mod shutdown;
 pub mod topic;
+pub mod topics;
 
 pub use node::{Node, RuntimeError};
 pub use ros_args::RosArgs;
