@@ -79,6 +79,10 @@ impl Default for PolicyRunnerParams {
 }
 
 impl Parameters for PolicyRunnerParams {
+    fn dynamic() -> &'static [&'static str] {
+        &["follow_skill_ready"]
+    }
+
     fn validate(&self) -> std::result::Result<(), String> {
         for (name, v) in [
             ("control_rate_hz", self.control_rate_hz),
@@ -170,11 +174,9 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     };
     let status_pub = node.publisher::<DiagnosticArray>(topics::DIAGNOSTICS, qos::reliable())?;
     let clock = node.clock();
-    let ready = if p.follow_skill_ready {
-        Some(node.subscribe_to(&table::SKILL_READY)?)
-    } else {
-        None
-    };
+    let ready = node.subscribe_to(&table::SKILL_READY)?;
+    let live = node.live_parameters::<PolicyRunnerParams>();
+    let (mut following, mut version) = (p.follow_skill_ready, 0);
     // A `stop` on /policy_command pauses following until the next start.
     let mut follow = p.follow_skill_ready;
 
@@ -244,27 +246,33 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 Ok(PolicyCommand::Start(name)) => {
                     tracing::info!("loading skill {name}");
                     wanted = load(name);
-                    follow = p.follow_skill_ready;
+                    follow = following;
                 }
                 Err(e) => tracing::error!("{e}"),
             }
         }
-        if let Some(ready) = &ready {
-            while let Ok(Some((m, _))) = ready.take() {
-                if follow {
-                    tracing::info!(
-                        request = m.request_id,
-                        skill = m.skill_name,
-                        checkpoint = m.checkpoint,
-                        "new skill ready; switching to it"
-                    );
-                    wanted = load(m.checkpoint);
-                } else {
-                    tracing::info!(
-                        skill = m.skill_name,
-                        "new skill ready; not started (stopped by /policy_command)"
-                    );
-                }
+        if let Some(l) = live.as_ref().filter(|l| l.version() != version) {
+            version = l.version();
+            following = l.get().follow_skill_ready;
+            follow = following;
+        }
+        while let Ok(Some((m, _))) = ready.take() {
+            if !following {
+                continue;
+            }
+            if follow {
+                tracing::info!(
+                    request = m.request_id,
+                    skill = m.skill_name,
+                    checkpoint = m.checkpoint,
+                    "new skill ready; switching to it"
+                );
+                wanted = load(m.checkpoint);
+            } else {
+                tracing::info!(
+                    skill = m.skill_name,
+                    "new skill ready; not started (stopped by /policy_command)"
+                );
             }
         }
         while let Ok((seq, r)) = load_rx.try_recv() {

@@ -95,6 +95,15 @@ impl Default for RefineChatParams {
 }
 
 impl Parameters for RefineChatParams {
+    fn dynamic() -> &'static [&'static str] {
+        &[
+            "budget_steps",
+            "repeat_window_s",
+            "reference_timeout_s",
+            "trainer_ack_timeout_s",
+        ]
+    }
+
     fn validate(&self) -> Result<(), String> {
         if !matches!(self.backend.as_str(), "embedded" | "openai") {
             return Err(format!(
@@ -403,9 +412,15 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         .unwrap_or(0);
     let mut pipeline = Pipeline::new(p.pipeline_config(), &format!("refine-{start_ms}"));
     let mut pending: HashMap<String, TrainRequest> = HashMap::new();
+    let live = node.live_parameters::<RefineChatParams>();
+    let (mut p, mut version) = (p, 0);
     let start = Instant::now();
     while !shutdown.is_requested() {
         let now = start.elapsed().as_secs_f64();
+        if let Some(l) = live.as_ref().filter(|l| l.version() != version) {
+            (p, version) = (l.get(), l.version());
+            pipeline.set_config(p.pipeline_config());
+        }
         let mut actions = Vec::new();
         loop {
             match commands.take() {

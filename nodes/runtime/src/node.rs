@@ -59,6 +59,7 @@ pub struct Node {
     args: RosArgs,
     fq_name: String,
     clock: crate::clock::Clock,
+    live: Option<Box<dyn std::any::Any + Send + Sync>>,
 }
 
 impl Drop for Node {
@@ -88,11 +89,33 @@ impl Node {
         let (name, namespace) = Self::name_and_namespace(default_name, args);
         let fq = fully_qualified(&namespace, &name);
         let p: P = params::load(&name, &fq, args)?;
+        let live = params::Live::new(p.clone());
         let mut options = NodeOptions::new();
         for (pname, value) in params::flatten(&p) {
             options = options.declare_parameter(&pname, value);
         }
-        Ok((Self::with_options(default_name, args, options)?, p))
+        // `ros2 param set`: refused for what cannot change while running, checked as at
+        // start for what can, then applied to the live values the node polls.
+        let (check, apply) = (live.clone(), live.clone());
+        options = options
+            .parameter_validator(Box::new(move |n, v| check.check(n, v).map(|_| ())))
+            .parameter_set_action(Box::new(move |n, v| {
+                apply.set(n, v)?;
+                tracing::info!(parameter = n, value = ?v, "parameter set");
+                Ok(())
+            }));
+        let mut node = Self::with_options(default_name, args, options)?;
+        node.live = Some(Box::new(live));
+        Ok((node, p))
+    }
+
+    /// The node's live parameters (those [`Node::with_parameters`] loaded as `P`), which
+    /// `ros2 param set` changes.
+    pub fn live_parameters<P: Parameters>(&self) -> Option<params::Live<P>> {
+        self.live
+            .as_ref()
+            .and_then(|l| l.downcast_ref::<params::Live<P>>())
+            .cloned()
     }
 
     fn name_and_namespace(default_name: &str, args: &RosArgs) -> (String, String) {
@@ -139,6 +162,7 @@ impl Node {
             args: args.clone(),
             fq_name,
             clock: crate::clock::Clock::wall(),
+            live: None,
         };
         if params::use_sim_time(&name, &node.fq_name, args)? {
             let clock = node.subscribe_to(&crate::topics::CLOCK)?;
@@ -275,4 +299,65 @@ mod tests {
             "/a/b/odom"
         );
     }
+
+    #[derive(Debug, Clone, serde::Serialize, serde::Deserialize, PartialEq)]
+    #[serde(deny_unknown_fields, default)]
+    struct RunnerParams {
+        max_step: f64,
+        rate_hz: f64,
+    }
+
+    impl Default for RunnerParams {
+        fn default() -> Self {
+            RunnerParams {
+                max_step: 0.2,
+                rate_hz: 50.0,
+            }
+        }
+    }
+
+    impl Parameters for RunnerParams {
+        fn validate(&self) -> Result<(), String> {
+            if self.max_step > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("max_step must be positive, got {}", self.max_step))
+            }
+        }
+        fn dynamic() -> &'static [&'static str] {
+            &["max_step"]
+        }
+    }
+
+    crate::dds_test!(
+        fn setting_a_parameter_is_refused_or_checked_and_applied() {
+            // What the node's set_parameters service (`ros2 param set`) runs.
+            use ros2_client::ParameterValue as V;
+            let (mut node, p) =
+                Node::with_parameters::<RunnerParams>("param_node", &RosArgs::default()).unwrap();
+            assert_eq!(p, RunnerParams::default());
+            let live = node.live_parameters::<RunnerParams>().unwrap();
+            let e = node
+                .inner()
+                .set_parameter("rate_hz", V::Double(10.0))
+                .unwrap_err();
+            assert!(e.contains("cannot change while the node runs"), "{e}");
+            let e = node
+                .inner()
+                .set_parameter("max_step", V::Double(-1.0))
+                .unwrap_err();
+            assert!(e.contains("max_step must be positive"), "{e}");
+            node.inner()
+                .set_parameter("max_step", V::Double(0.5))
+                .unwrap();
+            assert_eq!(live.get().max_step, 0.5);
+            assert_eq!(live.version(), 1);
+            assert_eq!(node.inner().get_parameter("max_step"), Some(V::Double(0.5)));
+            assert_eq!(node.inner().get_parameter("rate_hz"), Some(V::Double(50.0)));
+            // ROS's own use_sim_time is settable.
+            node.inner()
+                .set_parameter("use_sim_time", V::Boolean(false))
+                .unwrap();
+        }
+    );
 }

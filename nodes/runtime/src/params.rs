@@ -24,10 +24,124 @@ pub enum ParamError {
 }
 
 /// Parameters of a node: serde for names, types and defaults, plus a check of values.
-pub trait Parameters: Serialize + DeserializeOwned + Default {
+pub trait Parameters: Serialize + DeserializeOwned + Default + Clone + Send + 'static {
     /// Checks values beyond their types (ranges, consistency); the message names the field.
     fn validate(&self) -> Result<(), String> {
         Ok(())
+    }
+
+    /// The (top-level) parameters the node applies while it runs (limits, thresholds);
+    /// `ros2 param set` on any other is refused.
+    fn dynamic() -> &'static [&'static str] {
+        &[]
+    }
+}
+
+/// A node's parameters as they are now: `ros2 param set` on a dynamic parameter changes
+/// them (after the same checks as at start) and bumps the version the node polls.
+pub struct Live<P> {
+    inner: std::sync::Arc<std::sync::Mutex<(P, u64)>>,
+}
+
+impl<P> Clone for Live<P> {
+    fn clone(&self) -> Self {
+        Live {
+            inner: self.inner.clone(),
+        }
+    }
+}
+
+impl<P: Parameters> Live<P> {
+    /// Live parameters starting at `p`.
+    pub fn new(p: P) -> Self {
+        Live {
+            inner: std::sync::Arc::new(std::sync::Mutex::new((p, 0))),
+        }
+    }
+
+    /// The current values.
+    pub fn get(&self) -> P {
+        self.lock().0.clone()
+    }
+
+    /// How many changes were applied so far.
+    pub fn version(&self) -> u64 {
+        self.lock().1
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, (P, u64)> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The parameters with `name` set to `value`, if the node may change it at run time
+    /// and the result passes the start-up checks; the error names the parameter.
+    pub fn check(&self, name: &str, value: &ros2_client::ParameterValue) -> Result<P, String> {
+        let current = self.get();
+        // Declaring the parameters at start "sets" each to its value: not a change.
+        if flatten(&current)
+            .iter()
+            .any(|(n, v)| n == name && v == value)
+        {
+            return Ok(current);
+        }
+        let top = name.split('.').next().unwrap_or_default();
+        if !P::dynamic().contains(&top) {
+            return Err(format!(
+                "parameter '{name}' cannot change while the node runs (restart it with -p {name}:=…); these can: {}",
+                if P::dynamic().is_empty() {
+                    "none".to_string()
+                } else {
+                    P::dynamic().join(", ")
+                }
+            ));
+        }
+        let mut v = serde_yaml::to_value(current).map_err(|e| e.to_string())?;
+        let mut nested = yaml_of(value);
+        for part in name.rsplit('.') {
+            let mut m = Mapping::new();
+            m.insert(Value::String(part.to_string()), nested);
+            nested = Value::Mapping(m);
+        }
+        merge(&mut v, nested);
+        let p: P = serde_path_to_error::deserialize(v).map_err(|e| {
+            let path = e.path().to_string();
+            format!("parameter '{path}': {}", e.into_inner())
+        })?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Sets `name` to `value` (after [`Live::check`]).
+    pub fn set(&self, name: &str, value: &ros2_client::ParameterValue) -> Result<(), String> {
+        let p = self.check(name, value)?;
+        let mut g = self.lock();
+        let changed = serde_yaml::to_value(&p).ok() != serde_yaml::to_value(&g.0).ok();
+        if changed {
+            g.0 = p;
+            g.1 += 1;
+        }
+        Ok(())
+    }
+}
+
+/// A ROS 2 parameter value as YAML.
+fn yaml_of(v: &ros2_client::ParameterValue) -> Value {
+    use ros2_client::ParameterValue as V;
+    let seq = |items: Vec<Value>| Value::Sequence(items);
+    match v {
+        V::NotSet => Value::Null,
+        V::Boolean(b) => Value::Bool(*b),
+        V::Integer(i) => Value::Number((*i).into()),
+        V::Double(d) => Value::Number((*d).into()),
+        V::String(s) => Value::String(s.clone()),
+        V::ByteArray(a) => seq(a
+            .iter()
+            .map(|x| Value::Number((*x as u64).into()))
+            .collect()),
+        V::BooleanArray(a) => seq(a.iter().map(|x| Value::Bool(*x)).collect()),
+        V::IntegerArray(a) => seq(a.iter().map(|x| Value::Number((*x).into())).collect()),
+        V::DoubleArray(a) => seq(a.iter().map(|x| Value::Number((*x).into())).collect()),
+        V::StringArray(a) => seq(a.iter().map(|x| Value::String(x.clone())).collect()),
     }
 }
 
@@ -216,7 +330,7 @@ mod tests {
     use super::*;
     use serde::Deserialize;
 
-    #[derive(Debug, Serialize, Deserialize, PartialEq)]
+    #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
     #[serde(deny_unknown_fields, default)]
     struct SimParams {
         rate_hz: f64,
@@ -224,7 +338,7 @@ mod tests {
         frame: String,
         gains: Gains,
     }
-    #[derive(Debug, Serialize, Deserialize, PartialEq)]
+    #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
     #[serde(deny_unknown_fields, default)]
     struct Gains {
         kp: f64,
@@ -335,5 +449,48 @@ mod tests {
         );
         let e = load::<SimParams>("digit_sim", "/digit_sim", &a).unwrap_err();
         assert!(e.to_string().contains("rate_hx"), "{e}");
+    }
+
+    #[test]
+    fn only_dynamic_parameters_change_at_run_time_and_with_the_same_checks() {
+        use ros2_client::ParameterValue as V;
+        #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+        #[serde(deny_unknown_fields, default)]
+        struct Runner {
+            max_step: f64,
+            rate_hz: f64,
+        }
+        impl Default for Runner {
+            fn default() -> Self {
+                Runner {
+                    max_step: 0.2,
+                    rate_hz: 50.0,
+                }
+            }
+        }
+        impl Parameters for Runner {
+            fn validate(&self) -> Result<(), String> {
+                if self.max_step > 0.0 {
+                    Ok(())
+                } else {
+                    Err(format!("max_step must be positive, got {}", self.max_step))
+                }
+            }
+            fn dynamic() -> &'static [&'static str] {
+                &["max_step"]
+            }
+        }
+        let live = Live::new(Runner::default());
+        let e = live.set("rate_hz", &V::Double(10.0)).unwrap_err();
+        assert!(e.contains("rate_hz") && e.contains("cannot change"), "{e}");
+        let e = live.set("max_step", &V::Double(-1.0)).unwrap_err();
+        assert!(e.contains("max_step must be positive"), "{e}");
+        let e = live.set("max_step", &V::String("big".into())).unwrap_err();
+        assert!(e.contains("max_step"), "{e}");
+        assert_eq!(live.version(), 0);
+        live.set("max_step", &V::Double(0.5)).unwrap();
+        assert_eq!(live.get().max_step, 0.5);
+        assert_eq!(live.get().rate_hz, 50.0);
+        assert_eq!(live.version(), 1);
     }
 }
