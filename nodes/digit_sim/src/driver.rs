@@ -153,11 +153,22 @@ impl SimDriver {
         if !bad.is_empty() {
             return Err(TargetError::NonFinite(bad));
         }
-        for (n, &p) in msg.joint_names.iter().zip(&point.positions) {
+        // Target velocities (the PD feed-forward) when the point carries one per name;
+        // otherwise zero (hold with damping).
+        let with_velocities = point.velocities.len() == msg.joint_names.len()
+            && point.velocities.iter().all(|v| v.is_finite());
+        let mut velocities = vec![0.0; motors.len()];
+        for (k, (n, &p)) in msg.joint_names.iter().zip(&point.positions).enumerate() {
             if let Some(m) = motors.iter().position(|x| x == n) {
                 self.targets[m] = p;
+                if with_velocities {
+                    velocities[m] = point.velocities[k];
+                }
             }
         }
+        self.env
+            .set_target_velocities(&velocities)
+            .map_err(|e| TargetError::Malformed(e.to_string()))?;
         self.since_targets_s = 0.0;
         self.holding = false;
         Ok(())
@@ -171,6 +182,8 @@ impl SimDriver {
             // Silence: hold where the motors are now (the PD damping stops the motion).
             self.holding = true;
             self.targets = self.env.shared().motor_positions(self.env.state());
+            let zeros = vec![0.0; self.targets.len()];
+            self.env.set_target_velocities(&zeros)?;
         }
         let out = self.env.step(&self.targets.clone())?;
         if out.fell || out.blew_up {

@@ -102,6 +102,7 @@ pub struct Controller {
     published: u64,
     inference_us: Vec<f64>,
     last_frame: usize,
+    velocities: Vec<f64>,
 }
 
 impl Controller {
@@ -120,6 +121,7 @@ impl Controller {
             published: 0,
             inference_us: Vec::new(),
             last_frame: 0,
+            velocities: Vec::new(),
         }
     }
 
@@ -141,6 +143,13 @@ impl Controller {
     /// Name of the running skill.
     pub fn skill(&self) -> Option<&str> {
         self.active.as_ref().map(|a| a.policy.name.as_str())
+    }
+
+    /// The motor target velocities (rad/s, motor order) that go with the last targets: the
+    /// skill's reference velocities when it was trained with them as the PD feed-forward
+    /// (scaled by the blend weight while blending in), zeros otherwise.
+    pub fn velocities(&self) -> &[f64] {
+        &self.velocities
     }
 
     /// Target sets published so far.
@@ -242,6 +251,13 @@ impl Controller {
         let active = self.active.as_mut().expect("checked above");
         let frame = active.frame(now_s);
         let mut targets = active.policy.act(&state, frame);
+        self.velocities.clear();
+        if active.policy.feedforward_velocity() {
+            self.velocities
+                .extend_from_slice(active.policy.reference_velocities(frame + 1));
+        } else {
+            self.velocities.resize(targets.len(), 0.0);
+        }
         self.last_frame = frame;
         let mut blending = false;
         if let Some((from, t_start)) = &mut self.blend {
@@ -266,6 +282,9 @@ impl Controller {
                 let w = alpha * alpha * (3.0 - 2.0 * alpha);
                 for (t, s) in targets.iter_mut().zip(&source) {
                     *t = (1.0 - w) * s + w * *t;
+                }
+                for v in &mut self.velocities {
+                    *v *= w;
                 }
                 blending = true;
             }
@@ -325,12 +344,16 @@ impl Controller {
 }
 
 /// The `trajectory_msgs/JointTrajectory` a Digit driver consumes: one point, position
-/// targets by motor name, zero velocities (hold-with-damping semantics for the PD).
+/// targets by motor name and their target velocities (the PD law's feed-forward; zeros:
+/// hold-with-damping semantics). `velocities` shorter than `targets` is padded with zeros.
 pub fn joint_targets(
     names: &[String],
     targets: &[f64],
+    velocities: &[f64],
     stamp: msgs::builtin_interfaces::Time,
 ) -> msgs::trajectory_msgs::JointTrajectory {
+    let mut v = velocities.to_vec();
+    v.resize(targets.len(), 0.0);
     msgs::trajectory_msgs::JointTrajectory {
         header: msgs::std_msgs::Header {
             stamp,
@@ -339,7 +362,7 @@ pub fn joint_targets(
         joint_names: names.to_vec(),
         points: vec![msgs::trajectory_msgs::JointTrajectoryPoint {
             positions: targets.to_vec(),
-            velocities: vec![0.0; targets.len()],
+            velocities: v,
             ..Default::default()
         }],
     }
@@ -347,13 +370,19 @@ pub fn joint_targets(
 
 /// The targets as a command that ros2_control's JointTrajectoryController accepts: header
 /// stamp zero ("start now"), one point reached one control period (`period_s`) later,
-/// positions by motor name, zero velocities.
+/// positions and target velocities by motor name.
 pub fn trajectory_command(
     names: &[String],
     targets: &[f64],
+    velocities: &[f64],
     period_s: f64,
 ) -> msgs::trajectory_msgs::JointTrajectory {
-    let mut m = joint_targets(names, targets, msgs::builtin_interfaces::Time::default());
+    let mut m = joint_targets(
+        names,
+        targets,
+        velocities,
+        msgs::builtin_interfaces::Time::default(),
+    );
     let ns = (period_s.max(0.0) * 1e9).round() as u64;
     m.points[0].time_from_start = msgs::builtin_interfaces::Duration {
         sec: (ns / 1_000_000_000) as i32,
@@ -391,7 +420,7 @@ mod tests {
 
     #[test]
     fn trajectory_command_starts_now_and_reaches_the_targets_in_one_period() {
-        let m = trajectory_command(&names(), &[1.0, 2.0, 3.0], 0.02);
+        let m = trajectory_command(&names(), &[1.0, 2.0, 3.0], &[], 0.02);
         assert_eq!(m.header.stamp, msgs::builtin_interfaces::Time::default());
         assert_eq!(m.points.len(), 1);
         assert_eq!(m.points[0].time_from_start.sec, 0);

@@ -167,7 +167,7 @@ pub fn run_local(
         }
         let tick = controller.tick(now, state);
         if let Some(t) = &tick.targets {
-            let msg = joint_targets(&names, t, stamp);
+            let msg = joint_targets(&names, t, controller.velocities(), stamp);
             if let Some(r) = rec.as_mut() {
                 r.write(topics::JOINT_TARGETS, &msg, stamp.as_nanos())?;
             }

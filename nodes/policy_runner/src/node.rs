@@ -295,7 +295,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         let tick = controller.tick(now, assembler.state(now));
         if let Some(t) = &tick.targets {
             targets_pub
-                .publish(trajectory_command(&names, t, period.as_secs_f64()))
+                .publish(trajectory_command(
+                    &names,
+                    t,
+                    controller.velocities(),
+                    period.as_secs_f64(),
+                ))
                 .map_err(|e| RunnerError::Encode(format!("joint_targets: {e:?}")))?;
             if let Some(f) = &forward {
                 f.publish(std_msgs::Float64MultiArray {

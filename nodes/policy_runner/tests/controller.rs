@@ -49,7 +49,7 @@ impl Loop {
     }
     fn act(&mut self, names: &[String], targets: &Option<Vec<f64>>) {
         if let Some(t) = targets {
-            let msg = policy_runner::controller::joint_targets(names, t, self.driver.stamp());
+            let msg = policy_runner::controller::joint_targets(names, t, &[], self.driver.stamp());
             self.driver.apply_targets(&msg).unwrap();
         }
         self.driver.step().unwrap();

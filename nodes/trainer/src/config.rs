@@ -61,6 +61,11 @@ pub struct ImitationConfig {
     /// frame is held until the time limit and surviving samples are "stand at the last pose").
     #[serde(default)]
     pub end_at_clip: bool,
+    /// With `end_at_clip`, the clip's last frame is held this long (s) before the episode
+    /// ends: a skill runs on past its clip on the robot (the runner holds the last frame),
+    /// so the policy must learn to settle there.
+    #[serde(default)]
+    pub hold_end_s: f64,
     /// End the episode when the root is farther than this (m) from the reference root, or
     /// a key body farther than this from its reference (relative to the root).
     #[serde(default)]
@@ -90,6 +95,7 @@ impl Default for ImitationConfig {
             reward: Some(TaskReward::default()),
             observation: ObservationConfig::default(),
             end_at_clip: true,
+            hold_end_s: 2.0,
             max_deviation_m: Some(0.5),
             feedforward_velocity: true,
             assist: AssistConfig::default(),

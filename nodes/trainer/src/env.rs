@@ -102,6 +102,11 @@ impl<'a> Hooks<'a> {
         }
     }
 
+    /// The step (counted from frame 0) at which an episode ends with `end_at_clip`.
+    fn clip_end(&self) -> usize {
+        clip_end(self.reference, self.cfg)
+    }
+
     fn errors(&self, f: usize, state: &KinematicState) -> TrackingErrors {
         let key = key_positions(self.model, state);
         tracking::errors(self.reference, f, state, self.motor_slots, &key)
@@ -122,7 +127,7 @@ impl EnvHooks for Hooks<'_> {
 
     fn terminate(&self, env: usize, state: &KinematicState, steps: usize) -> bool {
         let start = self.start[env].load(Ordering::Relaxed);
-        if self.cfg.end_at_clip && start + steps >= self.reference.len() - 1 {
+        if self.cfg.end_at_clip && start + steps >= self.clip_end() {
             return true;
         }
         match self.cfg.max_deviation_m {
@@ -160,6 +165,13 @@ impl EnvHooks for Hooks<'_> {
         self.start[env].store(f, Ordering::Relaxed);
         Some(self.reference.states[f].clone())
     }
+}
+
+/// The step (counted from frame 0) at which an episode ends with `end_at_clip`: the last
+/// frame plus the hold.
+fn clip_end(reference: &PreparedReference, cfg: &ImitationConfig) -> usize {
+    let fps = reference.motion.fps;
+    reference.len() - 1 + (cfg.hold_end_s.max(0.0) * fps).round() as usize
 }
 
 /// Right-hand position relative to the root in the heading frame (the observation's slots).
@@ -406,7 +418,7 @@ impl ImitationEnv {
             self.terminal_frames[e] = self.reference.clamp(starts[e] + c.steps);
             if step.done[e] {
                 c.fell = step.fell[e] || step.blew_up[e];
-                let clip_end = starts[e] + c.steps >= self.reference.len() - 1;
+                let clip_end = starts[e] + c.steps >= clip_end(&self.reference, &self.cfg);
                 c.deviated = !c.fell && !step.truncated[e] && !clip_end;
                 self.finished.push(*c);
                 *c = EpisodeStats::default();

@@ -241,11 +241,18 @@ impl Trainer {
             _ => None,
         };
         if let Some(p) = &parent {
-            // The networks' input is the parent's: a warm start keeps its observation.
-            let po = &p.manifest.config.imitation.observation;
-            if *po != cfg.imitation.observation {
-                tracing::info!(?po, "warm start: the parent's policy observation is kept");
-                cfg.imitation.observation = po.clone();
+            // A warm start keeps the parent's task and simulation settings: its weights
+            // expect its observation, and its corrections its actuation and physics (a
+            // parent trained on the fine model without the velocity feed-forward, warm-started
+            // on the training model with it, fell on the driver). The episode length and the
+            // learner's settings stay the new run's.
+            let pc = &p.manifest.config;
+            if pc.imitation != cfg.imitation || pc.sim != cfg.sim {
+                tracing::info!("warm start: the parent's task and simulation settings are kept");
+                let episode_s = cfg.imitation.episode_s;
+                cfg.imitation = pc.imitation.clone();
+                cfg.imitation.episode_s = episode_s;
+                cfg.sim = pc.sim.clone();
             }
         }
         let device = Device::flex().autodiff();

@@ -95,10 +95,11 @@ fn episodes_end_at_the_clip_without_bootstrap_and_early_on_deviation() {
     let mut e = env("raise_right_hand.ref.json", cfg.clone());
     let frames = e.reference.len();
     let (steps, stats, truncated) = run_zero(&mut e);
+    let hold = (cfg.hold_end_s * e.reference.motion.fps).round() as usize;
     assert_eq!(
         steps,
-        frames - 1,
-        "the episode ends at the clip's last frame"
+        frames - 1 + hold,
+        "the episode ends after the clip's held last frame"
     );
     assert!(!truncated && !stats.fell && !stats.deviated);
     let tight = ImitationConfig {
