@@ -18,6 +18,7 @@ pub mod clock;
 pub mod logging;
 pub mod netns;
 pub mod node;
+pub mod node_main;
 pub mod params;
 pub mod qos;
 pub mod raw;
@@ -27,6 +28,7 @@ pub mod topic;
 pub mod topics;
 
 pub use node::{Node, RuntimeError};
+pub use node_main::node_main;
 pub use ros_args::RosArgs;
 
 /// Re-exported so nodes can wait on several subscriptions without another dependency.

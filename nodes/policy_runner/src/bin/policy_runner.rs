@@ -1,9 +1,14 @@
 //! The policy_runner node: `policy_runner --ros-args --params-file params/policy_runner.yaml`.
 
+/// `--help`: the doc comment above.
+const USAGE: &str = r#"The policy_runner node: `policy_runner --ros-args --params-file params/policy_runner.yaml`."#;
+
 fn main() -> anyhow::Result<()> {
-    wia_runtime::logging::init();
-    let (_own, ros) = wia_runtime::RosArgs::split(std::env::args())?;
-    let shutdown = wia_runtime::shutdown::Shutdown::install()?;
-    policy_runner::node::run(&ros, &shutdown)?;
+    wia_runtime::node_main(
+        "policy_runner",
+        env!("CARGO_PKG_VERSION"),
+        USAGE,
+        |ros, shutdown| policy_runner::node::run(ros, shutdown).map(|_| ()),
+    )?;
     Ok(())
 }
