@@ -317,18 +317,6 @@ impl ImitationEnv {
             .collect()
     }
 
-    /// Tracking errors of each env's current state against its reference frame.
-    pub fn tracking_errors(&self) -> Vec<TrackingErrors> {
-        self.batch
-            .envs()
-            .zip(self.frames())
-            .map(|(e, f)| {
-                let key = key_positions(&self.shared.model, e.state());
-                tracking::errors(&self.reference, f, e.state(), &self.task.motor_slots, &key)
-            })
-            .collect()
-    }
-
     #[allow(clippy::too_many_arguments)]
     fn push_obs(
         &self,

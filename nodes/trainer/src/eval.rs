@@ -232,12 +232,7 @@ pub fn evaluate_with(
             let key = crate::reference::key_positions(&shared.model, state);
             let te = tracking::errors(&env.reference, f, state, &shared.motors.state_index, &key);
             root_sum += te.root_position;
-            key_sum += key
-                .iter()
-                .zip(&env.reference.key_positions[f])
-                .map(|(a, b)| (a - b).norm())
-                .sum::<f64>()
-                / key.len().max(1) as f64;
+            key_sum += te.key_mean;
             task_sum += step.rewards[e];
             style_sum += style[e] as f64;
             count += 1;

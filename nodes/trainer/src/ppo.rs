@@ -126,20 +126,11 @@ impl Ppo {
     pub fn update(&mut self, st: &RolloutStorage, rng: &mut ChaCha8Rng) -> PpoStats {
         let n = st.len();
         let (od, ad) = (st.obs_dim, st.act_dim);
-        // Advantages normalised over the whole rollout.
-        let mean = st.advantages.iter().sum::<f32>() / n as f32;
-        let var = st
-            .advantages
-            .iter()
-            .map(|a| (a - mean).powi(2))
-            .sum::<f32>()
-            / n as f32;
-        let sd = var.sqrt().max(1e-8);
-        let adv: Vec<f32> = if self.cfg.minibatch_advantages {
-            st.advantages.clone()
-        } else {
-            st.advantages.iter().map(|a| (a - mean) / sd).collect()
-        };
+        // Advantages normalised over the whole rollout, or per minibatch below.
+        let mut adv = st.advantages.clone();
+        if !self.cfg.minibatch_advantages {
+            normalize(&mut adv);
+        }
         let mb = n.div_ceil(self.cfg.minibatches.max(1));
         let mut stats = PpoStats::default();
         let mut count = 0.0;

@@ -78,16 +78,6 @@ impl Default for TaskReward {
     }
 }
 
-impl TaskReward {
-    /// The reward of runs whose settings predate the choice (the first reward).
-    pub fn legacy() -> Self {
-        TaskReward::HandAndJoints {
-            joint_sigma2: 0.5,
-            hand_sigma2: 0.01,
-        }
-    }
-}
-
 /// The errors the tracking terms are made of, for one state against one reference frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackingErrors {
@@ -105,6 +95,8 @@ pub struct TrackingErrors {
     pub key2: f64,
     /// Largest key-body error (m), relative to the root.
     pub key_max: f64,
+    /// Mean key-body error (m), relative to the root.
+    pub key_mean: f64,
 }
 
 /// Errors of `state` against reference frame `frame`; `motor_slots` are the motors' state
@@ -123,11 +115,12 @@ pub fn errors(
     let dq = (r.root_pose.rotation.inverse() * state.root_pose.rotation).angle();
     let dv = (state.root_linear_velocity - r.root_linear_velocity).norm_squared()
         + 0.1 * (state.root_angular_velocity - r.root_angular_velocity).norm_squared();
-    let (mut key2, mut key_max) = (0.0, 0.0f64);
+    let (mut key2, mut key_max, mut key_sum) = (0.0, 0.0f64, 0.0);
     for (a, b) in key.iter().zip(&reference.key_positions[frame]) {
         let d = (a - b).norm();
         key2 += d * d;
         key_max = key_max.max(d);
+        key_sum += d;
     }
     TrackingErrors {
         pose2: sq(&q, &reference.motor_q[frame]),
@@ -137,6 +130,7 @@ pub fn errors(
         root_velocity2: dv,
         key2,
         key_max,
+        key_mean: key_sum / key.len().max(1) as f64,
     }
 }
 
