@@ -8,6 +8,7 @@ use robot_model::KinematicState;
 
 use crate::env::{DigitEnv, EnvCounters, SimShared, StepOutcome};
 use crate::error::SimError;
+use crate::randomization::DomainRandomization;
 
 /// Task-specific hooks the trainer plugs into a batch: rewards, extra termination and the
 /// state each episode starts from. Called from worker threads.
@@ -161,6 +162,13 @@ impl BatchEnv {
     /// The environments (read access).
     pub fn envs(&self) -> impl Iterator<Item = &DigitEnv> {
         self.slots.iter().map(|s| &s.env)
+    }
+
+    /// Sets every environment's domain randomisation ([`DigitEnv::set_randomization`]).
+    pub fn set_randomization(&mut self, dr: &DomainRandomization) {
+        for s in &mut self.slots {
+            s.env.set_randomization(dr.clone());
+        }
     }
 
     /// Counters summed over the batch.

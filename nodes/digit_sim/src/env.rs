@@ -15,7 +15,7 @@ use crate::control::MotorTable;
 use crate::error::SimError;
 use crate::mechanism::Mechanism;
 use crate::model::{DigitWorld, from_pose};
-use crate::randomization::{EpisodePhysics, add_noise};
+use crate::randomization::{DomainRandomization, EpisodePhysics, add_noise};
 use crate::state::LinkTwist;
 
 /// What one control step ended in.
@@ -119,6 +119,10 @@ pub struct DigitEnv {
     /// Motor target velocities of the next steps (feed-forward; zero unless set).
     target_velocities: Vec<f64>,
     physics: EpisodePhysics,
+    /// The randomisation in force (the configuration's unless set, e.g. by a curriculum).
+    randomization: DomainRandomization,
+    /// Whether the world's masses are scaled (restored when randomisation is turned off).
+    masses_scaled: bool,
     episode_steps: usize,
     counters: EnvCounters,
 }
@@ -141,6 +145,8 @@ impl DigitEnv {
                 friction: shared.config.friction,
                 mass_scales: vec![1.0; n_bodies],
             },
+            randomization: shared.config.randomization.clone(),
+            masses_scaled: false,
             world,
             rng: ChaCha8Rng::seed_from_u64(seed),
             obs_rng: {
@@ -202,6 +208,17 @@ impl DigitEnv {
         &self.physics
     }
 
+    /// The domain randomisation in force.
+    pub fn randomization(&self) -> &DomainRandomization {
+        &self.randomization
+    }
+
+    /// Sets the domain randomisation from the next step on (noise) and the next episode on
+    /// (per-episode physics).
+    pub fn set_randomization(&mut self, dr: DomainRandomization) {
+        self.randomization = dr;
+    }
+
     /// The environment's random generator (for reset-state sampling by the trainer).
     pub fn rng(&mut self) -> &mut ChaCha8Rng {
         &mut self.rng
@@ -227,7 +244,7 @@ impl DigitEnv {
         }
         let cfg = &self.shared.config;
         self.physics = EpisodePhysics::sample(
-            &cfg.randomization,
+            &self.randomization,
             cfg.gravity,
             cfg.friction,
             self.world.bodies.len(),
@@ -236,8 +253,10 @@ impl DigitEnv {
         let g = self.physics.gravity;
         self.world.physics.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
         self.world.set_friction(self.physics.friction);
-        if cfg.randomization.mass_scale_range.is_some() || self.counters.episodes == 0 {
+        let scaled = self.randomization.mass_scale_range.is_some();
+        if scaled || self.masses_scaled || self.counters.episodes == 0 {
             self.world.set_mass_scales(&self.physics.mass_scales);
+            self.masses_scaled = scaled;
         }
         let poses = model.forward_kinematics(state);
         let twists = link_twists(model, state, &poses);
@@ -307,7 +326,7 @@ impl DigitEnv {
         self.noisy_targets.copy_from_slice(targets);
         add_noise(
             &mut self.noisy_targets,
-            self.shared.config.randomization.action_noise,
+            self.randomization.action_noise,
             &mut self.rng,
         );
         self.world
@@ -376,7 +395,7 @@ impl DigitEnv {
         observe_from_poses(&self.shared.model, &self.state, &self.poses, out);
         add_noise(
             out,
-            self.shared.config.randomization.observation_noise,
+            self.randomization.observation_noise,
             &mut self.obs_rng,
         );
     }

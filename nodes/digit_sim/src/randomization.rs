@@ -51,6 +51,26 @@ impl DomainRandomization {
         }
     }
 
+    /// These settings at `strength` (0: off, 1: as set): the noise σ scale with it and the
+    /// ranges shrink toward their midpoints, so a curriculum can ramp randomisation in (the
+    /// paper ramps it in linearly).
+    pub fn scaled(&self, strength: f64) -> Self {
+        let s = strength.clamp(0.0, 1.0);
+        let shrink = |r: Option<(f64, f64)>| {
+            r.map(|(lo, hi)| {
+                let mid = 0.5 * (lo + hi);
+                (mid + s * (lo - mid), mid + s * (hi - mid))
+            })
+        };
+        Self {
+            observation_noise: s * self.observation_noise,
+            action_noise: s * self.action_noise,
+            gravity_noise: s * self.gravity_noise,
+            friction_range: shrink(self.friction_range),
+            mass_scale_range: shrink(self.mass_scale_range),
+        }
+    }
+
     /// Whether any per-episode physics parameter is randomised.
     pub fn randomizes_physics(&self) -> bool {
         self.gravity_noise > 0.0 || self.friction_range.is_some() || self.mass_scale_range.is_some()

@@ -340,3 +340,31 @@ fn a_blow_up_is_counted_and_reset() {
     let out = env.step(&sh.motor_positions(&sh.standing)).unwrap();
     assert!(!out.done(), "{out:?}");
 }
+
+#[test]
+fn randomisation_scales_down_and_turns_off_per_environment() {
+    let paper = DomainRandomization::paper();
+    assert_eq!(paper.scaled(1.0), paper);
+    let half = paper.scaled(0.5);
+    assert_eq!(half.gravity_noise, 0.2);
+    assert_eq!(half.friction_range, Some((0.85, 1.15)));
+    let none = paper.scaled(0.0);
+    assert_eq!(none.gravity_noise, 0.0);
+    assert_eq!(none.friction_range, Some((1.0, 1.0)));
+    let cfg = SimConfig {
+        randomization: paper,
+        ..Default::default()
+    };
+    let sh = shared(cfg);
+    let mut env = DigitEnv::new(sh.clone(), 3).unwrap();
+    env.reset().unwrap();
+    assert!(env.episode_physics().mass_scales.iter().any(|&m| m != 1.0));
+    env.set_randomization(DomainRandomization::off());
+    env.reset().unwrap();
+    let p = env.episode_physics();
+    assert_eq!(p.gravity, [0.0, 0.0, -sh.config.gravity]);
+    assert!(p.mass_scales.iter().all(|&m| m == 1.0));
+    let mut a = vec![0.0; sh.observation_dim()];
+    env.observe_into(&mut a);
+    assert_eq!(a, robot_model::observe(&sh.model, env.state()));
+}

@@ -273,6 +273,20 @@ impl ImitationEnv {
         self.task.assist_scale = scale.max(0.0);
     }
 
+    /// Sets every environment's domain randomisation (a curriculum's current strength).
+    pub fn set_randomization(&mut self, dr: &digit_sim::DomainRandomization) {
+        self.batch.set_randomization(dr);
+    }
+
+    /// The domain randomisation in force (the first environment's; all share it).
+    pub fn batch_randomization(&self) -> digit_sim::DomainRandomization {
+        self.batch
+            .envs()
+            .next()
+            .map(|e| e.randomization().clone())
+            .unwrap_or_default()
+    }
+
     /// Environments.
     pub fn len(&self) -> usize {
         self.task.start.len()

@@ -58,6 +58,10 @@ pub struct TrainConfig {
     /// Collect the next rollout on another thread while the learner updates on this one.
     #[serde(default)]
     pub pipeline: bool,
+    /// Environment steps over which the domain randomisation (`sim.randomization`) ramps in
+    /// linearly from none, as in the paper (0: at full strength from the start).
+    #[serde(default)]
+    pub randomization_ramp_steps: u64,
 }
 
 impl Default for TrainConfig {
@@ -80,6 +84,9 @@ impl Default for TrainConfig {
             sim: SimConfig::training(),
             warm_start_reset_actor_head: false,
             pipeline: true,
+            // Measured on the kick (trainer README): a balancing policy fine-tuned under the
+            // paper's randomisation at full strength first falls in most episodes.
+            randomization_ramp_steps: 1_000_000,
         }
     }
 }
@@ -146,6 +153,8 @@ pub struct IterationMetrics {
     pub assist_scale: f64,
     /// Fraction of the finished episodes that fell or drifted off the reference.
     pub fail_frac: f64,
+    /// Strength of the domain randomisation during this iteration (0: none, 1: as set).
+    pub randomization_strength: f64,
 }
 
 /// How [`Trainer::train_with`] ended.
@@ -167,6 +176,48 @@ pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
     c.termination.max_episode_steps =
         (episode_s / (c.dt * c.control_decimation as f64)).round() as usize;
     c
+}
+
+/// A warm start keeps what the parent's weights were trained against: its observation, its
+/// action map and actuation, and its physics (a parent trained on the fine model without the
+/// velocity feed-forward, warm-started on the training model with it, fell on the driver).
+/// The task — reward, episode structure, curriculum — and the domain randomisation stay the
+/// new run's: that is what a warm start changes.
+pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
+    let (new, old) = (&mut cfg.imitation, &parent.imitation);
+    if new.observation != old.observation
+        || new.action_mode != old.action_mode
+        || new.leg_scale != old.leg_scale
+        || new.arm_scale != old.arm_scale
+        || new.action_clip != old.action_clip
+        || new.feedforward_velocity != old.feedforward_velocity
+    {
+        tracing::info!("warm start: the parent's observation and action map are kept");
+        new.observation = old.observation.clone();
+        new.action_mode = old.action_mode;
+        new.leg_scale = old.leg_scale;
+        new.arm_scale = old.arm_scale;
+        new.action_clip = old.action_clip;
+        new.feedforward_velocity = old.feedforward_velocity;
+    }
+    let randomization = cfg.sim.randomization.clone();
+    if cfg.sim != parent.sim {
+        tracing::info!("warm start: the parent's simulation settings are kept");
+        cfg.sim = parent.sim.clone();
+    }
+    cfg.sim.randomization = randomization;
+}
+
+/// Strength of the run's domain randomisation after `steps` environment steps: 0 without
+/// any, ramping linearly to 1 over [`TrainConfig::randomization_ramp_steps`].
+pub fn randomization_strength(cfg: &TrainConfig, steps: u64) -> f64 {
+    if cfg.sim.randomization == digit_sim::DomainRandomization::off() {
+        0.0
+    } else if cfg.randomization_ramp_steps == 0 {
+        1.0
+    } else {
+        (steps as f64 / cfg.randomization_ramp_steps as f64).min(1.0)
+    }
 }
 
 /// Standard normal draw (Box–Muller).
@@ -241,19 +292,7 @@ impl Trainer {
             _ => None,
         };
         if let Some(p) = &parent {
-            // A warm start keeps the parent's task and simulation settings: its weights
-            // expect its observation, and its corrections its actuation and physics (a
-            // parent trained on the fine model without the velocity feed-forward, warm-started
-            // on the training model with it, fell on the driver). The episode length and the
-            // learner's settings stay the new run's.
-            let pc = &p.manifest.config;
-            if pc.imitation != cfg.imitation || pc.sim != cfg.sim {
-                tracing::info!("warm start: the parent's task and simulation settings are kept");
-                let episode_s = cfg.imitation.episode_s;
-                cfg.imitation = pc.imitation.clone();
-                cfg.imitation.episode_s = episode_s;
-                cfg.sim = pc.sim.clone();
-            }
+            inherit_policy_interface(&mut cfg, &p.manifest.config);
         }
         let device = Device::flex().autodiff();
         device.seed(cfg.seed);
@@ -418,8 +457,10 @@ impl Trainer {
             storage,
             reference_obs,
         };
+        let strength = randomization_strength(cfg, learner.manifest.steps);
+        env.set_randomization(&cfg.sim.randomization.scaled(strength));
         let infer = learner.ppo.model.valid();
-        let (metrics, fail_frac) = if cfg.pipeline {
+        let (mut metrics, fail_frac) = if cfg.pipeline {
             let rollout = match pending.take() {
                 Some(r) => r,
                 None => collect(env, &infer, obs_norm, collect_rng, cfg.rollout)?,
@@ -447,7 +488,7 @@ impl Trainer {
             .next_scale(env.assist_scale(), fail_frac);
         env.set_assist_scale(next);
         // Wall time after the collector has joined: the iteration's real cost.
-        let mut metrics = metrics;
+        metrics.randomization_strength = strength;
         let wall = t0.elapsed().as_secs_f64();
         learner.manifest.wall_s += wall;
         metrics.wall_s = learner.manifest.wall_s;
@@ -716,6 +757,8 @@ impl Learner<'_> {
             steps_per_s: 0.0,
             assist_scale: r.assist_scale,
             fail_frac: fail_frac.unwrap_or(0.0),
+            // Set by `Trainer::iterate`, which sets the randomisation.
+            randomization_strength: 0.0,
         };
         Ok((m, fail_frac))
     }

@@ -302,3 +302,66 @@ fn warm_start_can_reset_the_actor_head_keeping_the_rest() {
         "the fresh head is not small"
     );
 }
+
+#[test]
+fn a_warm_start_keeps_the_parents_interface_and_takes_the_new_task_and_randomisation() {
+    let skill = std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../skills/raise_right_hand"
+    ));
+    let parent = checkpoint::load(&skill).unwrap().manifest.config;
+    let reference_path = skill.join("reference.ref.json");
+    let shared = digit_sim::SimShared::new(
+        robot_model::RobotModel::digit(),
+        digit_sim::SimConfig::default(),
+    )
+    .unwrap();
+    let reference = trainer::reference::PreparedReference::load(
+        &reference_path,
+        &shared.model,
+        &shared.motors.state_index,
+    )
+    .unwrap();
+    let mut cfg = TrainConfig {
+        envs: 2,
+        rollout: 4,
+        threads: 1,
+        pipeline: false,
+        ..TrainConfig::default()
+    };
+    cfg.sim.randomization = digit_sim::DomainRandomization::paper();
+    let dir = tempfile::tempdir().unwrap();
+    let mut t = trainer::Trainer::new(
+        cfg.clone(),
+        reference,
+        &reference_path.display().to_string(),
+        dir.path(),
+        Some(&skill),
+        "t",
+    )
+    .unwrap();
+    // What the weights were trained against is the parent's...
+    assert_eq!(t.cfg.imitation.observation, parent.imitation.observation);
+    assert_eq!(
+        t.cfg.imitation.feedforward_velocity,
+        parent.imitation.feedforward_velocity
+    );
+    assert_eq!(t.cfg.sim.dt, parent.sim.dt);
+    assert_ne!(t.cfg.sim.dt, cfg.sim.dt, "the test needs a parent on another model");
+    // ...the task and the randomisation are the new run's.
+    assert_eq!(t.cfg.imitation.hold_end_s, cfg.imitation.hold_end_s);
+    assert_ne!(t.cfg.imitation.hold_end_s, parent.imitation.hold_end_s);
+    assert_eq!(t.cfg.imitation.reward, cfg.imitation.reward);
+    assert_eq!(t.cfg.sim.randomization, cfg.sim.randomization);
+    // The randomisation ramps in from none.
+    let m = t.iterate().unwrap();
+    assert_eq!(m.randomization_strength, 0.0);
+    let ramp = t.cfg.randomization_ramp_steps;
+    assert!(ramp > 0);
+    let s = |steps| trainer::runner::randomization_strength(&t.cfg, steps);
+    assert!((s(ramp / 2) - 0.5).abs() < 1e-9);
+    assert_eq!(s(2 * ramp), 1.0);
+    t.iterate().unwrap();
+    let dr = t.env.batch_randomization();
+    assert!(dr.gravity_noise > 0.0 && dr.gravity_noise < 1e-3, "{dr:?}");
+}
