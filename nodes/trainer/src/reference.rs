@@ -151,9 +151,17 @@ impl PreparedReference {
         sha256: String,
     ) -> Result<Self> {
         motion.validate(model)?;
-        let states = (0..motion.frames.len())
+        let mut states = (0..motion.frames.len())
             .map(|i| motion.state(model, i))
             .collect::<std::result::Result<Vec<_>, _>>()?;
+        // The last frame is held after the clip (in training and by the runner), so it is at
+        // rest: its velocities would otherwise be fed to the motors while the pose is held
+        // (a T2M clip ends at up to 1.3 rad/s; 0.7 rad/s through the knee's kd 300 is 210 N·m).
+        if let Some(last) = states.last_mut() {
+            last.qd.fill(0.0);
+            last.root_linear_velocity = Vector3::zeros();
+            last.root_angular_velocity = Vector3::zeros();
+        }
         let observations = states.iter().map(|s| observe(model, s)).collect();
         let motor_q = states
             .iter()

@@ -195,3 +195,23 @@ fn an_untrained_walk_fails_its_evaluation_and_pipelined_training_resumes() {
     assert!(r.fall_rate > 0.0, "{r:?}");
     assert!(r.distance_ratio.is_some_and(|d| d < 0.8), "{r:?}");
 }
+
+#[test]
+fn the_held_last_frame_is_at_rest() {
+    let sh = shared(10.0);
+    let r = reference(&sh, "walk_forward.ref.json");
+    let file_last = r.motion.frames.last().unwrap();
+    assert!(
+        file_last.qd.iter().any(|v| v.abs() > 0.1),
+        "the test needs a clip that ends moving"
+    );
+    let last = r.len() - 1;
+    assert!(r.motor_qd[last].iter().all(|&v| v == 0.0));
+    assert_eq!(r.states[last].root_linear_velocity.norm(), 0.0);
+    assert_eq!(
+        r.observations[last],
+        robot_model::observe(&sh.model, &r.states[last])
+    );
+    // Frames before it keep their velocities.
+    assert!(r.motor_qd[last - 1].iter().any(|&v| v != 0.0));
+}

@@ -431,8 +431,9 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
             100.0 * eval.fall_rate,
             if rollout.fell { " and on the simulated Digit" } else { "" },
             trainer.steps(),
-            10 * a.budget_steps,
-            9.0 * a.budget_steps as f64 / per_s / 60.0,
+            // Ten times what ran (a budget below one iteration still runs one).
+            10 * trainer.steps(),
+            9.0 * trainer.steps() as f64 / per_s / 60.0,
             per_s
         )
     });
