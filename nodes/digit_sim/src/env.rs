@@ -393,11 +393,7 @@ impl DigitEnv {
     /// noise when configured.
     pub fn observe_into(&mut self, out: &mut [f64]) {
         observe_from_poses(&self.shared.model, &self.state, &self.poses, out);
-        add_noise(
-            out,
-            self.randomization.observation_noise,
-            &mut self.obs_rng,
-        );
+        add_noise(out, self.randomization.observation_noise, &mut self.obs_rng);
     }
 
     /// Pelvis (root) height (m).

@@ -347,7 +347,10 @@ fn a_warm_start_keeps_the_parents_interface_and_takes_the_new_task_and_randomisa
         parent.imitation.feedforward_velocity
     );
     assert_eq!(t.cfg.sim.dt, parent.sim.dt);
-    assert_ne!(t.cfg.sim.dt, cfg.sim.dt, "the test needs a parent on another model");
+    assert_ne!(
+        t.cfg.sim.dt, cfg.sim.dt,
+        "the test needs a parent on another model"
+    );
     // ...the task and the randomisation are the new run's.
     assert_eq!(t.cfg.imitation.hold_end_s, cfg.imitation.hold_end_s);
     assert_ne!(t.cfg.imitation.hold_end_s, parent.imitation.hold_end_s);
