@@ -2,7 +2,6 @@
 //! plus ranges for friction and link masses.
 
 use rand::Rng;
-use rand_distr_lite::normal;
 use serde::{Deserialize, Serialize};
 
 /// Randomisation settings; everything is off by default.
@@ -132,15 +131,11 @@ pub fn add_noise<R: Rng>(values: &mut [f64], sigma: f64, rng: &mut R) {
     }
 }
 
-/// A standard normal sampler (Box–Muller), so as not to pull in `rand_distr` for one function.
-mod rand_distr_lite {
-    use rand::Rng;
-
-    /// One draw from the standard normal distribution.
-    pub fn normal<R: Rng>(rng: &mut R) -> f64 {
-        // 1 − u keeps the logarithm's argument in (0, 1].
-        let u1: f64 = 1.0 - rng.random::<f64>();
-        let u2: f64 = rng.random::<f64>();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
+/// One draw from the standard normal distribution (Box–Muller; the project's one sampler, so
+/// as not to pull in `rand_distr` for one function).
+pub fn normal<R: Rng>(rng: &mut R) -> f64 {
+    // 1 − u keeps the logarithm's argument in (0, 1].
+    let u1: f64 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }

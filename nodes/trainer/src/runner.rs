@@ -9,7 +9,7 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::tensor::Device;
 use digit_sim::{SimConfig, SimShared};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
@@ -220,11 +220,9 @@ pub fn randomization_strength(cfg: &TrainConfig, steps: u64) -> f64 {
     }
 }
 
-/// Standard normal draw (Box–Muller).
+/// Standard normal draw as `f32` (`digit_sim`'s sampler).
 pub fn normal(rng: &mut ChaCha8Rng) -> f32 {
-    let u1: f64 = rng.random::<f64>().max(1e-12);
-    let u2: f64 = rng.random();
-    ((-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()) as f32
+    digit_sim::randomization::normal(rng) as f32
 }
 
 /// A training run.
