@@ -30,6 +30,12 @@ pub trait EnvHooks: Sync {
         false
     }
 
+    /// Whether the task ends the episode here as a time limit: the episode ends but its
+    /// last state is bootstrapped (it could have gone on), as at the episode step limit.
+    fn truncate(&self, _env: usize, _state: &KinematicState, _episode_steps: usize) -> bool {
+        false
+    }
+
     /// Called before every control step of env `env` with its simulation, e.g. to set motor
     /// feed-forward velocities or an assistive wrench for that step.
     fn prepare_step(&self, _env: usize, _sim: &mut DigitEnv) -> Result<(), SimError> {
@@ -221,13 +227,18 @@ impl BatchEnv {
             let r = (|| -> Result<(), SimError> {
                 hooks.prepare_step(i, &mut s.env)?;
                 let mut outcome = s.env.step(a)?;
-                let task_end =
-                    !outcome.blew_up && hooks.terminate(i, s.env.state(), s.env.episode_steps());
-                s.reward = hooks.reward(i, s.env.state(), a, &outcome, s.env.episode_steps());
+                let steps = s.env.episode_steps();
+                let task_end = !outcome.blew_up && hooks.terminate(i, s.env.state(), steps);
+                let task_limit = !outcome.done()
+                    && !task_end
+                    && hooks.truncate(i, s.env.state(), steps);
+                s.reward = hooks.reward(i, s.env.state(), a, &outcome, steps);
                 s.env.observe_into(&mut s.terminal_obs);
-                s.done = outcome.done() || task_end;
+                s.done = outcome.done() || task_end || task_limit;
                 if task_end {
                     outcome.truncated = false;
+                } else if task_limit {
+                    outcome.truncated = true;
                 }
                 s.outcome = outcome;
                 s.final_state.clone_from(s.env.state());

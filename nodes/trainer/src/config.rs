@@ -66,6 +66,12 @@ pub struct ImitationConfig {
     /// so the policy must learn to settle there.
     #[serde(default)]
     pub hold_end_s: f64,
+    /// With a hold, the episode's end after it is a time limit (bootstrapped) rather than a
+    /// terminal state: the runner goes on holding the last frame, so the held stance must be
+    /// one the policy can keep (without it, a kick that stood through its 2 s hold fell 1.8 s
+    /// after it on the simulated Digit).
+    #[serde(default)]
+    pub bootstrap_hold: bool,
     /// End the episode when the root is farther than this (m) from the reference root, or
     /// a key body farther than this from its reference (relative to the root).
     #[serde(default)]
@@ -96,6 +102,7 @@ impl Default for ImitationConfig {
             observation: ObservationConfig::default(),
             end_at_clip: true,
             hold_end_s: 2.0,
+            bootstrap_hold: true,
             max_deviation_m: Some(0.5),
             feedforward_velocity: true,
             assist: AssistConfig::default(),
@@ -104,6 +111,11 @@ impl Default for ImitationConfig {
 }
 
 impl ImitationConfig {
+    /// Whether the end of the clip's hold is bootstrapped ([`ImitationConfig::bootstrap_hold`]).
+    pub fn bootstrap_hold_end(&self) -> bool {
+        self.bootstrap_hold && self.hold_end_s > 0.0
+    }
+
     /// The task reward in force.
     pub fn task_reward(&self) -> TaskReward {
         self.reward.clone().unwrap_or(TaskReward::HandAndJoints {

@@ -113,7 +113,19 @@ impl<'a> Hooks<'a> {
     }
 }
 
+impl Hooks<'_> {
+    /// Whether env `env`'s episode has reached the clip's end (with the hold) at `steps`.
+    fn at_clip_end(&self, env: usize, steps: usize) -> bool {
+        let start = self.start[env].load(Ordering::Relaxed);
+        self.cfg.end_at_clip && start + steps >= self.clip_end()
+    }
+}
+
 impl EnvHooks for Hooks<'_> {
+    fn truncate(&self, env: usize, _state: &KinematicState, steps: usize) -> bool {
+        self.at_clip_end(env, steps) && self.cfg.bootstrap_hold_end()
+    }
+
     fn reward(
         &self,
         env: usize,
@@ -126,8 +138,7 @@ impl EnvHooks for Hooks<'_> {
     }
 
     fn terminate(&self, env: usize, state: &KinematicState, steps: usize) -> bool {
-        let start = self.start[env].load(Ordering::Relaxed);
-        if self.cfg.end_at_clip && start + steps >= self.clip_end() {
+        if self.at_clip_end(env, steps) && !self.cfg.bootstrap_hold_end() {
             return true;
         }
         match self.cfg.max_deviation_m {

@@ -85,7 +85,7 @@ fn the_policy_observation_shows_the_reference_ahead() {
 }
 
 #[test]
-fn episodes_end_at_the_clip_without_bootstrap_and_early_on_deviation() {
+fn episodes_end_at_the_clip_terminal_or_after_a_bootstrapped_hold_and_early_on_deviation() {
     let cfg = ImitationConfig {
         rsi: false,
         max_deviation_m: None,
@@ -101,7 +101,25 @@ fn episodes_end_at_the_clip_without_bootstrap_and_early_on_deviation() {
         frames - 1 + hold,
         "the episode ends after the clip's held last frame"
     );
-    assert!(!truncated && !stats.fell && !stats.deviated);
+    // The held stance goes on on the robot: the episode's end after the hold bootstraps.
+    assert!(truncated && !stats.fell && !stats.deviated);
+    // Without a hold (or without its bootstrap), the clip's end is terminal.
+    for c in [
+        ImitationConfig {
+            hold_end_s: 0.0,
+            ..cfg.clone()
+        },
+        ImitationConfig {
+            bootstrap_hold: false,
+            ..cfg.clone()
+        },
+    ] {
+        let mut e = env("raise_right_hand.ref.json", c.clone());
+        let (steps, stats, truncated) = run_zero(&mut e);
+        let hold = (c.hold_end_s * e.reference.motion.fps).round() as usize;
+        assert_eq!(steps, frames - 1 + hold);
+        assert!(!truncated && !stats.fell && !stats.deviated);
+    }
     let tight = ImitationConfig {
         max_deviation_m: Some(1e-4),
         ..cfg
