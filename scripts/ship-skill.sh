@@ -12,7 +12,10 @@ cd "$(dirname "$0")/.."
 wia=${WIA:-${CARGO_TARGET_DIR:-target}/release/wia}
 ck="$run/checkpoints/$(cat "$run/latest")"
 ref=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["reference"])' "$ck/manifest.json")
-[[ -f "$ref" ]] || ref="$run/$ref"
+# A relative path is relative to where training started: usually the run directory's parent.
+for base in "" "$(dirname "$run")/" "$run/"; do
+  [[ -f "$base$ref" ]] && { ref="$base$ref"; break; }
+done
 [[ -f "$ref" ]] || { echo "ship-skill: the run's reference motion is not found: $ref" >&2; exit 1; }
 dest="skills/$name"
 tmp="skills/.$name.part"
