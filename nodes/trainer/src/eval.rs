@@ -100,6 +100,16 @@ pub struct EvalResult {
     /// Mean task (tracking) reward per step.
     #[serde(default)]
     pub task_reward: f64,
+    /// Over the steps where the reference stands on one foot: the mean height (m) of the
+    /// robot's other foot above its height in the reference's first frame (`None` when the
+    /// reference never stands on one foot).
+    #[serde(default)]
+    pub swing_foot_clearance_m: Option<f64>,
+    /// Over the same steps: the fraction with the robot's swing foot more than
+    /// [`LIFTED_M`] above that height (1: the foot stays off the ground through every
+    /// single-support phase, as a kick's must).
+    #[serde(default)]
+    pub swing_foot_lifted_frac: Option<f64>,
     /// The settings evaluated with.
     #[serde(default)]
     pub options: Option<EvalOptions>,
@@ -123,6 +133,62 @@ pub fn evaluate(
         ..EvalOptions::default()
     };
     evaluate_with(ckpt, reference, &opts)
+}
+
+/// Height (m) above its standing height at which a foot counts as lifted.
+pub const LIFTED_M: f64 = 0.02;
+
+/// The swing foot's clearance over the reference's single-support phases.
+#[derive(Clone, Debug)]
+struct SwingFoot {
+    /// Key-body slots of the left and right foot.
+    slots: [usize; 2],
+    /// Their heights (world z) in the reference's first frame.
+    ground: [f64; 2],
+    sum: f64,
+    lifted: usize,
+    count: usize,
+}
+
+impl SwingFoot {
+    fn new(model: &robot_model::RobotModel, reference: &PreparedReference) -> Option<Self> {
+        let slot = |name: &str| {
+            let link = model.link_index(name).ok()?;
+            model.end_effectors().iter().position(|&l| l == link)
+        };
+        let slots = [slot("left_foot")?, slot("right_foot")?];
+        let root_z = reference.states[0].root_pose.translation.z;
+        let ground = slots.map(|k| root_z + reference.key_positions[0][k].z);
+        Some(Self {
+            slots,
+            ground,
+            sum: 0.0,
+            lifted: 0,
+            count: 0,
+        })
+    }
+
+    /// Adds a step at reference frame `frame` with the robot's key bodies `key` (relative to
+    /// its root at height `root_z`).
+    fn add(&mut self, contacts: [bool; 2], root_z: f64, key: &[Vector3<f64>]) {
+        let swing = match contacts {
+            [true, false] => 1,
+            [false, true] => 0,
+            _ => return,
+        };
+        let h = root_z + key[self.slots[swing]].z - self.ground[swing];
+        self.sum += h;
+        self.lifted += usize::from(h > LIFTED_M);
+        self.count += 1;
+    }
+
+    fn clearance(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.sum / self.count as f64)
+    }
+
+    fn lifted_frac(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.lifted as f64 / self.count as f64)
+    }
 }
 
 /// Per-episode accumulators of an evaluation.
@@ -204,6 +270,7 @@ pub fn evaluate_with(
     let (mut style_sum, mut track_sum, mut count) = (0.0, 0.0, 0usize);
     let (mut root_sum, mut key_sum, mut task_sum) = (0.0, 0.0, 0.0);
     let (mut raw, mut norm) = (Vec::new(), Vec::new());
+    let mut swing = SwingFoot::new(&shared.model, &env.reference);
     for _ in 0..max_steps {
         if !eps.iter().any(|e| e.alive) {
             break;
@@ -230,6 +297,10 @@ pub fn evaluate_with(
                 .sqrt();
             let state = &step.states[e];
             let key = crate::reference::key_positions(&shared.model, state);
+            if let Some(sw) = &mut swing {
+                let contacts = env.reference.motion.frames[f].foot_contacts;
+                sw.add(contacts, state.root_pose.translation.z, &key);
+            }
             let te = tracking::errors(&env.reference, f, state, &shared.motors.state_index, &key);
             root_sum += te.root_position;
             key_sum += te.key_mean;
@@ -260,6 +331,8 @@ pub fn evaluate_with(
         key_body_error_m: key_sum / n,
         distance_ratio: distance_ratio(&eps, &env),
         task_reward: task_sum / n,
+        swing_foot_clearance_m: swing.as_ref().and_then(SwingFoot::clearance),
+        swing_foot_lifted_frac: swing.as_ref().and_then(SwingFoot::lifted_frac),
         options: Some(opts.clone()),
     })
 }

@@ -233,3 +233,22 @@ fn the_held_last_frame_is_at_rest() {
     // Frames before it keep their velocities.
     assert!(r.motor_qd[last - 1].iter().any(|&v| v != 0.0));
 }
+
+#[test]
+fn the_shipped_kick_keeps_its_swing_foot_off_the_ground() {
+    let skills = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../skills");
+    let opts = trainer::eval::EvalOptions {
+        episodes: 1,
+        seconds: 7.0,
+        threads: 1,
+        ..Default::default()
+    };
+    let kick = trainer::eval::evaluate_with(&skills.join("kick"), None, &opts).unwrap();
+    assert_eq!(kick.fall_rate, 0.0, "{kick:?}");
+    let lifted = kick.swing_foot_lifted_frac.expect("the kick stands on one foot");
+    assert!(lifted > 0.8, "{kick:?}");
+    assert!(kick.swing_foot_clearance_m.unwrap() > trainer::eval::LIFTED_M);
+    // A motion on both feet has no swing foot to measure.
+    let raise = trainer::eval::evaluate_with(&skills.join("raise_right_hand"), None, &opts).unwrap();
+    assert_eq!(raise.swing_foot_lifted_frac, None);
+}

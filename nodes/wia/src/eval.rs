@@ -88,7 +88,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3} ({} episodes of {} s)",
+            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3}{} ({} episodes of {} s)",
             r.fall_rate,
             r.mean_episode_len_s,
             r.root_error_m,
@@ -99,6 +99,14 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
             r.tracking_error_m,
             r.task_reward,
             r.style_reward,
+            match (r.swing_foot_clearance_m, r.swing_foot_lifted_frac) {
+                (Some(c), Some(f)) => format!(
+                    ", swing foot {:.1} cm up, lifted {:.0} % of the single-support steps",
+                    100.0 * c,
+                    100.0 * f
+                ),
+                _ => String::new(),
+            },
             r.episodes,
             r.seconds
         );
