@@ -728,3 +728,95 @@ dds_test!(
         );
     }
 );
+
+/// The retarget node binary (quick to start, logs one info line when ready) with its
+/// references in `dir` and `ros` after `--ros-args`.
+fn retarget_node(dir: &std::path::Path, ros: &[&str]) -> Process {
+    let out = format!("output_dir:={}", dir.display());
+    let mut args = vec!["--ros-args", "-p", &out];
+    args.extend_from_slice(ros);
+    Process::node("retarget", &args)
+}
+
+dds_test!(
+    fn log_level_sets_what_a_node_prints_and_a_bad_level_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        // A bad level: the node refuses to start, naming it.
+        let (ok, lines) = retarget_node(dir.path(), &["--log-level", "loud"]).finish(T);
+        assert!(!ok, "started with a bad level: {lines:#?}");
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.contains("'loud' is not a log level")),
+            "{lines:#?}"
+        );
+        let ready = |l: &str| l.contains("retarget ready");
+        let debug_line = |lines: &[String]| lines.iter().any(|l| l.contains("node started"));
+        // Default (info): the debug line that comes before "ready" is not printed.
+        let mut p = retarget_node(dir.path(), &[]);
+        p.wait_line(T, ready);
+        assert!(!debug_line(&p.seen), "{:#?}", p.seen);
+        // The node's level, bare and by its logger name: the debug line is printed.
+        for level in ["debug", "retarget:=debug"] {
+            let mut p = retarget_node(dir.path(), &["--log-level", level]);
+            p.wait_line(T, ready);
+            assert!(debug_line(&p.seen), "--log-level {level}: {:#?}", p.seen);
+        }
+        // Another logger's level leaves the node's alone.
+        let mut p = retarget_node(dir.path(), &["--log-level", "rustdds:=warn"]);
+        p.wait_line(T, ready);
+        assert!(!debug_line(&p.seen), "{:#?}", p.seen);
+    }
+);
+
+dds_test!(
+    fn cyclone_receives_a_nodes_log_lines_on_rosout() {
+        // rqt_console's subscription: reliable, transient local (lines logged before it
+        // matched still come).
+        let mut listen = end_to_end::cyclone_listen(
+            "/rosout",
+            "rcl_interfaces/msg/Log",
+            100,
+            &["--transient-local", "--depth", "1000", "--timeout", "30"],
+        );
+        listen.wait_json(T, "ready");
+        let dir = tempfile::tempdir().unwrap();
+        let mut node = retarget_node(dir.path(), &["--log-level", "debug"]);
+        node.wait_line(T, |l| l.contains("retarget ready"));
+        let (mut ready, mut started) = (None, None);
+        let end = Instant::now() + T;
+        while (ready.is_none() || started.is_none()) && Instant::now() < end {
+            let Some(m) = listen.poll_json(Duration::from_millis(200), "message") else {
+                continue;
+            };
+            let msg = m["msg"].as_str().unwrap_or_default();
+            if msg.starts_with("retarget ready") {
+                ready = Some(m);
+            } else if msg.starts_with("node started") {
+                started = Some(m);
+            }
+        }
+        let ready =
+            ready.unwrap_or_else(|| panic!("no 'retarget ready' on /rosout: {:#?}", listen.seen));
+        assert_eq!(ready["level"], 20, "{ready}");
+        assert_eq!(ready["name"], "retarget", "{ready}");
+        assert!(
+            ready["msg"].as_str().unwrap().contains("node=/retarget"),
+            "fields follow the message: {ready}"
+        );
+        assert!(
+            ready["file"].as_str().unwrap().ends_with("node.rs"),
+            "{ready}"
+        );
+        assert_eq!(ready["function"], "retarget::node", "{ready}");
+        assert!(ready["line"].as_u64().unwrap() > 0, "{ready}");
+        assert!(
+            ready["stamp"]["sec"].as_i64().unwrap() > 1_600_000_000,
+            "{ready}"
+        );
+        // --log-level debug reaches /rosout too, with the debug severity.
+        let started =
+            started.unwrap_or_else(|| panic!("no debug line on /rosout: {:#?}", listen.seen));
+        assert_eq!(started["level"], 10, "{started}");
+    }
+);

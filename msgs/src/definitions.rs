@@ -49,6 +49,7 @@ pub const ALL: &[(&str, &str)] = &[
     standard!("nav_msgs", "Odometry"),
     standard!("tf2_msgs", "TFMessage"),
     standard!("rosgraph_msgs", "Clock"),
+    standard!("rcl_interfaces", "Log"),
     standard!("diagnostic_msgs", "KeyValue"),
     standard!("diagnostic_msgs", "DiagnosticStatus"),
     standard!("diagnostic_msgs", "DiagnosticArray"),

@@ -113,6 +113,7 @@ fn every_struct_matches_its_definition() {
         nav_msgs::Odometry,
         tf2_msgs::TFMessage,
         rosgraph_msgs::Clock,
+        rcl_interfaces::Log,
         diagnostic_msgs::KeyValue,
         diagnostic_msgs::DiagnosticStatus,
         diagnostic_msgs::DiagnosticArray,

@@ -55,7 +55,19 @@ class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
     effort: t.sequence[t.float64] = field(default_factory=list)
 
 
+@dataclass
+class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
+    stamp: Time = field(default_factory=Time)
+    level: t.uint8 = 0
+    name: str = ""
+    msg: str = ""
+    file: str = ""
+    function: str = ""
+    line: t.uint32 = 0
+
+
 TYPES = {
+    "rcl_interfaces/msg/Log": Log,
     "std_msgs/msg/String": String,
     "trajectory_msgs/msg/JointTrajectory": JointTrajectory,
     "sensor_msgs/msg/JointState": JointState,

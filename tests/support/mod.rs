@@ -48,6 +48,17 @@ pub fn wia() -> PathBuf {
     bin
 }
 
+/// A node binary (`retarget`, `digit_sim`, …) of the same build as this test.
+pub fn node_binary(name: &str) -> PathBuf {
+    let bin = wia().with_file_name(name);
+    assert!(
+        bin.exists(),
+        "no {name} binary at {}; build the workspace (cargo build --release --workspace) first",
+        bin.display()
+    );
+    bin
+}
+
 /// A child process whose standard output lines arrive on a channel; killed when dropped.
 pub struct Process {
     pub child: Child,
@@ -58,13 +69,34 @@ pub struct Process {
 impl Process {
     /// Starts `cmd` with piped output.
     pub fn spawn(mut cmd: Command) -> Process {
-        cmd.stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .stdin(Stdio::null());
-        let mut child = cmd
-            .spawn()
-            .unwrap_or_else(|e| panic!("cannot start {cmd:?}: {e}"));
+        cmd.stdout(Stdio::piped()).stderr(Stdio::inherit());
+        let mut child = Self::start(cmd);
         let out = child.stdout.take().expect("piped stdout");
+        Self::reading(child, out)
+    }
+
+    /// Starts `cmd` and reads its standard error (a node's log) instead of its output.
+    pub fn spawn_reading_stderr(mut cmd: Command) -> Process {
+        cmd.stdout(Stdio::null()).stderr(Stdio::piped());
+        let mut child = Self::start(cmd);
+        let err = child.stderr.take().expect("piped stderr");
+        Self::reading(child, err)
+    }
+
+    /// A node binary with arguments, its log read.
+    pub fn node(name: &str, args: &[&str]) -> Process {
+        let mut cmd = Command::new(node_binary(name));
+        cmd.args(args).current_dir(repo_root());
+        Self::spawn_reading_stderr(cmd)
+    }
+
+    fn start(mut cmd: Command) -> Child {
+        cmd.stdin(Stdio::null());
+        cmd.spawn()
+            .unwrap_or_else(|e| panic!("cannot start {cmd:?}: {e}"))
+    }
+
+    fn reading(child: Child, out: impl std::io::Read + Send + 'static) -> Process {
         let (tx, rx) = channel();
         std::thread::spawn(move || {
             for line in BufReader::new(out).lines().map_while(Result::ok) {

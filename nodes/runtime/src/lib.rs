@@ -5,6 +5,7 @@
 //! - [`params`]: typed node parameters with defaults, files, overrides and validation;
 //! - [`node`]: a node (name, namespace, `ROS_DOMAIN_ID`, topics, remapping, spinner);
 //! - [`clock`]: wall or simulated time (`use_sim_time`, `/clock`) for message stamps;
+//! - [`logging`]: tracing to stderr at the `--log-level` asked for, and to `/rosout`;
 //! - [`qos`]: the QoS presets the project uses;
 //! - [`shutdown`]: clean shutdown on SIGINT/SIGTERM;
 //! - [`raw`]: type-agnostic readers and writers of serialized messages (for tools);

@@ -1,9 +1,10 @@
 //! A ROS 2 node: name, namespace and domain from the ROS conventions, typed publishers and
 //! subscriptions with remapping, and ros2-client's spinner (graph discovery, parameter
-//! services, `/rosout`) on a thread of its own.
+//! services) on a thread of its own, and the node's log lines on `/rosout`.
 
 use crate::RosArgs;
 use crate::params::{self, ParamError, Parameters};
+use crate::ros_args::fully_qualified;
 use msgs::Message;
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 
@@ -52,6 +53,8 @@ pub struct Node {
     // Shutdown order matters (see `Drop`): the ros2-client node and its spinner (which owns
     // the parameter services) must be gone before the participant's event loop stops, or
     // RustDDS logs "Cannot remove Reader/Writer" for each of their endpoints.
+    /// The `/rosout` feed goes first: its thread owns a publisher of the node.
+    rosout: Option<crate::logging::rosout::Rosout>,
     /// `Some` until the node is dropped.
     inner: Option<ros2_client::Node>,
     spinner: Option<std::thread::JoinHandle<()>>,
@@ -64,6 +67,7 @@ pub struct Node {
 
 impl Drop for Node {
     fn drop(&mut self) {
+        drop(self.rosout.take());
         drop(self.inner.take());
         // Dropping the ros2-client node told the spinner to stop; wait until it has dropped
         // its endpoints. Then `context` (the participant) goes.
@@ -86,7 +90,7 @@ impl Node {
         default_name: &str,
         args: &RosArgs,
     ) -> Result<(Node, P), RuntimeError> {
-        let (name, namespace) = Self::name_and_namespace(default_name, args);
+        let (name, namespace) = args.name_and_namespace(default_name);
         let fq = fully_qualified(&namespace, &name);
         let p: P = params::load(&name, &fq, args)?;
         let live = params::Live::new(p.clone());
@@ -118,24 +122,15 @@ impl Node {
             .cloned()
     }
 
-    fn name_and_namespace(default_name: &str, args: &RosArgs) -> (String, String) {
-        let name = args
-            .node_name
-            .clone()
-            .unwrap_or_else(|| default_name.to_string());
-        let mut namespace = args.namespace.clone().unwrap_or_else(|| "/".to_string());
-        if !namespace.starts_with('/') {
-            namespace.insert(0, '/');
-        }
-        (name, namespace)
-    }
-
     fn with_options(
         default_name: &str,
         args: &RosArgs,
         options: NodeOptions,
     ) -> Result<Node, RuntimeError> {
-        let (name, namespace) = Self::name_and_namespace(default_name, args);
+        let (name, namespace) = args.name_and_namespace(default_name);
+        // Our own /rosout writer (`start_rosout`) has rclcpp's QoS; ros2-client's would be a
+        // second writer of the node on the topic, with another QoS.
+        let options = options.enable_rosout(false);
         let node_name = NodeName::new(&namespace, &name)
             .map_err(|e| RuntimeError::Name(format!("{namespace}/{name}"), format!("{e:?}")))?;
         let context = context_from_env()?;
@@ -154,8 +149,8 @@ impl Node {
             })
             .map_err(|e| RuntimeError::Dds(e.to_string()))?;
         let fq_name = fully_qualified(&namespace, &name);
-        tracing::debug!(node = %fq_name, domain = context.domain_id(), "node started");
         let mut node = Node {
+            rosout: None,
             context,
             inner: Some(inner),
             spinner: Some(spinner),
@@ -164,6 +159,9 @@ impl Node {
             clock: crate::clock::Clock::wall(),
             live: None,
         };
+        node.start_rosout()?;
+        // After the /rosout feed, so that this line is on it too.
+        tracing::debug!(node = %node.fq_name, domain = node.context.domain_id(), "node started");
         if params::use_sim_time(&name, &node.fq_name, args)? {
             let clock = node.subscribe_to(&crate::topics::CLOCK)?;
             node.clock = crate::clock::Clock::simulated(clock);
@@ -173,6 +171,28 @@ impl Node {
                 .set_parameter("use_sim_time", ros2_client::ParameterValue::Boolean(true));
         }
         Ok(node)
+    }
+
+    /// Publishes the node's log lines on `/rosout` from now on (see [`crate::logging::rosout`]).
+    fn start_rosout(&mut self) -> Result<(), RuntimeError> {
+        let publisher = self.publish_on(&crate::topics::ROSOUT)?;
+        let logger = crate::logging::logger_name(&self.fq_name);
+        let rosout =
+            crate::logging::rosout::Rosout::start(&logger, crate::logging::rosout::QUEUE, {
+                move |log| {
+                    // A line that cannot be sent has nowhere else to go: DDS said why on
+                    // stderr, where it is not sent again.
+                    let _ = publisher.publish(log);
+                }
+            })
+            .map_err(|e| RuntimeError::Dds(format!("starting the /rosout thread: {e}")))?;
+        self.rosout = Some(rosout);
+        Ok(())
+    }
+
+    /// Log lines not sent to `/rosout` because its queue was full.
+    pub fn rosout_dropped(&self) -> u64 {
+        self.rosout.as_ref().map_or(0, |r| r.dropped())
     }
 
     /// The node's fully qualified name, e.g. `/robot1/digit_sim`.
@@ -266,14 +286,6 @@ pub fn resolve_topic(fq_name: &str, topic: &str) -> String {
     }
     let namespace = fq_name.rsplit_once('/').map(|(ns, _)| ns).unwrap_or("");
     format!("{namespace}/{topic}")
-}
-
-fn fully_qualified(namespace: &str, name: &str) -> String {
-    if namespace == "/" {
-        format!("/{name}")
-    } else {
-        format!("{namespace}/{name}")
-    }
 }
 
 /// Parses a ROS topic name, absolute (`/joint_states`) or relative (`joint_states`).

@@ -16,6 +16,9 @@ pub enum NodeMainError {
         "unknown argument '{0}' (node settings go after --ros-args: -p name:=value; see --help)"
     )]
     Unknown(String),
+    /// The logger could not be set up.
+    #[error(transparent)]
+    Logging(#[from] crate::logging::LoggingError),
     /// The signal handlers could not be installed.
     #[error("installing the SIGINT/SIGTERM handlers: {0}")]
     Signals(#[from] std::io::Error),
@@ -69,7 +72,7 @@ where
         }
         OwnArgs::Run => {}
     }
-    crate::logging::init();
+    crate::logging::init_node(&ros.fully_qualified_name(name), &ros.log_levels)?;
     let shutdown = Shutdown::install()?;
     run(&ros, &shutdown).map_err(|e| NodeMainError::Node(Box::new(e)))
 }

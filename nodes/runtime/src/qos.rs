@@ -30,6 +30,16 @@ pub fn clock() -> QosProfile {
         .history(History::KeepLast { depth: 1 })
 }
 
+/// `/rosout`, as rcl publishes it (`rcl_qos_profile_rosout_default`): reliable, transient
+/// local, keep the last 1000, each line living 10 s, so rqt_console started late still
+/// gets the recent lines.
+pub fn rosout() -> QosProfile {
+    reliable()
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1000 })
+        .lifespan(Some(std::time::Duration::from_secs(10)))
+}
+
 /// High-rate state (`/joint_states`, `/imu`): best effort, keep the last 5; a late sample is
 /// worth less than the next one.
 pub fn sensor_data() -> QosProfile {

@@ -17,6 +17,8 @@ pub enum RosArgsError {
     Unknown(String),
     #[error("--ros-args: parameter '{name}' has a value that is not YAML: {why}")]
     BadValue { name: String, why: String },
+    #[error("--ros-args: {0}")]
+    LogLevel(#[from] crate::logging::BadLevel),
 }
 
 /// The ROS part of a command line.
@@ -32,8 +34,8 @@ pub struct RosArgs {
     pub node_name: Option<String>,
     /// Topic remappings `-r from:=to`.
     pub remaps: Vec<(String, String)>,
-    /// `--log-level LEVEL`.
-    pub log_level: Option<String>,
+    /// `--log-level LEVEL` and `--log-level NAME:=LEVEL`, in order (later ones win).
+    pub log_levels: Vec<crate::logging::LogLevel>,
 }
 
 impl RosArgs {
@@ -77,12 +79,32 @@ impl RosArgs {
                             _ => ros.remaps.push((from, to)),
                         }
                     }
-                    "--log-level" => ros.log_level = Some(value(&a)?),
+                    "--log-level" => ros.log_levels.push(value(&a)?.parse()?),
                     other => return Err(RosArgsError::Unknown(other.to_string())),
                 }
             }
         }
         Ok((own, ros))
+    }
+
+    /// The node's name (`-r __node:=…` or `default_name`) and namespace (`-r __ns:=…`,
+    /// default `/`, always absolute).
+    pub fn name_and_namespace(&self, default_name: &str) -> (String, String) {
+        let name = self
+            .node_name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string());
+        let mut namespace = self.namespace.clone().unwrap_or_else(|| "/".to_string());
+        if !namespace.starts_with('/') {
+            namespace.insert(0, '/');
+        }
+        (name, namespace)
+    }
+
+    /// The node's fully qualified name, e.g. `/robot1/digit_sim`.
+    pub fn fully_qualified_name(&self, default_name: &str) -> String {
+        let (name, namespace) = self.name_and_namespace(default_name);
+        fully_qualified(&namespace, &name)
     }
 
     /// Applies the topic remappings to a topic name (exact match, as rcl does).
@@ -93,6 +115,15 @@ impl RosArgs {
             .find(|(from, _)| from == topic)
             .map(|(_, to)| to.as_str())
             .unwrap_or(topic)
+    }
+}
+
+/// `/ns` + `name` → `/ns/name` (`/name` in the root namespace).
+pub(crate) fn fully_qualified(namespace: &str, name: &str) -> String {
+    if namespace == "/" {
+        format!("/{name}")
+    } else {
+        format!("{namespace}/{name}")
     }
 }
 
@@ -132,7 +163,13 @@ mod tests {
         assert_eq!(ros.node_name.as_deref(), Some("sim2"));
         assert_eq!(ros.remap("joint_states"), "js");
         assert_eq!(ros.remap("odom"), "odom");
-        assert_eq!(ros.log_level.as_deref(), Some("debug"));
+        assert_eq!(
+            ros.log_levels,
+            vec![crate::logging::LogLevel {
+                logger: None,
+                level: crate::logging::Level::Debug
+            }]
+        );
     }
 
     #[test]
@@ -153,5 +190,7 @@ mod tests {
             split("x --ros-args -p a:=[1,"),
             Err(RosArgsError::BadValue { .. })
         ));
+        let e = split("x --ros-args --log-level loud").unwrap_err();
+        assert!(e.to_string().contains("'loud' is not a log level"), "{e}");
     }
 }

@@ -102,6 +102,11 @@ pub const JOINT_TARGETS: Topic<trajectory_msgs::JointTrajectory> =
 /// Runner mode and health.
 pub const DIAGNOSTICS: Topic<diagnostic_msgs::DiagnosticArray> =
     Topic::new("diagnostics", qos::reliable);
+// ROS itself.
+
+/// Every node's log lines (absolute: one topic for the whole graph, as rcl has it).
+pub const ROSOUT: Topic<msgs::rcl_interfaces::Log> = Topic::new("/rosout", qos::rosout);
+
 /// Runner commands: `start SKILL`, `switch SKILL`, `stop`.
 pub const POLICY_COMMAND: Topic<std_msgs::String> = Topic::new("policy_command", qos::reliable);
 
