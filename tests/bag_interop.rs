@@ -187,3 +187,87 @@ fn foreign_and_truncated_files_get_a_clear_error_and_nonzero_exit() {
     assert!(err.contains("not an MCAP file"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn rollout_bags_carry_the_urdf_and_every_links_transform_for_foxglove() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("rollout.mcap");
+    let skill = end_to_end::repo_root().join("skills/raise_right_hand");
+    let (ok, out) = Process::wia(&[
+        "run",
+        skill.to_str().unwrap(),
+        "--seconds",
+        "1",
+        "--bag",
+        bag.to_str().unwrap(),
+        "--json",
+    ])
+    .finish(Duration::from_secs(120));
+    assert!(ok, "wia run failed: {out:#?}");
+    let read = read_with_python(&bag, false);
+    let messages = read["messages"].as_array().unwrap();
+    let on = |topic: &str| -> Vec<&serde_json::Value> {
+        messages.iter().filter(|m| m["topic"] == topic).collect()
+    };
+    let model = robot_model::RobotModel::digit();
+
+    // The URDF, once, before anything else.
+    let description = on("/robot_description");
+    assert_eq!(description.len(), 1);
+    assert_eq!(description[0]["type"], "std_msgs/msg/String");
+    assert_eq!(description[0]["data"]["data"], model.urdf());
+    assert_eq!(messages[0]["topic"], "/robot_description");
+
+    // One /tf per control step, one transform per link: the base from the odometry frame,
+    // every other link from its URDF parent.
+    let (tf, odom) = (on("/tf"), on("/odom"));
+    assert_eq!(tf.len(), 50, "1 s at 50 Hz");
+    assert_eq!(tf.len(), odom.len());
+    let mut tree: Vec<(String, String)> = vec![("odom".into(), model.root().name.clone())];
+    for j in model.joints() {
+        tree.push((
+            model.link(j.parent_link).name.clone(),
+            model.link(j.child_link).name.clone(),
+        ));
+    }
+    tree.sort();
+    for (t, o) in tf.iter().zip(&odom) {
+        assert_eq!(t["type"], "tf2_msgs/msg/TFMessage");
+        let transforms = t["data"]["transforms"].as_array().unwrap();
+        assert_eq!(transforms.len(), model.links().len());
+        let mut edges: Vec<(String, String)> = transforms
+            .iter()
+            .map(|x| {
+                let parent = x["header"]["frame_id"].as_str().unwrap().to_string();
+                (parent, x["child_frame_id"].as_str().unwrap().to_string())
+            })
+            .collect();
+        edges.sort();
+        assert_eq!(edges, tree);
+        // The floating base is where the odometry says, and stamped on the bag's clock.
+        let base = &transforms[0];
+        assert_eq!(base["child_frame_id"], model.root().name.as_str());
+        for axis in ["x", "y", "z"] {
+            let a = base["transform"]["translation"][axis].as_f64().unwrap();
+            let b = o["data"]["pose"]["pose"]["position"][axis]
+                .as_f64()
+                .unwrap();
+            assert!((a - b).abs() < 1e-12, "{axis}: tf {a}, odom {b}");
+        }
+        let stamp = &base["header"]["stamp"];
+        let stamp_ns =
+            stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nanosec"].as_u64().unwrap();
+        assert_eq!(stamp_ns, t["log_time"].as_u64().unwrap());
+    }
+    // Digit moves: the right hand's chain changes between the first and the last step.
+    let elbow = |t: &serde_json::Value| {
+        t["data"]["transforms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["child_frame_id"] == "right_elbow")
+            .map(|x| x["transform"]["rotation"].clone())
+            .expect("right_elbow on /tf")
+    };
+    assert_ne!(elbow(tf[0]), elbow(tf[tf.len() - 1]));
+}

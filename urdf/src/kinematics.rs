@@ -113,6 +113,31 @@ impl RobotModel {
         poses
     }
 
+    /// Each non-root link's pose in its parent link's frame, as `(parent link, child link,
+    /// pose)` in link order: the transforms robot_state_publisher puts on `/tf` (the root's
+    /// world pose is `state.root_pose`). Composed along the tree they give
+    /// [`RobotModel::forward_kinematics`].
+    ///
+    /// # Panics
+    /// If `state.q` does not have `dof()` entries.
+    pub fn joint_transforms(&self, state: &KinematicState) -> Vec<(usize, usize, Isometry3<f64>)> {
+        assert_eq!(
+            state.q.len(),
+            self.dof,
+            "state and model disagree on the dof"
+        );
+        self.links[1..]
+            .iter()
+            .map(|link| {
+                let j = &self.joints[link
+                    .parent_joint
+                    .expect("non-root links have a parent joint")];
+                let q = j.dof_index().map_or(0.0, |i| state.q[i]);
+                (j.parent_link, link.index, j.origin * j.motion(q))
+            })
+            .collect()
+    }
+
     /// World pose of one link.
     pub fn link_pose(&self, state: &KinematicState, link: usize) -> Isometry3<f64> {
         self.forward_kinematics(state)[link]

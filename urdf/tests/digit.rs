@@ -481,3 +481,28 @@ fn mirror_state_reflects_every_link() {
             .is_none()
     );
 }
+
+#[test]
+fn joint_transforms_compose_to_the_link_poses_one_per_non_root_link() {
+    let m = digit();
+    let mut s = m.standing_state();
+    // A pose away from standing, so every joint's motion counts.
+    for (i, q) in s.q.iter_mut().enumerate() {
+        *q += 0.01 * (i as f64 + 1.0);
+    }
+    let poses = m.forward_kinematics(&s);
+    let tf = m.joint_transforms(&s);
+    assert_eq!(tf.len(), m.links().len() - 1);
+    let mut composed = vec![s.root_pose; m.links().len()];
+    for &(parent, child, t) in &tf {
+        assert!(parent < child, "parents first");
+        composed[child] = composed[parent] * t;
+    }
+    for (i, (a, b)) in composed.iter().zip(&poses).enumerate() {
+        assert!(
+            (a.to_homogeneous() - b.to_homogeneous()).abs().max() < 1e-12,
+            "link {} differs",
+            m.link(i).name
+        );
+    }
+}

@@ -4,6 +4,7 @@
 //! - [`controller`]: skills, blending, hold on stale state, refusal on bad state;
 //! - [`safety`]: joint limits and a per-period bound on every published target;
 //! - [`local`]: policy and simulation in one process (`wia run`) and bag replay;
+//! - [`tf`]: `/tf` of every link and `/robot_description`, as robot_state_publisher has them;
 //! - [`node`]: the ROS 2 node; [`topics`]: its topic names.
 
 pub mod controller;
@@ -12,6 +13,7 @@ pub mod local;
 pub mod node;
 pub mod safety;
 pub mod state;
+pub mod tf;
 pub mod topics;
 
 pub use controller::{Controller, ControllerConfig, Mode};

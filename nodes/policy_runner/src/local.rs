@@ -104,9 +104,15 @@ impl Recorder {
         Ok(Self { bag, epoch_ns })
     }
 
+    /// The log time of a message stamped `sim_ns` of simulated time: the recording's start
+    /// on the wall clock plus the simulated time.
+    fn log_time(&self, sim_ns: u64) -> u64 {
+        self.epoch_ns + sim_ns
+    }
+
     fn write<M: Message>(&mut self, topic: &str, m: &M, sim_ns: u64) -> Result<()> {
         let bytes = msgs::cdr::to_bytes(m).map_err(|e| RunnerError::Encode(e.to_string()))?;
-        let t = self.epoch_ns + sim_ns;
+        let t = self.log_time(sim_ns);
         self.bag
             .write(&absolute(topic), &SerializedMessage(bytes), t, t)?;
         Ok(())
@@ -115,7 +121,9 @@ impl Recorder {
 
 /// Runs `policy` on a simulated Digit for `seconds` of simulated time, starting from the
 /// reference's first frame; `bag` records `/joint_states`, `/odom`, `/imu`,
-/// `/joint_targets` and `/diagnostics` as a user would see them over DDS.
+/// `/joint_targets` and `/diagnostics` as a user would see them over DDS, and what
+/// robot_state_publisher would add: `/robot_description` once and `/tf` of every link at each
+/// control step.
 pub fn run_local(
     shared: Arc<SimShared>,
     policy: Policy,
@@ -138,6 +146,16 @@ pub fn run_local(
     controller.start(policy, 0.0);
     let names = controller.motor_names().to_vec();
     let steps = (seconds / control_dt).round() as usize;
+    // The odometry frame of the simulated driver is the bag's world frame.
+    let world_frame = DriverConfig::default().odom_frame;
+    if let Some(r) = rec.as_mut() {
+        let description = crate::tf::robot_description(&shared.model);
+        r.write(
+            topics::ROBOT_DESCRIPTION,
+            &description,
+            driver.stamp().as_nanos(),
+        )?;
+    }
     let (mut height_sum, mut track_sum, mut track_n) = (0.0, 0.0, 0usize);
     let (mut falls_seen, mut start_s) = (0u64, 0.0);
     for step in 0..steps {
@@ -149,6 +167,12 @@ pub fn run_local(
             r.write(topics::JOINT_STATES, &js, stamp.as_nanos())?;
             r.write(topics::ODOM, &od, stamp.as_nanos())?;
             r.write(topics::IMU, &driver.imu(stamp), stamp.as_nanos())?;
+            // Foxglove and RViz place transforms by their stamps on the playback clock,
+            // which is the bag's log time: /tf is stamped with it.
+            let log_stamp = Time::from_nanos(r.log_time(stamp.as_nanos()));
+            let state = driver.env().state();
+            let tf = crate::tf::robot_tf(&shared.model, state, log_stamp, &world_frame);
+            r.write(topics::TF, &tf, stamp.as_nanos())?;
         }
         assembler.joint_states(js, now);
         assembler.odometry(od, now);

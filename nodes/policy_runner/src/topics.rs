@@ -15,6 +15,10 @@ pub const IMU: &str = table::IMU.name;
 pub const JOINT_TARGETS: &str = table::JOINT_TARGETS.name;
 /// Mode and health out (diagnostic_msgs/DiagnosticArray), as `/diagnostics`.
 pub const DIAGNOSTICS: &str = table::DIAGNOSTICS.name;
+/// Every link's transform (tf2_msgs/TFMessage): recorded by `wia run --bag`.
+pub const TF: &str = table::TF.name;
+/// The URDF (std_msgs/String, latched): recorded once by `wia run --bag`.
+pub const ROBOT_DESCRIPTION: &str = table::ROBOT_DESCRIPTION.name;
 /// Commands in (std_msgs/String): `start SKILL`, `switch SKILL`, `stop`.
 pub const POLICY_COMMAND: &str = table::POLICY_COMMAND.name;
 
@@ -37,6 +41,12 @@ pub fn recorded() -> Vec<(&'static str, &'static str, QosProfile)> {
             DIAGNOSTICS,
             "diagnostic_msgs/msg/DiagnosticArray",
             qos::reliable(),
+        ),
+        (TF, table::TF.type_name(), table::TF.qos()),
+        (
+            ROBOT_DESCRIPTION,
+            table::ROBOT_DESCRIPTION.type_name(),
+            table::ROBOT_DESCRIPTION.qos(),
         ),
     ]
 }
