@@ -6,6 +6,7 @@ use end_to_end::{Process, read_with_python};
 use msgs::std_msgs;
 use msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use std::time::{Duration, Instant};
+use wia_runtime::raw::SerializedMessage;
 use wia_runtime::{Node, RosArgs, dds_test, qos};
 
 const T: Duration = Duration::from_secs(60);
@@ -271,3 +272,120 @@ fn rollout_bags_carry_the_urdf_and_every_links_transform_for_foxglove() {
     };
     assert_ne!(elbow(tf[0]), elbow(tf[tf.len() - 1]));
 }
+
+/// What tests/python/bag_tool.py's `battery(i)` writes, as our JSON shows it.
+fn battery(i: u64) -> serde_json::Value {
+    let cells: Vec<serde_json::Value> = (0..2)
+        .map(|k| {
+            serde_json::json!({
+                "name": format!("cell{k}"),
+                "charge": 0.5 + 0.125 * k as f64 + i as f64,
+                "temperatures": [20 + k, 21 + k, -3],
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "header": {"stamp": {"sec": 100 + i, "nanosec": 7}, "frame_id": "battery"},
+        "voltage": 48.5 - i as f64 * 0.25,
+        "cells": cells,
+        "tags": ["main"],
+    })
+}
+
+dds_test!(
+    fn wia_bag_echoes_and_plays_a_type_it_has_never_seen_from_the_bags_own_schema() {
+        // acme_msgs/msg/Battery (with a nested acme_msgs/Cell) exists only in the bag.
+        assert!(msgs::definitions::lookup("acme_msgs/msg/Battery").is_none());
+        assert!(msgs::definitions::lookup("acme_msgs/msg/Cell").is_none());
+        let dir = tempfile::tempdir().unwrap();
+        let bag = dir.path().join("battery.mcap");
+        let (ok, _) = Process::python(
+            "bag_tool.py",
+            &["write-custom", bag.to_str().unwrap(), "--count", "20"],
+        )
+        .finish(T);
+        assert!(ok);
+
+        let (ok, lines) = Process::wia(&["bag", "echo", bag.to_str().unwrap(), "--json"]).finish(T);
+        assert!(ok, "{lines:#?}");
+        assert_eq!(lines.len(), 20, "{lines:#?}");
+        for (i, line) in lines.iter().enumerate() {
+            let v: serde_json::Value = serde_json::from_str(line).unwrap();
+            assert_eq!(v["topic"], "/battery");
+            assert_eq!(v["type"], "acme_msgs/msg/Battery");
+            assert_eq!(v["message"], battery(i as u64), "message {i}");
+        }
+        // YAML as ros2 topic echo prints it, with a topic filter and a count.
+        let (ok, yaml) =
+            Process::wia(&["bag", "echo", bag.to_str().unwrap(), "battery", "-c", "2"]).finish(T);
+        assert!(ok);
+        assert_eq!(yaml.iter().filter(|l| *l == "---").count(), 2, "{yaml:#?}");
+        assert!(yaml.contains(&"voltage: 48.25".to_string()), "{yaml:#?}");
+
+        // Played to a Cyclone DDS subscriber that knows the type (its IDL in ros_types.py).
+        let mut listen = end_to_end::cyclone_listen("/battery", "acme_msgs/msg/Battery", 20, &[]);
+        listen.wait_json(T, "ready");
+        let player = Process::wia(&["bag", "play", bag.to_str().unwrap(), "--delay", "2"]);
+        let mut got = Vec::new();
+        while got.len() < 20 {
+            match listen.poll_json(T, "message") {
+                Some(m) => got.push(m),
+                None => panic!("Cyclone got {} of 20: {:#?}", got.len(), listen.seen),
+            }
+        }
+        for (i, m) in got.iter().enumerate() {
+            assert_eq!(m, &battery(i as u64), "played message {i}");
+        }
+        assert!(player.finish(T).0);
+    }
+);
+
+/// The peak resident memory of a running process (kB), from /proc.
+fn peak_rss_kb(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("VmHWM in /proc/PID/status")
+}
+
+dds_test!(
+    fn wia_bag_play_streams_a_bag_instead_of_reading_it_whole() {
+        // 96 MiB of random letters over 20 s of log time (about 58 MiB zstd-compressed).
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.mcap");
+        let mut bag = wia_runtime::bag::BagWriter::create(&path).unwrap();
+        let ty = msgs::TypeName::parse("std_msgs/msg/String").unwrap();
+        bag.add_topic("/payload", &ty, &qos::reliable()).unwrap();
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        for i in 0..384u64 {
+            // xorshift: letters zstd cannot shrink much, so the String stays valid UTF-8.
+            let data: String = (0..256 * 1024)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    (b'a' + (x % 26) as u8) as char
+                })
+                .collect();
+            let bytes = msgs::cdr::to_bytes(&std_msgs::String { data }).unwrap();
+            let t = 1_700_000_000_000_000_000 + i * 52_000_000;
+            bag.write("/payload", &SerializedMessage(bytes), t, t)
+                .unwrap();
+        }
+        bag.finish().unwrap();
+        let size_kb = std::fs::metadata(&path).unwrap().len() / 1024;
+        assert!(size_kb > 40 * 1024, "the bag is {size_kb} kB");
+        let player = Process::wia(&["bag", "play", path.to_str().unwrap(), "--delay", "0"]);
+        // Well into playback (the first 5 s of 20), then its peak memory: reading the file
+        // whole would hold all of it; streaming holds a chunk (1 MiB) and the DDS history.
+        std::thread::sleep(Duration::from_secs(5));
+        assert!(player.child.id() > 0);
+        let peak = peak_rss_kb(player.child.id());
+        assert!(
+            peak < size_kb / 2,
+            "wia bag play peaked at {peak} kB for a {size_kb} kB bag"
+        );
+    }
+);

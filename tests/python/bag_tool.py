@@ -53,14 +53,50 @@ def write(path, count):
         w.finish()
 
 
+# A type wia has no definition or Rust struct for, with a nested type of its own package and
+# standard dependencies, as rosbag2 stores it: the type's text, then each dependency after a
+# line of `=` and `MSG: pkg/Type`.
+SEP = "=" * 80 + "\n"
+BATTERY_MSGDEF = (
+    "std_msgs/Header header\nfloat32 voltage\nacme_msgs/Cell[] cells\nstring[<=4] tags\n"
+    + SEP + "MSG: acme_msgs/Cell\nstring name\nfloat64 charge\nint16[3] temperatures\n"
+    + SEP + "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n"
+    + SEP + "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"
+)
+
+
+def battery(i):
+    return {
+        "header": {"stamp": {"sec": 100 + i, "nanosec": 7}, "frame_id": "battery"},
+        "voltage": 48.5 - i * 0.25,
+        "cells": [
+            {"name": f"cell{k}", "charge": 0.5 + 0.125 * k + i, "temperatures": [20 + k, 21 + k, -3]}
+            for k in range(2)
+        ],
+        "tags": ["main"],
+    }
+
+
+def write_custom(path, count):
+    with open(path, "wb") as f:
+        w = Writer(f)
+        schema = w.register_msgdef("acme_msgs/msg/Battery", BATTERY_MSGDEF)
+        for i in range(count):
+            t = 1_700_000_000_000_000_000 + i * 20_000_000  # 50 Hz
+            w.write_message(topic="/battery", schema=schema, message=battery(i), log_time=t, publish_time=t)
+        w.finish()
+
+
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("mode", choices=["read", "read-linear", "write"])
+    p.add_argument("mode", choices=["read", "read-linear", "write", "write-custom"])
     p.add_argument("path")
     p.add_argument("--count", type=int, default=10)
     a = p.parse_args()
     if a.mode == "write":
         write(a.path, a.count)
+    elif a.mode == "write-custom":
+        write_custom(a.path, a.count)
     else:
         read(a.path, a.mode == "read-linear")
     return 0

@@ -66,7 +66,24 @@ class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
     line: t.uint32 = 0
 
 
+@dataclass
+class Cell(IdlStruct, typename="acme_msgs::msg::dds_::Cell_"):
+    name: str = ""
+    charge: t.float64 = 0.0
+    temperatures: t.array[t.int16, 3] = field(default_factory=lambda: [0, 0, 0])
+
+
+@dataclass
+class Battery(IdlStruct, typename="acme_msgs::msg::dds_::Battery_"):
+    """A type wia does not know (tests/python/bag_tool.py writes it into a bag)."""
+    header: Header = field(default_factory=Header)
+    voltage: t.float32 = 0.0
+    cells: t.sequence[Cell] = field(default_factory=list)
+    tags: t.sequence[str, 4] = field(default_factory=list)
+
+
 TYPES = {
+    "acme_msgs/msg/Battery": Battery,
     "rcl_interfaces/msg/Log": Log,
     "std_msgs/msg/String": String,
     "trajectory_msgs/msg/JointTrajectory": JointTrajectory,

@@ -256,13 +256,14 @@ pub fn replay(
     cfg: ControllerConfig,
     bag: &Path,
 ) -> Result<ReplayReport> {
-    let (messages, _) = wia_runtime::bag::read_messages(bag, false)?;
     let control_dt = shared.config.dt * shared.config.control_decimation as f64;
     let mut assembler = StateAssembler::new(&shared.model, 3.0 * control_dt);
     let mut controller = Controller::new(shared, cfg);
     let mut policy = Some(policy);
     let (mut compared, mut max_diff) = (0u64, 0.0f64);
-    for m in &messages {
+    // Streamed: a long recording is not held in memory.
+    for m in wia_runtime::bag::messages(bag, false)? {
+        let m = m?;
         // Bags name topics fully qualified (`/joint_states`); older ones relative.
         match m.topic.trim_start_matches('/') {
             topics::JOINT_STATES => {

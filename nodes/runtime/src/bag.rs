@@ -12,12 +12,14 @@ use crate::raw::{self, SerializedMessage, Waiter};
 use crate::shutdown::Shutdown;
 use crate::topic::{self, ros_topic_name};
 use msgs::TypeName;
+use msgs::schema::SchemaSet;
 use ros2_client::qos::{Durability, History};
 use ros2_client::{Context, QosProfile};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Errors of bag recording, playback and inspection.
@@ -356,6 +358,11 @@ pub struct BagMessage {
     pub log_time: u64,
     pub publish_time: u64,
     pub data: Vec<u8>,
+    /// The definition the bag stores for the type (`ros2msg`: the type's text, then its
+    /// dependencies after `MSG:` lines), shared by the channel's messages.
+    pub schema: Arc<str>,
+    /// The channel was recorded transient local (latched).
+    pub transient_local: bool,
 }
 
 /// A channel of a bag.
@@ -403,38 +410,53 @@ pub fn resolve(path: &Path) -> Result<PathBuf, BagError> {
     Ok(path.to_path_buf())
 }
 
-fn read_file(path: &Path) -> Result<Vec<u8>, BagError> {
-    let bytes = std::fs::read(path).map_err(io_err(path))?;
-    if !bytes.starts_with(mcap::MAGIC) {
+/// Opens a bag's MCAP file at its start, refusing a file that does not begin with the MCAP
+/// magic. Nothing more is read: bags are streamed.
+fn open_mcap(path: &Path) -> Result<(PathBuf, File), BagError> {
+    let file = resolve(path)?;
+    let mut f = File::open(&file).map_err(io_err(&file))?;
+    let start = read_at_most(&mut f, mcap::MAGIC.len()).map_err(io_err(&file))?;
+    if start != mcap::MAGIC {
         return Err(BagError::NotMcap {
-            path: path.display().to_string(),
+            path: file.display().to_string(),
             why: "no MCAP magic at the start".into(),
         });
     }
-    Ok(bytes)
+    f.seek(SeekFrom::Start(0)).map_err(io_err(&file))?;
+    Ok((file, f))
 }
 
-/// Reads the summary of a complete bag.
+/// Up to `n` bytes from the reader's position (fewer at the end of the file).
+fn read_at_most(f: &mut impl Read, n: usize) -> std::io::Result<Vec<u8>> {
+    let mut buf = Vec::with_capacity(n);
+    f.take(n as u64).read_to_end(&mut buf)?;
+    Ok(buf)
+}
+
+/// Reads the summary of a complete bag: the header, the footer and the summary section
+/// (seeking to them; the messages are not read).
 pub fn info(path: &Path) -> Result<BagInfo, BagError> {
-    let file = resolve(path)?;
-    let bytes = read_file(&file)?;
+    let (file, mut f) = open_mcap(path)?;
     let shown = file.display().to_string();
-    if !bytes.ends_with(mcap::MAGIC) {
-        return Err(BagError::Truncated {
-            path: shown,
-            why: "no MCAP magic at the end".into(),
-        });
+    let size = f.metadata().map_err(io_err(&file))?.len();
+    let truncated = |why: String| BagError::Truncated {
+        path: shown.clone(),
+        why,
+    };
+    f.seek(SeekFrom::End(
+        -(mcap::MAGIC.len().min(size as usize) as i64),
+    ))
+    .map_err(io_err(&file))?;
+    if read_at_most(&mut f, mcap::MAGIC.len()).map_err(io_err(&file))? != mcap::MAGIC
+        || size < 2 * mcap::MAGIC.len() as u64
+    {
+        return Err(truncated("no MCAP magic at the end".into()));
     }
-    let summary = mcap::Summary::read(&bytes)
-        .map_err(|e| BagError::Truncated {
-            path: shown.clone(),
-            why: e.to_string(),
-        })?
-        .ok_or_else(|| BagError::Truncated {
-            path: shown.clone(),
-            why: "no summary section".into(),
-        })?;
-    let header_profile = read_profile(&bytes).unwrap_or_default();
+    let summary = read_summary(&mut f)
+        .map_err(|e| truncated(e.to_string()))?
+        .ok_or_else(|| truncated("no summary section".into()))?;
+    f.seek(SeekFrom::Start(0)).map_err(io_err(&file))?;
+    let header_profile = read_profile(&mut f).unwrap_or_default();
     let stats = summary.stats.clone().ok_or_else(|| BagError::Content {
         path: shown.clone(),
         why: "no statistics record".into(),
@@ -471,7 +493,7 @@ pub fn info(path: &Path) -> Result<BagInfo, BagError> {
     };
     Ok(BagInfo {
         path: shown,
-        size_bytes: bytes.len() as u64,
+        size_bytes: size,
         profile: header_profile,
         message_count: stats.message_count,
         start_time_ns: start,
@@ -482,105 +504,182 @@ pub fn info(path: &Path) -> Result<BagInfo, BagError> {
     })
 }
 
-fn read_profile(bytes: &[u8]) -> Option<String> {
-    let first = mcap::read::LinearReader::new(bytes).ok()?.next()?.ok()?;
-    match first {
+/// The summary section, read with mcap's seeking summary reader.
+fn read_summary(f: &mut File) -> mcap::McapResult<Option<mcap::Summary>> {
+    use mcap::sans_io::{SummaryReadEvent, SummaryReader};
+    let mut reader = SummaryReader::new();
+    while let Some(event) = reader.next_event() {
+        match event? {
+            SummaryReadEvent::ReadRequest(need) => {
+                let n = f.read(reader.insert(need))?;
+                reader.notify_read(n);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let pos = f.seek(to)?;
+                reader.notify_seeked(pos);
+            }
+        }
+    }
+    Ok(reader.finish())
+}
+
+/// The profile of the header record, the first after the magic.
+fn read_profile(f: &mut File) -> Option<String> {
+    // magic, opcode (1 byte), record length (8 bytes, little endian), record.
+    let start = read_at_most(f, mcap::MAGIC.len() + 9).ok()?;
+    let (&opcode, len) = start.get(mcap::MAGIC.len()..)?.split_first()?;
+    let len = u64::from_le_bytes(len.try_into().ok()?);
+    // A header is two short strings; anything longer is not one.
+    let body = read_at_most(f, len.min(1 << 20) as usize).ok()?;
+    match mcap::parse_record(opcode, &body).ok()? {
         mcap::records::Record::Header(h) => Some(h.profile),
         _ => None,
     }
 }
 
-/// Reads every message of a bag in file order. With `recover`, a truncated file yields the
-/// messages of its complete chunks instead of an error.
-pub fn read_messages(
-    path: &Path,
+/// The messages of a bag in file order, read from the file as they are asked for (memory:
+/// about one chunk). With `recover`, a damaged file ends at its damage (with a warning)
+/// instead of with an error.
+pub struct BagMessages {
+    path: String,
+    reader: mcap::io::MessageReader<BufReader<File>>,
     recover: bool,
-) -> Result<(Vec<BagMessage>, Vec<BagTopic>), BagError> {
-    let file = resolve(path)?;
-    let bytes = read_file(&file)?;
-    let shown = file.display().to_string();
-    let mut options = enumset::EnumSet::empty();
-    if recover {
-        options.insert(mcap::read::Options::IgnoreEndMagic);
-    }
-    let stream =
-        mcap::MessageStream::new_with_options(&bytes, options).map_err(|e| BagError::NotMcap {
-            path: shown.clone(),
-            why: e.to_string(),
-        })?;
-    let mut messages = Vec::new();
-    let mut topics: BTreeMap<String, BagTopic> = BTreeMap::new();
-    for m in stream {
-        let m = match m {
-            Ok(m) => m,
-            Err(e) if recover => {
+    read: u64,
+    done: bool,
+    /// Each channel's schema text, made once.
+    schemas: HashMap<u16, Arc<str>>,
+}
+
+/// Streams a bag's messages (see [`BagMessages`]).
+pub fn messages(path: &Path, recover: bool) -> Result<BagMessages, BagError> {
+    let (file, f) = open_mcap(path)?;
+    Ok(BagMessages {
+        path: file.display().to_string(),
+        reader: mcap::io::MessageReader::new(BufReader::new(f)),
+        recover,
+        read: 0,
+        done: false,
+        schemas: HashMap::new(),
+    })
+}
+
+impl Iterator for BagMessages {
+    type Item = Result<BagMessage, BagError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let item = match self.reader.next()? {
+            Ok(m) => self.convert(m),
+            Err(e) if self.recover => {
                 tracing::warn!(
-                    "{shown}: stopped at damage ({e}); kept {} messages",
-                    messages.len()
+                    "{}: stopped at damage ({e}); kept {} messages",
+                    self.path,
+                    self.read
                 );
-                break;
+                self.done = true;
+                return None;
             }
-            Err(e) => {
-                return Err(BagError::Truncated {
-                    path: shown,
-                    why: e.to_string(),
-                });
-            }
+            Err(e) => Err(BagError::Truncated {
+                path: self.path.clone(),
+                why: e.to_string(),
+            }),
         };
-        let schema = m.channel.schema.as_ref();
+        match &item {
+            Ok(_) => self.read += 1,
+            Err(_) => self.done = true,
+        }
+        Some(item)
+    }
+}
+
+impl BagMessages {
+    fn convert(&mut self, m: mcap::Message<'static>) -> Result<BagMessage, BagError> {
         if m.channel.message_encoding != "cdr" {
             return Err(BagError::Content {
-                path: shown,
+                path: self.path.clone(),
                 why: format!(
                     "topic {} has message encoding '{}', not cdr",
                     m.channel.topic, m.channel.message_encoding
                 ),
             });
         }
-        let type_name = schema.map(|s| s.name.clone()).unwrap_or_default();
-        let entry = topics
-            .entry(m.channel.topic.clone())
-            .or_insert_with(|| BagTopic {
-                name: m.channel.topic.clone(),
-                type_name: type_name.clone(),
-                message_count: 0,
-                serialization_format: m.channel.message_encoding.clone(),
-                schema: schema
-                    .map(|s| String::from_utf8_lossy(&s.data).to_string())
-                    .unwrap_or_default(),
-                transient_local: recorded_transient_local(&m.channel.metadata),
-            });
-        entry.message_count += 1;
-        messages.push(BagMessage {
+        let schema = m.channel.schema.as_ref();
+        let text = self
+            .schemas
+            .entry(m.channel.id)
+            .or_insert_with(|| {
+                schema
+                    .map(|s| String::from_utf8_lossy(&s.data).into())
+                    .unwrap_or_else(|| "".into())
+            })
+            .clone();
+        Ok(BagMessage {
             topic: m.channel.topic.clone(),
-            type_name,
+            type_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
             log_time: m.log_time,
             publish_time: m.publish_time,
             data: m.data.into_owned(),
-        });
+            schema: text,
+            transient_local: recorded_transient_local(&m.channel.metadata),
+        })
     }
-    Ok((messages, topics.into_values().collect()))
 }
 
-/// Rewrites what is readable of a damaged bag into a complete one; returns the count.
-pub fn recover(input: &Path, output: &Path) -> Result<u64, BagError> {
-    let (messages, topics) = read_messages(input, true)?;
-    let mut bag = BagWriter::create(output)?;
-    for t in &topics {
-        let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content {
-            path: input.display().to_string(),
-            why: e.to_string(),
-        })?;
-        let mut qos = crate::qos::reliable();
-        if t.transient_local {
-            qos = crate::qos::latched();
-        }
-        add_topic_with_schema(&mut bag, &t.name, &ty, &t.schema, &qos)?;
+/// Reads every message of a bag in file order into memory, with its topics (for tools that
+/// need them all; the others stream with [`messages`]). With `recover`, a truncated file
+/// yields the messages of its complete chunks instead of an error.
+pub fn read_messages(
+    path: &Path,
+    recover: bool,
+) -> Result<(Vec<BagMessage>, Vec<BagTopic>), BagError> {
+    let mut all = Vec::new();
+    let mut topics: BTreeMap<String, BagTopic> = BTreeMap::new();
+    for m in messages(path, recover)? {
+        let m = m?;
+        topics
+            .entry(m.topic.clone())
+            .or_insert_with(|| topic_of(&m))
+            .message_count += 1;
+        all.push(m);
     }
-    for m in &messages {
+    Ok((all, topics.into_values().collect()))
+}
+
+/// The channel a message came on (its count still zero).
+fn topic_of(m: &BagMessage) -> BagTopic {
+    BagTopic {
+        name: m.topic.clone(),
+        type_name: m.type_name.clone(),
+        message_count: 0,
+        serialization_format: "cdr".into(),
+        schema: m.schema.to_string(),
+        transient_local: m.transient_local,
+    }
+}
+
+/// Rewrites what is readable of a damaged bag into a complete one, streaming; returns the
+/// count.
+pub fn recover(input: &Path, output: &Path) -> Result<u64, BagError> {
+    let mut bag = BagWriter::create(output)?;
+    for m in messages(input, true)? {
+        let m = m?;
+        if !bag.channels.contains_key(&m.topic) {
+            let ty = TypeName::parse(&m.type_name).map_err(|e| BagError::Content {
+                path: input.display().to_string(),
+                why: e.to_string(),
+            })?;
+            let qos = if m.transient_local {
+                crate::qos::latched()
+            } else {
+                crate::qos::reliable()
+            };
+            add_topic_with_schema(&mut bag, &m.topic, &ty, &m.schema, &qos)?;
+        }
         bag.write(
             &m.topic,
-            &SerializedMessage(m.data.clone()),
+            &SerializedMessage(m.data),
             m.log_time,
             m.publish_time,
         )?;
@@ -610,6 +709,123 @@ fn add_topic_with_schema(
     Ok(())
 }
 
+/// Plays the bag once from the start with its original timing (scaled by `rate`); returns
+/// how many messages were sent and whether a shutdown stopped it.
+fn play_once(
+    path: &Path,
+    writers: &HashMap<String, raw::RawWriter>,
+    rate: f64,
+    shutdown: &Shutdown,
+) -> Result<(u64, bool), BagError> {
+    let wall_start = Instant::now();
+    let (mut first, mut sent) = (None, 0);
+    for m in messages(path, false)? {
+        let m = m?;
+        let first = *first.get_or_insert(m.log_time);
+        let offset =
+            Duration::from_nanos(((m.log_time.saturating_sub(first)) as f64 / rate) as u64);
+        if let Some(wait) = offset.checked_sub(wall_start.elapsed())
+            && !shutdown.sleep(wait)
+        {
+            return Ok((sent, true));
+        }
+        if shutdown.is_requested() {
+            return Ok((sent, true));
+        }
+        let w = writers.get(&m.topic).ok_or_else(|| BagError::Content {
+            path: path.display().to_string(),
+            why: format!(
+                "{}: a message on a channel the summary does not list",
+                m.topic
+            ),
+        })?;
+        w.write(
+            SerializedMessage(m.data),
+            Some(raw::from_nanos(m.publish_time)),
+        )
+        .map_err(|e| RuntimeError::Dds(format!("{}: write failed: {e:?}", m.topic)))?;
+        sent += 1;
+    }
+    Ok((sent, false))
+}
+
+/// How `wia bag echo` prints.
+#[derive(Debug, Clone, Default)]
+pub struct EchoOptions {
+    /// Only these topics (absolute or relative names); all when empty.
+    pub topics: Vec<String>,
+    /// Stop after this many messages.
+    pub count: Option<usize>,
+    /// One JSON object a line (`topic`, `type`, `log_time`, `message`) instead of YAML.
+    pub json: bool,
+}
+
+/// Prints a bag's messages, decoded with the definitions the bag itself stores (so types
+/// wia has never seen print too), streaming; returns how many were printed. YAML as `ros2
+/// topic echo` prints it, each message after a `# TOPIC LOG_TIME` comment and followed by
+/// `---`.
+pub fn echo(path: &Path, options: &EchoOptions, out: &mut dyn Write) -> Result<usize, BagError> {
+    let wanted: Vec<String> = options.topics.iter().map(|t| topic::absolute(t)).collect();
+    let mut schemas: HashMap<String, (TypeName, SchemaSet)> = HashMap::new();
+    let mut printed = 0;
+    let content = |why: String| BagError::Content {
+        path: path.display().to_string(),
+        why,
+    };
+    for m in messages(path, false)? {
+        if options.count.is_some_and(|c| printed >= c) {
+            break;
+        }
+        let m = m?;
+        if !wanted.is_empty() && !wanted.contains(&topic::absolute(&m.topic)) {
+            continue;
+        }
+        if !schemas.contains_key(&m.topic) {
+            let parsed = bag_schema(&m).map_err(|e| content(format!("{}: {e}", m.topic)))?;
+            schemas.insert(m.topic.clone(), parsed);
+        }
+        let (ty, set) = &schemas[&m.topic];
+        let value = msgs::dynamic::decode(set, ty, &m.data)
+            .map_err(|e| content(format!("{}: cannot decode a message: {e}", m.topic)))?;
+        print_message(out, &m, &value, options.json).map_err(|e| content(e.to_string()))?;
+        printed += 1;
+    }
+    Ok(printed)
+}
+
+/// The type and definitions of a message's channel: the bag's own `ros2msg` schema, or
+/// wia's definition when the bag stores none.
+fn bag_schema(m: &BagMessage) -> Result<(TypeName, SchemaSet), msgs::schema::SchemaError> {
+    let ty = TypeName::parse(&m.type_name)?;
+    let set = if m.schema.trim().is_empty() {
+        SchemaSet::builtin(&ty.to_string())?
+    } else {
+        SchemaSet::from_concatenated(&ty.to_string(), &m.schema)?
+    };
+    Ok((ty, set))
+}
+
+fn print_message(
+    out: &mut dyn Write,
+    m: &BagMessage,
+    value: &serde_yaml::Value,
+    json: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    if json {
+        let line = serde_json::json!({
+            "topic": m.topic,
+            "type": m.type_name,
+            "log_time": m.log_time,
+            "message": value,
+        });
+        writeln!(out, "{line}")?;
+    } else {
+        let text = serde_yaml::to_string(value)?;
+        writeln!(out, "# {} {}\n{text}---", m.topic, m.log_time)?;
+    }
+    Ok(())
+}
+
 /// What `wia bag play` does.
 #[derive(Debug, Clone)]
 pub struct PlayOptions {
@@ -634,7 +850,9 @@ pub fn play(
             why: format!("--rate must be positive, got {}", options.rate),
         });
     }
-    let (messages, topics) = read_messages(path, false)?;
+    // The channels come from the summary, so every publisher exists (and can match its
+    // subscribers) before the first message; the messages are streamed from the file.
+    let topics = info(path)?.topics;
     let mut writers = HashMap::new();
     for t in &topics {
         let ty = TypeName::parse(&t.type_name).map_err(|e| BagError::Content {
@@ -650,32 +868,10 @@ pub fn play(
     }
     shutdown.sleep(options.delay);
     let mut sent = 0;
-    let Some(first) = messages.first() else {
-        return Ok(0);
-    };
     loop {
-        let wall_start = Instant::now();
-        for m in &messages {
-            let offset = Duration::from_nanos(
-                ((m.log_time.saturating_sub(first.log_time)) as f64 / options.rate) as u64,
-            );
-            if let Some(wait) = offset.checked_sub(wall_start.elapsed())
-                && !shutdown.sleep(wait)
-            {
-                return Ok(sent);
-            }
-            if shutdown.is_requested() {
-                return Ok(sent);
-            }
-            let w = &writers[&m.topic];
-            w.write(
-                SerializedMessage(m.data.clone()),
-                Some(raw::from_nanos(m.publish_time)),
-            )
-            .map_err(|e| RuntimeError::Dds(format!("{}: write failed: {e:?}", m.topic)))?;
-            sent += 1;
-        }
-        if !options.repeat || shutdown.is_requested() {
+        let (played, stopped) = play_once(path, &writers, options.rate, shutdown)?;
+        sent += played;
+        if stopped || played == 0 || !options.repeat || shutdown.is_requested() {
             break;
         }
     }

@@ -1,4 +1,4 @@
-//! `wia bag`: record, play, info and recover MCAP bags as rosbag2 writes them.
+//! `wia bag`: record, play, echo, info and recover MCAP bags as rosbag2 writes them.
 
 use anyhow::Context as _;
 use clap::Subcommand;
@@ -40,6 +40,20 @@ pub enum BagCommand {
         /// Seconds to wait after creating publishers, so subscribers can match.
         #[arg(short, long, default_value_t = 0.5)]
         delay: f64,
+    },
+    /// Print a bag's messages as YAML (like `ros2 topic echo`), decoded with the bag's own
+    /// message definitions, so any type prints.
+    Echo {
+        /// The bag: an .mcap file or a rosbag2 directory.
+        bag: PathBuf,
+        /// Only these topics (all when none is named).
+        topics: Vec<String>,
+        /// Stop after this many messages.
+        #[arg(short, long)]
+        count: Option<usize>,
+        /// One JSON object a line: topic, type, log_time, message.
+        #[arg(long)]
+        json: bool,
     },
     /// Show a bag's topics, types, counts and duration.
     Info {
@@ -98,6 +112,24 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
             let n = bag::play(&context, &path, &options, &shutdown)
                 .with_context(|| format!("wia bag play {}", path.display()))?;
             eprintln!("played {n} messages");
+        }
+        BagCommand::Echo {
+            bag: path,
+            topics,
+            count,
+            json,
+        } => {
+            let options = bag::EchoOptions {
+                topics,
+                count,
+                json,
+            };
+            let stdout = std::io::stdout();
+            let n = bag::echo(&path, &options, &mut stdout.lock())
+                .with_context(|| format!("wia bag echo {}", path.display()))?;
+            if n == 0 {
+                eprintln!("no messages printed");
+            }
         }
         BagCommand::Info { bag: path, json } => {
             let info = bag::info(&path)?;
