@@ -766,6 +766,20 @@ dds_test!(
         let mut p = retarget_node(dir.path(), &["--log-level", "rustdds:=warn"]);
         p.wait_line(T, ready);
         assert!(!debug_line(&p.seen), "{:#?}", p.seen);
+        // wia launch: the nodes share one logger, which the level after `--` sets.
+        let out = format!("output_dir:={}", dir.path().display());
+        for (level, shown) in [(None, false), (Some("debug"), true)] {
+            let mut args = vec!["launch", "--nodes", "retarget", "--seconds", "30", "--"];
+            args.extend(["-p", &out]);
+            if let Some(l) = level {
+                args.extend(["--log-level", l]);
+            }
+            let mut cmd = std::process::Command::new(end_to_end::wia());
+            cmd.args(&args);
+            let mut p = Process::spawn_reading_stderr(cmd);
+            p.wait_line(T, ready);
+            assert_eq!(debug_line(&p.seen), shown, "{level:?}: {:#?}", p.seen);
+        }
     }
 );
 

@@ -5,6 +5,9 @@
 pub mod rosout;
 
 use std::str::FromStr;
+use std::sync::OnceLock;
+
+use tracing_subscriber::{EnvFilter, reload};
 
 /// What the libraries under the nodes may say by default: the DDS stack's chatter
 /// (discovery, `ROS_DISTRO` checks) stays at `error` unless asked for by name.
@@ -134,24 +137,51 @@ fn base_directives() -> String {
         .unwrap_or_else(|| format!("info,{QUIET_LIBRARIES}"))
 }
 
+/// The installed logger's filter, which [`set_levels`] replaces.
+static FILTER: OnceLock<FilterHandle> = OnceLock::new();
+
+type FilterHandle = reload::Handle<EnvFilter, tracing_subscriber::Registry>;
+
+fn filter(directives: &str) -> Result<EnvFilter, LoggingError> {
+    EnvFilter::try_new(directives).map_err(|e| LoggingError::Filter {
+        directives: directives.to_string(),
+        why: e.to_string(),
+    })
+}
+
 /// Installs the logger once (standard error and `/rosout`) with the filter `directives`.
 fn install(directives: &str) -> Result<(), LoggingError> {
     use tracing_subscriber::layer::SubscriberExt;
     use tracing_subscriber::util::SubscriberInitExt;
-    let filter =
-        tracing_subscriber::EnvFilter::try_new(directives).map_err(|e| LoggingError::Filter {
-            directives: directives.to_string(),
-            why: e.to_string(),
-        })?;
+    let (filter, handle) = reload::Layer::new(filter(directives)?);
     let stderr = tracing_subscriber::fmt::layer()
         .with_writer(std::io::stderr)
         .with_target(false);
     // A second install (tests, a library calling init again) keeps the first logger.
-    let _ = tracing_subscriber::registry()
+    if tracing_subscriber::registry()
         .with(filter)
         .with(stderr)
         .with(rosout::RosoutLayer)
-        .try_init();
+        .try_init()
+        .is_ok()
+    {
+        let _ = FILTER.set(handle);
+    }
+    Ok(())
+}
+
+/// Replaces the installed logger's filter with `RUST_LOG` (or the default) and `levels` on
+/// top, for a process that runs several nodes (`wia launch`): a bare level is every node's,
+/// `NAME:=LEVEL` the tracing target `NAME` (each node crate is named like its node).
+pub fn set_levels(levels: &[LogLevel]) -> Result<(), LoggingError> {
+    let directives = filter_directives(&base_directives(), levels, &[]);
+    let new = filter(&directives)?;
+    if let Some(handle) = FILTER.get() {
+        handle.reload(new).map_err(|e| LoggingError::Filter {
+            directives,
+            why: e.to_string(),
+        })?;
+    }
     Ok(())
 }
 
@@ -264,7 +294,6 @@ mod tests {
 
     #[test]
     fn the_filter_tracing_builds_from_the_directives_passes_what_was_asked() {
-        use tracing_subscriber::EnvFilter;
         // The directives are a filter tracing accepts, with the asked levels in it.
         let d = filter_directives(
             &format!("info,{QUIET_LIBRARIES}"),

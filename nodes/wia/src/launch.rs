@@ -154,6 +154,11 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
         // Fail now, not inside the node's loader thread.
         policy_runner::node::resolve_skill(s)?;
     }
+    // The nodes share this process and its logger: `--log-level` sets it once for all.
+    let mut all_args = vec!["wia".to_string(), "--ros-args".to_string()];
+    all_args.extend(a.ros_args.iter().cloned());
+    let (_, common) = RosArgs::split(all_args).context("the ROS arguments after --")?;
+    wia_runtime::logging::set_levels(&common.log_levels)?;
     let shutdown = Shutdown::install()?;
     let (done_tx, done_rx) = std::sync::mpsc::channel::<(&'static str, anyhow::Result<()>)>();
     let mut threads = Vec::new();
