@@ -229,9 +229,8 @@ impl BatchEnv {
                 let mut outcome = s.env.step(a)?;
                 let steps = s.env.episode_steps();
                 let task_end = !outcome.blew_up && hooks.terminate(i, s.env.state(), steps);
-                let task_limit = !outcome.done()
-                    && !task_end
-                    && hooks.truncate(i, s.env.state(), steps);
+                let task_limit =
+                    !outcome.done() && !task_end && hooks.truncate(i, s.env.state(), steps);
                 s.reward = hooks.reward(i, s.env.state(), a, &outcome, steps);
                 s.env.observe_into(&mut s.terminal_obs);
                 s.done = outcome.done() || task_end || task_limit;

@@ -245,10 +245,13 @@ fn the_shipped_kick_keeps_its_swing_foot_off_the_ground() {
     };
     let kick = trainer::eval::evaluate_with(&skills.join("kick"), None, &opts).unwrap();
     assert_eq!(kick.fall_rate, 0.0, "{kick:?}");
-    let lifted = kick.swing_foot_lifted_frac.expect("the kick stands on one foot");
+    let lifted = kick
+        .swing_foot_lifted_frac
+        .expect("the kick stands on one foot");
     assert!(lifted > 0.8, "{kick:?}");
     assert!(kick.swing_foot_clearance_m.unwrap() > trainer::eval::LIFTED_M);
     // A motion on both feet has no swing foot to measure.
-    let raise = trainer::eval::evaluate_with(&skills.join("raise_right_hand"), None, &opts).unwrap();
+    let raise =
+        trainer::eval::evaluate_with(&skills.join("raise_right_hand"), None, &opts).unwrap();
     assert_eq!(raise.swing_foot_lifted_frac, None);
 }
