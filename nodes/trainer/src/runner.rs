@@ -55,6 +55,11 @@ pub struct TrainConfig {
     /// actions, plain tracking of the new reference — instead of the parent skill's
     /// corrections for another motion.
     pub warm_start_reset_actor_head: bool,
+    /// On a warm start, keep the parent's task too (reward, episode structure, curriculum;
+    /// the episode length stays this run's). Off, the task is this run's, e.g. to give a
+    /// skill trained before the clip's hold existed the hold (`wia train --config`).
+    #[serde(default = "yes")]
+    pub warm_start_keeps_task: bool,
     /// Collect the next rollout on another thread while the learner updates on this one.
     #[serde(default)]
     pub pipeline: bool,
@@ -83,6 +88,10 @@ impl Default for TrainConfig {
             // 650,000 steps (trainer README); `wia train --randomize` turns it on.
             sim: SimConfig::training(),
             warm_start_reset_actor_head: false,
+            // Measured: a left-hand skill warm-started from the shipped raise hand on today's
+            // task for 20k steps fell on the simulated Digit; on its parent's task it stands
+            // (`tests/pipeline.rs`).
+            warm_start_keeps_task: true,
             pipeline: true,
             // Measured on the kick (trainer README): a balancing policy fine-tuned under the
             // paper's randomisation at full strength first falls in most episodes.
@@ -180,9 +189,9 @@ pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
 
 /// A warm start keeps what the parent's weights were trained against: its observation, its
 /// action map and actuation, and its physics (a parent trained on the fine model without the
-/// velocity feed-forward, warm-started on the training model with it, fell on the driver).
-/// The task — reward, episode structure, curriculum — and the domain randomisation stay the
-/// new run's: that is what a warm start changes.
+/// velocity feed-forward, warm-started on the training model with it, fell on the driver);
+/// and its task unless [`TrainConfig::warm_start_keeps_task`] is off. The episode length, the
+/// learner's settings and the domain randomisation stay the new run's.
 pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
     let (new, old) = (&mut cfg.imitation, &parent.imitation);
     if new.observation != old.observation
@@ -200,12 +209,23 @@ pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
         new.action_clip = old.action_clip;
         new.feedforward_velocity = old.feedforward_velocity;
     }
+    if cfg.warm_start_keeps_task && *new != *old {
+        tracing::info!("warm start: the parent's task settings are kept");
+        let episode_s = new.episode_s;
+        *new = old.clone();
+        new.episode_s = episode_s;
+    }
     let randomization = cfg.sim.randomization.clone();
     if cfg.sim != parent.sim {
         tracing::info!("warm start: the parent's simulation settings are kept");
         cfg.sim = parent.sim.clone();
     }
     cfg.sim.randomization = randomization;
+}
+
+/// `true` (a serde default).
+fn yes() -> bool {
+    true
 }
 
 /// Strength of the run's domain randomisation after `steps` environment steps: 0 without

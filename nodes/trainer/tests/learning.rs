@@ -304,7 +304,7 @@ fn warm_start_can_reset_the_actor_head_keeping_the_rest() {
 }
 
 #[test]
-fn a_warm_start_keeps_the_parents_interface_and_takes_the_new_task_and_randomisation() {
+fn a_warm_start_keeps_the_parents_interface_and_task_unless_told_and_takes_the_new_randomisation() {
     let skill = std::path::PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../skills/raise_right_hand"
@@ -330,16 +330,27 @@ fn a_warm_start_keeps_the_parents_interface_and_takes_the_new_task_and_randomisa
         ..TrainConfig::default()
     };
     cfg.sim.randomization = digit_sim::DomainRandomization::paper();
+    let start = |cfg: &TrainConfig, dir: &std::path::Path| {
+        trainer::Trainer::new(
+            cfg.clone(),
+            reference.clone(),
+            &reference_path.display().to_string(),
+            dir,
+            Some(&skill),
+            "t",
+        )
+        .unwrap()
+    };
+    // By default the parent's task is kept too.
+    let kept = tempfile::tempdir().unwrap();
+    let k = start(&cfg, kept.path());
+    assert_eq!(k.cfg.imitation.hold_end_s, parent.imitation.hold_end_s);
+    assert_eq!(k.cfg.imitation.reward, parent.imitation.reward);
+    assert_eq!(k.cfg.imitation.episode_s, cfg.imitation.episode_s);
+    assert_eq!(k.cfg.sim.randomization, cfg.sim.randomization);
+    cfg.warm_start_keeps_task = false;
     let dir = tempfile::tempdir().unwrap();
-    let mut t = trainer::Trainer::new(
-        cfg.clone(),
-        reference,
-        &reference_path.display().to_string(),
-        dir.path(),
-        Some(&skill),
-        "t",
-    )
-    .unwrap();
+    let mut t = start(&cfg, dir.path());
     // What the weights were trained against is the parent's...
     assert_eq!(t.cfg.imitation.observation, parent.imitation.observation);
     assert_eq!(
@@ -351,7 +362,7 @@ fn a_warm_start_keeps_the_parents_interface_and_takes_the_new_task_and_randomisa
         t.cfg.sim.dt, cfg.sim.dt,
         "the test needs a parent on another model"
     );
-    // ...the task and the randomisation are the new run's.
+    // ...the task (when told) and the randomisation are the new run's.
     assert_eq!(t.cfg.imitation.hold_end_s, cfg.imitation.hold_end_s);
     assert_ne!(t.cfg.imitation.hold_end_s, parent.imitation.hold_end_s);
     assert_eq!(t.cfg.imitation.reward, cfg.imitation.reward);
