@@ -134,21 +134,71 @@ pub fn resolve(path: &Path) -> Result<PathBuf> {
         return Ok(path.to_path_buf());
     }
     let latest = path.join("latest");
-    if latest.is_file() {
-        let name = fs::read_to_string(&latest).map_err(io_err(&latest))?;
-        let dir = path.join("checkpoints").join(name.trim());
-        if dir.join(MANIFEST).is_file() {
-            return Ok(dir);
-        }
-        return Err(bad(
-            path,
-            format!("latest names {} which has no manifest", dir.display()),
-        ));
+    let named = fs::read_to_string(&latest)
+        .ok()
+        .map(|name| path.join("checkpoints").join(name.trim()));
+    if let Some(dir) = &named
+        && dir.join(MANIFEST).is_file()
+    {
+        return Ok(dir.clone());
+    }
+    // A run killed between writing a checkpoint and naming it (or a damaged `latest`)
+    // resumes from its newest complete checkpoint instead of not at all.
+    if let Some(dir) = newest_complete(&path.join("checkpoints")) {
+        tracing::warn!(
+            run = %path.display(),
+            checkpoint = %dir.display(),
+            "`latest` is missing or names no checkpoint; using the newest complete one"
+        );
+        return Ok(dir);
     }
     Err(bad(
         path,
-        "neither a checkpoint (manifest.json) nor a run directory (latest)".into(),
+        match named {
+            Some(dir) => format!("latest names {} which has no manifest", dir.display()),
+            None => "neither a checkpoint (manifest.json) nor a run directory (latest)".into(),
+        },
     ))
+}
+
+/// The newest `checkpoints/<iteration>` directory that holds a manifest.
+fn newest_complete(root: &Path) -> Option<PathBuf> {
+    let mut names: Vec<String> = fs::read_dir(root)
+        .ok()?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        .filter(|n| root.join(n).join(MANIFEST).is_file())
+        .collect();
+    names.sort();
+    names.pop().map(|n| root.join(n))
+}
+
+/// Moves directory `from` to `to`, replacing what is there by rename-aside (the old one is
+/// removed only once the new one is in place, so a kill in between loses neither).
+pub fn replace_dir(from: &Path, to: &Path) -> Result<()> {
+    let aside = to.with_file_name(format!(
+        ".{}.old",
+        to.file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default()
+    ));
+    if aside.exists() {
+        fs::remove_dir_all(&aside).map_err(io_err(&aside))?;
+    }
+    if to.exists() {
+        fs::rename(to, &aside).map_err(io_err(to))?;
+    }
+    if let Err(e) = fs::rename(from, to) {
+        // Put the old one back: the caller keeps what it had.
+        if aside.exists() {
+            let _ = fs::rename(&aside, to);
+        }
+        return Err(io_err(to)(e));
+    }
+    if aside.exists() {
+        fs::remove_dir_all(&aside).map_err(io_err(&aside))?;
+    }
+    Ok(())
 }
 
 fn bad(path: &Path, why: String) -> TrainError {
@@ -232,10 +282,7 @@ pub fn save(
     }
     write_dir(&tmp, manifest, state, ppo, amp, true)?;
     let dst = root.join(&name);
-    if dst.exists() {
-        fs::remove_dir_all(&dst).map_err(io_err(&dst))?;
-    }
-    fs::rename(&tmp, &dst).map_err(io_err(&dst))?;
+    replace_dir(&tmp, &dst)?;
     write_atomic(&run.join("latest"), name.as_bytes())?;
     // Prune older checkpoints.
     let mut all: Vec<String> = fs::read_dir(&root)

@@ -379,3 +379,62 @@ fn a_warm_start_keeps_the_parents_interface_and_task_unless_told_and_takes_the_n
     let dr = t.env.batch_randomization();
     assert!(dr.gravity_noise > 0.0 && dr.gravity_noise < 1e-3, "{dr:?}");
 }
+
+#[test]
+fn a_run_with_a_broken_latest_resumes_from_its_newest_complete_checkpoint() {
+    let dev = Device::flex().autodiff();
+    let a = Ppo::new(OBS, ACT, small(), &dev);
+    let amp_a = amp(&dev);
+    let rng = ChaCha8Rng::seed_from_u64(5);
+    let dir = tempfile::tempdir().unwrap();
+    let mut m = manifest();
+    checkpoint::save(dir.path(), &m, &state(&rng, 1e-3), &a, &amp_a, 3).unwrap();
+    m.iterations += 1;
+    let newest = checkpoint::save(dir.path(), &m, &state(&rng, 1e-3), &a, &amp_a, 3).unwrap();
+    // Saving the same iteration again replaces it (rename-aside).
+    let again = checkpoint::save(dir.path(), &m, &state(&rng, 1e-3), &a, &amp_a, 3).unwrap();
+    assert_eq!(again, newest);
+    // An incomplete newer directory (killed mid-write) is not taken.
+    let partial = dir.path().join("checkpoints").join("99999999");
+    std::fs::create_dir_all(&partial).unwrap();
+    let latest = dir.path().join("latest");
+    for broken in [Some("00000077"), Some(""), None] {
+        match broken {
+            Some(text) => std::fs::write(&latest, text).unwrap(),
+            None => std::fs::remove_file(&latest).unwrap(),
+        }
+        assert_eq!(
+            checkpoint::resolve(dir.path()).unwrap(),
+            newest,
+            "{broken:?}"
+        );
+        assert!(checkpoint::load(dir.path()).is_ok());
+    }
+    // With no complete checkpoint left, the error still names the problem.
+    std::fs::write(&latest, "00000077").unwrap();
+    for e in std::fs::read_dir(dir.path().join("checkpoints")).unwrap() {
+        let p = e.unwrap().path();
+        if p != partial {
+            std::fs::remove_dir_all(p).unwrap();
+        }
+    }
+    let err = checkpoint::resolve(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("no manifest"), "{err}");
+}
+
+#[test]
+fn replacing_a_directory_keeps_the_old_one_when_the_new_one_cannot_move_in() {
+    let dir = tempfile::tempdir().unwrap();
+    let dest = dir.path().join("skill");
+    std::fs::create_dir_all(&dest).unwrap();
+    std::fs::write(dest.join("policy.bpk"), b"old").unwrap();
+    let missing = dir.path().join("not-there");
+    assert!(checkpoint::replace_dir(&missing, &dest).is_err());
+    assert_eq!(std::fs::read(dest.join("policy.bpk")).unwrap(), b"old");
+    let new = dir.path().join(".skill.part");
+    std::fs::create_dir_all(&new).unwrap();
+    std::fs::write(new.join("policy.bpk"), b"new").unwrap();
+    checkpoint::replace_dir(&new, &dest).unwrap();
+    assert_eq!(std::fs::read(dest.join("policy.bpk")).unwrap(), b"new");
+    assert!(!new.exists() && !dir.path().join(".skill.old").exists());
+}

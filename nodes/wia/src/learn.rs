@@ -141,10 +141,8 @@ fn add_to_library(checkpoint: &Path, library: &Path, name: &str) -> anyhow::Resu
             std::fs::copy(e.path(), tmp.join(e.file_name()))?;
         }
     }
-    if dest.exists() {
-        std::fs::remove_dir_all(&dest)?;
-    }
-    std::fs::rename(&tmp, &dest)?;
+    // Rename-aside: a kill never leaves the library without the skill.
+    trainer::checkpoint::replace_dir(&tmp, &dest)?;
     Ok(dest)
 }
 
