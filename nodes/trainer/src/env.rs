@@ -102,22 +102,15 @@ impl<'a> Hooks<'a> {
         }
     }
 
-    /// The step (counted from frame 0) at which an episode ends with `end_at_clip`.
-    fn clip_end(&self) -> usize {
-        clip_end(self.reference, self.cfg)
+    /// Whether env `env`'s episode has reached the clip's end (with the hold) at `steps`.
+    fn at_clip_end(&self, env: usize, steps: usize) -> bool {
+        let start = self.start[env].load(Ordering::Relaxed);
+        self.cfg.end_at_clip && start + steps >= clip_end(self.reference, self.cfg)
     }
 
     fn errors(&self, f: usize, state: &KinematicState) -> TrackingErrors {
         let key = key_positions(self.model, state);
         tracking::errors(self.reference, f, state, self.motor_slots, &key)
-    }
-}
-
-impl Hooks<'_> {
-    /// Whether env `env`'s episode has reached the clip's end (with the hold) at `steps`.
-    fn at_clip_end(&self, env: usize, steps: usize) -> bool {
-        let start = self.start[env].load(Ordering::Relaxed);
-        self.cfg.end_at_clip && start + steps >= self.clip_end()
     }
 }
 

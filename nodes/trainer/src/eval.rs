@@ -168,8 +168,8 @@ impl SwingFoot {
         })
     }
 
-    /// Adds a step at reference frame `frame` with the robot's key bodies `key` (relative to
-    /// its root at height `root_z`).
+    /// Adds a step whose reference frame has foot `contacts`, with the robot's key bodies
+    /// `key` (relative to its root at height `root_z`).
     fn add(&mut self, contacts: [bool; 2], root_z: f64, key: &[Vector3<f64>]) {
         let swing = match contacts {
             [true, false] => 1,

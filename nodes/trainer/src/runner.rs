@@ -194,7 +194,14 @@ pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
 /// learner's settings and the domain randomisation stay the new run's.
 pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
     let (new, old) = (&mut cfg.imitation, &parent.imitation);
-    if new.observation != old.observation
+    if cfg.warm_start_keeps_task {
+        if *new != *old {
+            tracing::info!("warm start: the parent's task settings are kept");
+            let episode_s = new.episode_s;
+            *new = old.clone();
+            new.episode_s = episode_s;
+        }
+    } else if new.observation != old.observation
         || new.action_mode != old.action_mode
         || new.leg_scale != old.leg_scale
         || new.arm_scale != old.arm_scale
@@ -208,12 +215,6 @@ pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
         new.arm_scale = old.arm_scale;
         new.action_clip = old.action_clip;
         new.feedforward_velocity = old.feedforward_velocity;
-    }
-    if cfg.warm_start_keeps_task && *new != *old {
-        tracing::info!("warm start: the parent's task settings are kept");
-        let episode_s = new.episode_s;
-        *new = old.clone();
-        new.episode_s = episode_s;
     }
     let randomization = cfg.sim.randomization.clone();
     if cfg.sim != parent.sim {
