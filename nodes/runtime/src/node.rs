@@ -312,34 +312,7 @@ mod tests {
         );
     }
 
-    #[derive(Debug, Clone, serde::Serialize, serde::Deserialize, PartialEq)]
-    #[serde(deny_unknown_fields, default)]
-    struct RunnerParams {
-        max_step: f64,
-        rate_hz: f64,
-    }
-
-    impl Default for RunnerParams {
-        fn default() -> Self {
-            RunnerParams {
-                max_step: 0.2,
-                rate_hz: 50.0,
-            }
-        }
-    }
-
-    impl Parameters for RunnerParams {
-        fn validate(&self) -> Result<(), String> {
-            if self.max_step > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("max_step must be positive, got {}", self.max_step))
-            }
-        }
-        fn dynamic() -> &'static [&'static str] {
-            &["max_step"]
-        }
-    }
+    use crate::params::tests::RunnerParams;
 
     crate::dds_test!(
         fn setting_a_parameter_is_refused_or_checked_and_applied() {

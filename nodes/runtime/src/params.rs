@@ -326,9 +326,40 @@ pub fn flatten<P: Serialize>(params: &P) -> Vec<(String, ros2_client::ParameterV
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use serde::Deserialize;
+
+    /// Parameters with one run-time (`max_step`, checked) and one start-up-only field: the
+    /// runtime's tests of parameter sets use them.
+    #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+    #[serde(deny_unknown_fields, default)]
+    pub(crate) struct RunnerParams {
+        pub(crate) max_step: f64,
+        pub(crate) rate_hz: f64,
+    }
+
+    impl Default for RunnerParams {
+        fn default() -> Self {
+            RunnerParams {
+                max_step: 0.2,
+                rate_hz: 50.0,
+            }
+        }
+    }
+
+    impl Parameters for RunnerParams {
+        fn validate(&self) -> Result<(), String> {
+            if self.max_step > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("max_step must be positive, got {}", self.max_step))
+            }
+        }
+        fn dynamic() -> &'static [&'static str] {
+            &["max_step"]
+        }
+    }
 
     #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
     #[serde(deny_unknown_fields, default)]
@@ -454,33 +485,7 @@ mod tests {
     #[test]
     fn only_dynamic_parameters_change_at_run_time_and_with_the_same_checks() {
         use ros2_client::ParameterValue as V;
-        #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-        #[serde(deny_unknown_fields, default)]
-        struct Runner {
-            max_step: f64,
-            rate_hz: f64,
-        }
-        impl Default for Runner {
-            fn default() -> Self {
-                Runner {
-                    max_step: 0.2,
-                    rate_hz: 50.0,
-                }
-            }
-        }
-        impl Parameters for Runner {
-            fn validate(&self) -> Result<(), String> {
-                if self.max_step > 0.0 {
-                    Ok(())
-                } else {
-                    Err(format!("max_step must be positive, got {}", self.max_step))
-                }
-            }
-            fn dynamic() -> &'static [&'static str] {
-                &["max_step"]
-            }
-        }
-        let live = Live::new(Runner::default());
+        let live = Live::new(RunnerParams::default());
         let e = live.set("rate_hz", &V::Double(10.0)).unwrap_err();
         assert!(e.contains("rate_hz") && e.contains("cannot change"), "{e}");
         let e = live.set("max_step", &V::Double(-1.0)).unwrap_err();
