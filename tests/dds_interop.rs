@@ -834,3 +834,71 @@ dds_test!(
         assert_eq!(started["level"], 10, "{started}");
     }
 );
+
+/// Whether a Cyclone subscriber on this host receives what `wia topic pub` sends with `env`.
+fn cyclone_receives_with(env: &[(&str, &str)]) -> bool {
+    let mut listen =
+        end_to_end::cyclone_listen("/confined", "std_msgs/msg/String", 1, &["--timeout", "6"]);
+    listen.wait_json(T, "ready");
+    let mut cmd = std::process::Command::new(end_to_end::wia());
+    cmd.args([
+        "topic",
+        "pub",
+        "--times",
+        "40",
+        "--rate",
+        "10",
+        "/confined",
+        "std_msgs/msg/String",
+        "{data: 'here'}",
+    ])
+    .envs(env.iter().copied());
+    let publisher = Process::spawn(cmd);
+    let got = listen
+        .poll_json(Duration::from_secs(6), "message")
+        .is_some();
+    drop(publisher);
+    got
+}
+
+dds_test!(
+    fn discovery_range_localhost_reaches_this_host_and_off_reaches_nobody() {
+        assert!(cyclone_receives_with(&[(
+            "ROS_AUTOMATIC_DISCOVERY_RANGE",
+            "LOCALHOST"
+        )]));
+        assert!(cyclone_receives_with(&[("ROS_LOCALHOST_ONLY", "1")]));
+        assert!(cyclone_receives_with(&[("WIA_DDS_INTERFACES", "lo")]));
+        assert!(!cyclone_receives_with(&[(
+            "ROS_AUTOMATIC_DISCOVERY_RANGE",
+            "OFF"
+        )]));
+    }
+);
+
+dds_test!(
+    fn unreadable_network_settings_are_refused_by_name() {
+        for (var, value, named) in [
+            (
+                "ROS_AUTOMATIC_DISCOVERY_RANGE",
+                "LAN",
+                "ROS_AUTOMATIC_DISCOVERY_RANGE='LAN'",
+            ),
+            ("ROS_LOCALHOST_ONLY", "yes", "ROS_LOCALHOST_ONLY='yes'"),
+            (
+                "WIA_DDS_INTERFACES",
+                "eth9",
+                "no IPv4 interface named 'eth9'",
+            ),
+        ] {
+            let out = std::process::Command::new(end_to_end::wia())
+                .args(["topic", "list"])
+                .env(var, value)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{var}={value} accepted");
+            assert!(err.contains(named), "{var}={value}: {err}");
+        }
+    }
+);

@@ -18,6 +18,7 @@ pub mod bag;
 pub mod clock;
 pub mod logging;
 pub mod netns;
+pub mod network;
 pub mod node;
 pub mod node_main;
 pub mod params;

@@ -25,6 +25,8 @@ pub enum RuntimeError {
     Params(#[from] ParamError),
     #[error(transparent)]
     Args(#[from] crate::ros_args::RosArgsError),
+    #[error(transparent)]
+    Network(#[from] crate::network::NetworkError),
 }
 
 /// The DDS domain from `ROS_DOMAIN_ID` (0 when unset), as every ROS 2 node does.
@@ -41,11 +43,16 @@ pub fn domain_id_from_env() -> Result<u16, RuntimeError> {
     }
 }
 
-/// Opens a DDS participant on the domain from `ROS_DOMAIN_ID`.
+/// Opens a DDS participant on the domain from `ROS_DOMAIN_ID`, on the networks that
+/// `ROS_AUTOMATIC_DISCOVERY_RANGE`, `ROS_LOCALHOST_ONLY` and `WIA_DDS_INTERFACES` allow
+/// ([`crate::network`]).
 pub fn context_from_env() -> Result<Context, RuntimeError> {
     let domain = domain_id_from_env()?;
-    Context::with_options(ros2_client::dds::ContextOptions::new().domain_id(domain))
-        .map_err(|e| RuntimeError::Dds(e.to_string()))
+    let participant = crate::network::NetworkSelection::from_env()?
+        .builder(domain)?
+        .build()
+        .map_err(|e| RuntimeError::Dds(e.to_string()))?;
+    Context::from_domain_participant(participant).map_err(|e| RuntimeError::Dds(e.to_string()))
 }
 
 /// A running node.
