@@ -13,3 +13,4 @@ policy_runner:
     status_rate_hz: 2.0       # /diagnostics (diagnostic_msgs/DiagnosticArray)
     max_seconds: 0.0          # 0: run until shut down
     follow_skill_ready: false # start each skill the trainer announces on /skill_ready (wia launch turns it on)
+    skill_roots: []           # directories besides the skill library's roots that /policy_command and /skill_ready may load from

@@ -902,3 +902,88 @@ dds_test!(
         }
     }
 );
+
+dds_test!(
+    fn policy_command_loads_only_skills_inside_the_skill_roots() {
+        // A copy of a shipped skill outside every root is refused with the reason in
+        // /diagnostics; the skill by its library name then starts.
+        let root = end_to_end::repo_root();
+        let outside = tempfile::tempdir().unwrap();
+        let copy = outside.path().join("raise_right_hand");
+        std::fs::create_dir(&copy).unwrap();
+        for f in std::fs::read_dir(root.join("skills/raise_right_hand")).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, copy.join(f.file_name().unwrap())).unwrap();
+        }
+        let shutdown = wia_runtime::shutdown::Shutdown::manual();
+        let params = |name: &str, extra: &[String]| {
+            let mut v = vec![
+                name.to_string(),
+                "--ros-args".into(),
+                "--params-file".into(),
+                root.join(format!("params/{name}.yaml"))
+                    .display()
+                    .to_string(),
+            ];
+            for e in extra {
+                v.extend(["-p".to_string(), e.clone()]);
+            }
+            RosArgs::split(v).unwrap().1
+        };
+        let sim_args = params("digit_sim", &["max_sim_seconds:=40.0".into()]);
+        let runner_args = params(
+            "policy_runner",
+            &[
+                "max_seconds:=40.0".into(),
+                "status_rate_hz:=10.0".into(),
+                format!("skill_roots:=[{}]", root.join("skills").display()),
+            ],
+        );
+        let (s1, s2) = (shutdown.clone(), shutdown.clone());
+        let sim = std::thread::spawn(move || digit_sim::node::run(&sim_args, &s1));
+        let runner = std::thread::spawn(move || policy_runner::node::run(&runner_args, &s2));
+        let mut observer = Node::new("observer", &RosArgs::default()).unwrap();
+        let diagnostics = observer
+            .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
+            .unwrap();
+        // Waits until a /diagnostics status has `key` satisfying `pred`; returns its value.
+        let wait_status = |key: &str, pred: &dyn Fn(&str) -> bool| -> Option<String> {
+            let end = Instant::now() + T;
+            while Instant::now() < end {
+                for a in wia_runtime::node::drain(&diagnostics, "diagnostics") {
+                    for s in &a.status {
+                        if let Some(kv) = s.values.iter().find(|kv| kv.key == key) {
+                            if pred(&kv.value) {
+                                return Some(kv.value.clone());
+                            }
+                        }
+                    }
+                }
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            None
+        };
+        let command = |data: String| {
+            end_to_end::cyclone_publish(
+                "/policy_command",
+                "std_msgs/msg/String",
+                &serde_json::json!({ "data": data }).to_string(),
+                5,
+                2.0,
+                &[],
+            )
+        };
+        let refused = command(format!("start {}", copy.display()));
+        let why = wait_status("last_error", &|v| !v.is_empty());
+        drop(refused);
+        let why = why.expect("no last_error in /diagnostics after a start from outside the roots");
+        assert!(why.contains("outside the allowed skill roots"), "{why}");
+        let accepted = command("start raise_right_hand".into());
+        let skill = wait_status("skill", &|v| v == "raise_right_hand");
+        drop(accepted);
+        shutdown.request();
+        sim.join().unwrap().unwrap();
+        runner.join().unwrap().unwrap();
+        assert!(skill.is_some(), "the library skill did not start");
+    }
+);

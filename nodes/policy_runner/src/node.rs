@@ -23,6 +23,7 @@ use msgs::std_msgs;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
 use trainer::policy::Policy;
+use wia_runtime::node::drain;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, params::Parameters, qos, topics as table};
 
@@ -59,6 +60,10 @@ pub struct PolicyRunnerParams {
     pub max_seconds: f64,
     /// Start each skill announced on `skill_ready` (blending into it).
     pub follow_skill_ready: bool,
+    /// Directories besides the skill library's roots (`WIA_SKILLS`/`skills`,
+    /// `WIA_LOCAL_SKILLS`/`~/.local/share/wia/skills`) from which `policy_command` and
+    /// `skill_ready` may load a skill; a skill elsewhere is refused.
+    pub skill_roots: Vec<String>,
 }
 
 impl Default for PolicyRunnerParams {
@@ -74,6 +79,7 @@ impl Default for PolicyRunnerParams {
             status_rate_hz: 2.0,
             max_seconds: 0.0,
             follow_skill_ready: false,
+            skill_roots: Vec::new(),
         }
     }
 }
@@ -136,6 +142,55 @@ pub fn resolve_skill(name_or_path: &str) -> Result<PathBuf> {
         .ok_or_else(|| RunnerError::UnknownSkill(name_or_path.into()))
 }
 
+/// The roots a skill named in a message must lie in: the library's and `extra`.
+pub fn message_skill_roots(extra: &[String]) -> Vec<(PathBuf, &'static str)> {
+    let mut roots = trainer::skills::default_roots();
+    roots.extend(extra.iter().map(|r| (PathBuf::from(r), "parameter")));
+    roots
+}
+
+/// Loads skills on one worker thread, so that a `start` never stalls the control loop and a
+/// flood of `start`s never makes a thread each: requests that queued up while a load ran are
+/// skipped but for the newest.
+struct Loader {
+    requests: mpsc::Sender<(u64, String)>,
+    results: mpsc::Receiver<(u64, std::result::Result<Policy, String>)>,
+    asked: u64,
+}
+
+impl Loader {
+    fn new(shared: std::sync::Arc<SimShared>, roots: Vec<(PathBuf, &'static str)>) -> Self {
+        let (requests, rx) = mpsc::channel::<(u64, String)>();
+        let (tx, results) = mpsc::channel();
+        std::thread::spawn(move || {
+            while let Ok(mut request) = rx.recv() {
+                while let Ok(newer) = rx.try_recv() {
+                    request = newer;
+                }
+                let (seq, name) = request;
+                let r = trainer::skills::find_within(&name, &roots)
+                    .map_err(|e| e.to_string())
+                    .and_then(|dir| Policy::load(&dir, None, &shared).map_err(|e| e.to_string()));
+                if tx.send((seq, r)).is_err() {
+                    break;
+                }
+            }
+        });
+        Self {
+            requests,
+            results,
+            asked: 0,
+        }
+    }
+
+    /// Asks for `name`; returns the request's sequence number.
+    fn load(&mut self, name: String) -> u64 {
+        self.asked += 1;
+        let _ = self.requests.send((self.asked, name));
+        self.asked
+    }
+}
+
 /// What the node measured while it ran.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct NodeStats {
@@ -190,23 +245,21 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     let names = controller.motor_names().to_vec();
     let order = joint_order(&names, &p.command_joint_order).map_err(RunnerError::Config)?;
     let mut assembler = StateAssembler::new(&shared.model, p.max_state_age_s);
-    let (load_tx, load_rx) = mpsc::channel::<(u64, std::result::Result<Policy, String>)>();
-    let mut asked = 0u64;
-    let mut load = |name: String| {
-        asked += 1;
-        let (seq, tx, sh) = (asked, load_tx.clone(), shared.clone());
+    // The `skill` parameter is the operator's own choice (any path, as `wia run`); names
+    // that arrive in messages are confined to the skill roots.
+    let mut wanted = 0u64;
+    let mut last_error = String::new();
+    let (startup_tx, startup_rx) = mpsc::channel();
+    if !p.skill.is_empty() {
+        let (name, sh, tx) = (p.skill.clone(), shared.clone(), startup_tx);
         std::thread::spawn(move || {
             let r = resolve_skill(&name)
                 .and_then(|dir| Policy::load(&dir, None, &sh).map_err(RunnerError::from))
                 .map_err(|e| e.to_string());
-            let _ = tx.send((seq, r));
+            let _ = tx.send((0, r));
         });
-        seq
-    };
-    let mut wanted = 0u64;
-    if !p.skill.is_empty() {
-        wanted = load(p.skill.clone());
     }
+    let mut loader = Loader::new(shared.clone(), message_skill_roots(&p.skill_roots));
     tracing::info!(node = node.fully_qualified_name(), "policy_runner running");
 
     let period = Duration::from_secs_f64(1.0 / p.control_rate_hz);
@@ -228,13 +281,13 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         }
         next += period;
         let now = now_s(t0);
-        while let Ok(Some((m, _))) = states.take() {
+        for m in drain(&states, topics::JOINT_STATES) {
             assembler.joint_states(m, now);
         }
-        while let Ok(Some((m, _))) = odom.take() {
+        for m in drain(&odom, topics::ODOM) {
             assembler.odometry(m, now);
         }
-        while let Ok(Some((m, _))) = commands.take() {
+        for m in drain(&commands, topics::POLICY_COMMAND) {
             match PolicyCommand::parse(&m.data) {
                 Ok(PolicyCommand::Stop) => {
                     tracing::info!("stop");
@@ -245,10 +298,13 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 }
                 Ok(PolicyCommand::Start(name)) => {
                     tracing::info!("loading skill {name}");
-                    wanted = load(name);
+                    wanted = loader.load(name);
                     follow = following;
                 }
-                Err(e) => tracing::error!("{e}"),
+                Err(e) => {
+                    tracing::error!("{e}");
+                    last_error = e;
+                }
             }
         }
         if let Some(l) = live.as_ref().filter(|l| l.version() != version) {
@@ -256,7 +312,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
             following = l.get().follow_skill_ready;
             follow = following;
         }
-        while let Ok(Some((m, _))) = ready.take() {
+        for m in drain(&ready, table::SKILL_READY.name) {
             if !following {
                 continue;
             }
@@ -267,7 +323,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                     checkpoint = m.checkpoint,
                     "new skill ready; switching to it"
                 );
-                wanted = load(m.checkpoint);
+                wanted = loader.load(m.checkpoint);
             } else {
                 tracing::info!(
                     skill = m.skill_name,
@@ -275,7 +331,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 );
             }
         }
-        while let Ok((seq, r)) = load_rx.try_recv() {
+        for (seq, r) in startup_rx.try_iter().chain(loader.results.try_iter()) {
             match r {
                 Ok(policy) if seq == wanted => {
                     tracing::info!(skill = policy.name, "skill started");
@@ -287,7 +343,11 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                         "skill loaded but superseded; not started"
                     )
                 }
-                Err(e) => tracing::error!("cannot start skill: {e}"),
+                Err(e) if seq == wanted => {
+                    tracing::error!("cannot start skill: {e}");
+                    last_error = format!("cannot start skill: {e}");
+                }
+                Err(e) => tracing::warn!("superseded skill load failed: {e}"),
             }
         }
         // Latency is measured from here: the newest state is in, the observation is next.
@@ -318,7 +378,10 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                     stamp: clock.now(),
                     frame_id: String::new(),
                 },
-                status: vec![controller.status(assembler.age_s(now))],
+                status: vec![with_last_error(
+                    controller.status(assembler.age_s(now)),
+                    &last_error,
+                )],
             };
             status_pub
                 .publish(status)
@@ -334,4 +397,17 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     stats.final_mode = controller.mode().name().into();
     tracing::info!(?stats, "policy_runner stopped");
     Ok(stats)
+}
+
+/// `status` with the node's last refused command or failed load as `last_error`, so a
+/// `ros2 topic echo /diagnostics` shows why a `start` did nothing.
+fn with_last_error(
+    mut status: msgs::diagnostic_msgs::DiagnosticStatus,
+    last_error: &str,
+) -> msgs::diagnostic_msgs::DiagnosticStatus {
+    status.values.push(msgs::diagnostic_msgs::KeyValue {
+        key: "last_error".into(),
+        value: last_error.into(),
+    });
+    status
 }

@@ -285,6 +285,30 @@ impl Node {
     }
 }
 
+/// Most unreadable samples one [`drain`] skips before it returns what it has (a peer sending
+/// garbage must not hold the caller's loop).
+const MAX_BAD_SAMPLES_PER_DRAIN: usize = 64;
+
+/// Every sample waiting on `sub`, oldest first. A sample that cannot be read (bad CDR, a DDS
+/// error) is logged with `topic` and skipped, so a bad peer never silently ends the drain.
+pub fn drain<M: Message>(sub: &Subscription<M>, topic: &str) -> Vec<M> {
+    let (mut out, mut bad) = (Vec::new(), 0);
+    loop {
+        match sub.take() {
+            Ok(Some((m, _))) => out.push(m),
+            Ok(None) => break,
+            Err(e) => {
+                tracing::warn!(topic, error = ?e, "unreadable sample skipped");
+                bad += 1;
+                if bad >= MAX_BAD_SAMPLES_PER_DRAIN {
+                    break;
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The absolute name of `topic` for the node `fq_name` (`/ns/node`): ROS resolves relative
 /// names in the node's namespace.
 pub fn resolve_topic(fq_name: &str, topic: &str) -> String {

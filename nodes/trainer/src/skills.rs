@@ -93,3 +93,79 @@ pub fn find(name_or_path: &str, roots: &[(PathBuf, &str)]) -> Option<PathBuf> {
         .map(|(r, _)| r.join(name_or_path))
         .find(|d| d.is_dir())
 }
+
+/// Why a skill named in a message was not found inside the allowed roots.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum ConfinedSkillError {
+    /// Neither a skill name under the roots nor an existing directory.
+    #[error("no skill '{0}' in the skill roots")]
+    Unknown(String),
+    /// An existing directory outside every allowed root.
+    #[error("'{path}' is outside the allowed skill roots ({roots}); refused")]
+    Outside { path: String, roots: String },
+}
+
+/// As [`find`], for names that arrive from the network: the skill must lie inside one of
+/// `roots` once symbolic links and `..` are resolved.
+pub fn find_within(
+    name_or_path: &str,
+    roots: &[(PathBuf, &str)],
+) -> std::result::Result<PathBuf, ConfinedSkillError> {
+    let dir = find(name_or_path, roots)
+        .ok_or_else(|| ConfinedSkillError::Unknown(name_or_path.into()))?;
+    let real = dir
+        .canonicalize()
+        .map_err(|_| ConfinedSkillError::Unknown(name_or_path.into()))?;
+    let inside = roots
+        .iter()
+        .filter_map(|(r, _)| r.canonicalize().ok())
+        .any(|r| real.starts_with(&r) && real != r);
+    if inside {
+        Ok(real)
+    } else {
+        Err(ConfinedSkillError::Outside {
+            path: name_or_path.into(),
+            roots: roots
+                .iter()
+                .map(|(r, _)| r.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_skill_named_from_the_network_must_lie_inside_a_root() {
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path().join("skills");
+        let other = tmp.path().join("elsewhere");
+        std::fs::create_dir_all(root.join("walk")).unwrap();
+        std::fs::create_dir_all(&other).unwrap();
+        let roots = vec![(root.clone(), "shipped")];
+        let by_name = find_within("walk", &roots).unwrap();
+        assert_eq!(by_name, root.join("walk").canonicalize().unwrap());
+        let by_path = find_within(root.join("walk").to_str().unwrap(), &roots).unwrap();
+        assert_eq!(by_path, by_name);
+        for bad in [
+            other.to_str().unwrap().to_string(),
+            root.join("walk/../../elsewhere").display().to_string(),
+            "../elsewhere".to_string(),
+            "/".to_string(),
+            root.display().to_string(),
+        ] {
+            let e = find_within(&bad, &roots).unwrap_err();
+            assert!(
+                matches!(e, ConfinedSkillError::Outside { .. }),
+                "{bad}: {e}"
+            );
+        }
+        assert_eq!(
+            find_within("nope", &roots).unwrap_err(),
+            ConfinedSkillError::Unknown("nope".into())
+        );
+    }
+}
