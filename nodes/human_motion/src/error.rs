@@ -74,15 +74,26 @@ pub enum Error {
     },
     /// The BVH skeleton lacks joints needed for the 22-joint skeleton.
     #[error(
-        "{path}: BVH joints not recognised: cannot find {missing:?} among the file's joints {found:?}"
+        "{path}: this BVH skeleton cannot be mapped onto the human skeleton: no {} (joints {missing:?} not found among the file's joints {found:?})",
+        limbs.join(", no ")
     )]
     UnknownBvhJoints {
         /// The file.
         path: PathBuf,
+        /// The limbs those joints belong to ("left arm", "head").
+        limbs: Vec<String>,
         /// The 22-joint names that could not be mapped.
         missing: Vec<String>,
         /// The joint names the file has.
         found: Vec<String>,
+    },
+    /// A motion file of a kind the importers do not read, or one they cannot make sense of.
+    #[error("{path}: {reason}")]
+    UnsupportedMotion {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
     },
     /// A dataset directory is missing a part or is otherwise unusable.
     #[error("{path}: {reason}")]

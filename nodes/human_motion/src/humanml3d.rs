@@ -20,6 +20,11 @@ pub fn read_new_joints(path: &Path) -> Result<Motion> {
     let a = NpyArray::read(path)?;
     a.expect_shape(path, &[None, Some(NUM_JOINTS), Some(3)], "(T, 22, 3)")?;
     a.check_finite(path)?;
+    new_joints_from_array(&a)
+}
+
+/// A motion from a `new_joints` array already read and checked (shape (T, 22, 3), finite).
+pub fn new_joints_from_array(a: &NpyArray) -> Result<Motion> {
     let data: Vec<f32> = a
         .data
         .chunks_exact(3)

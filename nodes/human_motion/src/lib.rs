@@ -15,11 +15,13 @@ pub mod dataset;
 pub mod error;
 pub mod features;
 pub mod humanml3d;
+pub mod import;
 pub mod motion;
 pub mod npy;
 pub mod skeleton;
 
 pub use error::{Error, Result};
 pub use features::{FEATURE_DIM, FeatureStats, Features};
+pub use import::{ImportOptions, ImportReport, Imported, MotionFormat, import_motion};
 pub use motion::Motion;
 pub use skeleton::{FPS, NUM_JOINTS, Skeleton};
