@@ -25,6 +25,6 @@ if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want"
 fi
 python3 -m venv "$venv"
 "$venv/bin/pip" install --quiet --disable-pip-version-check -r "$req"
-"$venv/bin/python" -c "import cyclonedds.domain, mcap.reader, mcap_ros2.decoder, zstandard"
+"$venv/bin/python" -c "import cyclonedds.domain, mcap.reader, mcap_ros2.decoder, zstandard, numpy"
 echo "$want" > "$stamp"
 echo "test environment ready in $venv" >&2

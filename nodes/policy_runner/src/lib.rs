@@ -4,11 +4,13 @@
 //! - [`controller`]: skills, blending, hold on stale state, refusal on bad state;
 //! - [`safety`]: joint limits and a per-period bound on every published target;
 //! - [`local`]: policy and simulation in one process (`wia run`) and bag replay;
+//! - [`export`]: the policy as safetensors + JSON with a recorded rollout, for other stacks;
 //! - [`tf`]: `/tf` of every link and `/robot_description`, as robot_state_publisher has them;
 //! - [`node`]: the ROS 2 node; [`topics`]: its topic names.
 
 pub mod controller;
 pub mod error;
+pub mod export;
 pub mod local;
 pub mod node;
 pub mod safety;

@@ -59,6 +59,29 @@ impl ActionMap {
         self.leg.is_empty()
     }
 
+    /// How actions become targets.
+    pub fn mode(&self) -> ActionMode {
+        self.mode
+    }
+
+    /// Each motor's residual scale (rad per policy unit): the leg or the arm scale.
+    pub fn scales(&self) -> Vec<f64> {
+        self.leg
+            .iter()
+            .map(|&l| if l { self.leg_scale } else { self.arm_scale })
+            .collect()
+    }
+
+    /// Residual actions are clipped to ±this before scaling.
+    pub fn clip(&self) -> f64 {
+        self.clip
+    }
+
+    /// Absolute mode: each motor's range centre and half range (rad).
+    pub fn range(&self) -> (&[f64], &[f64]) {
+        (&self.centre, &self.half)
+    }
+
     /// Appends the targets of one robot's `actions` to `out`; `next_reference` is the
     /// reference motor pose of the next frame (the residual mode's base).
     pub fn targets(&self, actions: &[f32], next_reference: &[f64], out: &mut Vec<f64>) {

@@ -3,6 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The smallest variance [`Normalizer::normalize`] divides by: it keeps constant slots (e.g.
+/// a joint the reference never moves) from blowing up tiny simulation jitter.
+pub const VAR_FLOOR: f64 = 1e-4;
+
 /// Per-dimension running statistics (parallel Welford / Chan update), in f64.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Normalizer {
@@ -76,9 +80,7 @@ impl Normalizer {
         out.reserve(rows.len());
         for r in rows.chunks_exact(d) {
             for k in 0..d {
-                // The floor keeps constant slots (e.g. a joint the reference never moves) from
-                // blowing up tiny simulation jitter.
-                let sd = self.var[k].max(1e-4).sqrt();
+                let sd = self.var[k].max(VAR_FLOOR).sqrt();
                 out.push(((r[k] - self.mean[k]) / sd).clamp(-self.clip, self.clip) as f32);
             }
         }

@@ -50,6 +50,24 @@ impl ObservationConfig {
     }
 }
 
+/// One name per slot of the policy observation, after the robot observation's `robot`
+/// names: `phase`, then for each frame ahead `k` `ref{k}_root_dx…dz`, `ref{k}_tangent_x…z`,
+/// `ref{k}_normal_x…z` and `ref{k}_q_{motor}`, then `previous_action_{motor}`.
+pub fn slot_names(cfg: &ObservationConfig, robot: &[String], motors: &[String]) -> Vec<String> {
+    let mut names = robot.to_vec();
+    names.push("phase".into());
+    for &k in &cfg.ahead {
+        for part in ["root_d", "tangent_", "normal_"] {
+            names.extend(["x", "y", "z"].map(|c| format!("ref{k}_{part}{c}")));
+        }
+        names.extend(motors.iter().map(|m| format!("ref{k}_q_{m}")));
+    }
+    if cfg.previous_action {
+        names.extend(motors.iter().map(|m| format!("previous_action_{m}")));
+    }
+    names
+}
+
 /// Where the robot is and what it did: the inputs of one policy observation besides the
 /// reference.
 pub struct ObservationInput<'a> {

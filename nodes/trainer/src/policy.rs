@@ -21,6 +21,19 @@ use crate::normalizer::Normalizer;
 use crate::observation::{self, ObservationConfig, ObservationInput};
 use crate::reference::PreparedReference;
 
+/// One linear layer of the actor.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActorLayer {
+    /// Input width.
+    pub inputs: usize,
+    /// Output width.
+    pub outputs: usize,
+    /// `[inputs, outputs]`, row-major.
+    pub weight: Vec<f32>,
+    /// `[outputs]`.
+    pub bias: Vec<f32>,
+}
+
 /// A trained policy on the inference backend (no autodiff), deterministic (the mean action).
 pub struct Policy {
     /// The checkpoint directory it was loaded from.
@@ -167,6 +180,60 @@ impl Policy {
         let n = self.previous_action.len();
         self.previous_action.copy_from_slice(&mean[..n]);
         out
+    }
+
+    /// The raw (not yet normalised) observation of the last [`Policy::act`].
+    pub fn last_observation(&self) -> &[f64] {
+        &self.raw
+    }
+
+    /// The action (policy units, the actor's mean) of the last [`Policy::act`]; zeros
+    /// before the first.
+    pub fn last_action(&self) -> &[f32] {
+        &self.previous_action
+    }
+
+    /// Where the reference was placed on the robot when the skill started (`None` before the
+    /// first [`Policy::act`]).
+    pub fn anchor(&self) -> Option<&Isometry3<f64>> {
+        self.anchor.as_ref()
+    }
+
+    /// The observation normaliser.
+    pub fn observation_normalizer(&self) -> &Normalizer {
+        &self.obs_norm
+    }
+
+    /// What the policy observes beyond the robot observation.
+    pub fn observation_config(&self) -> &ObservationConfig {
+        &self.observation
+    }
+
+    /// The action → motor-target map.
+    pub fn action_map(&self) -> &ActionMap {
+        &self.actions
+    }
+
+    /// The actor's layers, input first: weight `[in, out]` row-major (`y = x·W + b`, ReLU
+    /// between layers, the last linear) and bias `[out]`.
+    pub fn actor_layers(&self) -> Vec<ActorLayer> {
+        self.actor
+            .actor
+            .layers
+            .iter()
+            .map(|l| {
+                let [inputs, outputs] = l.weight.val().dims();
+                ActorLayer {
+                    inputs,
+                    outputs,
+                    weight: to_vec(l.weight.val()),
+                    bias: l
+                        .bias
+                        .as_ref()
+                        .map_or_else(|| vec![0.0; outputs], |b| to_vec(b.val())),
+                }
+            })
+            .collect()
     }
 
     /// The reference motor velocities at `frame` (clamped), the feed-forward the skill was

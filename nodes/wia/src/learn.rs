@@ -40,8 +40,10 @@ pub struct LearnArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Where the human motion comes from: `t2m` (the text-to-motion model), `procedural`
-    /// (the corpus generator rendering the refined prompt's actions) or `auto` (t2m, and
-    /// procedural when 8 generated samples all fail the prompt's semantic check).
+    /// (the corpus generator rendering the refined prompt's actions), `auto` (t2m, and
+    /// procedural when 8 generated samples all fail the prompt's semantic check), or a
+    /// motion file of your own — .bvh, HumanML3D `new_joints` .npy or the project's .npy —
+    /// which skips text-to-motion (the command then names the skill as given).
     #[arg(long, default_value = "auto")]
     pub motion: String,
     /// Conversation state (default: $WIA_CONVERSATION or ~/.local/share/wia/conversation.json).
@@ -185,8 +187,13 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     let wall = Instant::now();
     anyhow::ensure!(a.budget_steps > 0, "--budget-steps must be positive");
     let source = a.motion.as_str();
-    if !matches!(source, "auto" | "t2m" | "procedural") {
-        bail!("--motion must be auto, t2m or procedural, got '{source}'");
+    let motion_file =
+        (!matches!(source, "auto" | "t2m" | "procedural")).then(|| PathBuf::from(source));
+    if let Some(f) = motion_file.as_ref().filter(|f| !f.is_file()) {
+        bail!(
+            "--motion must be auto, t2m, procedural or a motion file (.bvh, .npy); {} is not a file",
+            f.display()
+        );
     }
     let per_iteration = (a.envs * TrainConfig::default().rollout) as u64;
     let plan = format!(
@@ -222,7 +229,10 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         .conversation
         .clone()
         .unwrap_or_else(refine_chat::conversation::default_path);
-    let outcome = session::turn(refiner, &a.command, &conversation, &roots, true)?;
+    let outcome = match &motion_file {
+        None => session::turn(refiner, &a.command, &conversation, &roots, true)?,
+        Some(_) => user_motion_outcome(refiner, &a.command, &conversation, &roots)?,
+    };
     let r = &outcome.refinement;
     let init = if a.no_warm_start {
         None
@@ -283,8 +293,19 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
 
     // 2. Text to motion.
     stage(&pb, a.json, 1, "generating the human motion");
-    let actions = refine_chat::actions_for_prompt(&r.prompt);
-    let (motion, motion_source) = human_motion_for(&r.prompt, actions.as_deref(), source, a.seed)?;
+    let (motion, motion_source, import) = match &motion_file {
+        Some(f) => {
+            let i = crate::retarget::import(f, human_motion::FPS)?;
+            pb.println(i.report.summary());
+            let from = format!("motion file {} ({:?})", f.display(), i.report.format);
+            (i.motion, from, Some(i.report))
+        }
+        None => {
+            let actions = refine_chat::actions_for_prompt(&r.prompt);
+            let (m, from) = human_motion_for(&r.prompt, actions.as_deref(), source, a.seed)?;
+            (m, from, None)
+        }
+    };
     motion.save_npy(&out.join("human_motion.npy"))?;
     bag.write(
         "/human_motion",
@@ -311,7 +332,10 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         Provenance {
             created_by: format!("wia learn {}", env!("CARGO_PKG_VERSION")),
             source: Some(motion_source.clone()),
-            source_sha256: None,
+            source_sha256: motion_file
+                .as_ref()
+                .map(|f| std::fs::read(f).map(|b| retarget::sha256_hex(&b)))
+                .transpose()?,
             notes: vec![format!("command: {}", a.command)],
         },
     )?;
@@ -475,6 +499,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         "init_checkpoint": init,
         "warm_start_reset_actor_head": reset_head,
         "motion_source": motion_source,
+        "import": import,
         "retarget": {
             "frames": rt.report.frames,
             "ee_error_mean_m": rt.report.ee_error_mean_m,
@@ -533,6 +558,41 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         bail!("{why}");
     }
     Ok(())
+}
+
+/// With the user's own motion the command names it as given: the refiner, without recording
+/// a turn, only finds the closest trained skill to warm-start from (none when it cannot
+/// refine the command).
+fn user_motion_outcome(
+    refiner: &mut dyn refine_chat::Refiner,
+    command: &str,
+    conversation: &Path,
+    roots: &[(PathBuf, &str)],
+) -> anyhow::Result<session::Outcome> {
+    let name = command.trim();
+    anyhow::ensure!(
+        !name.is_empty(),
+        "with --motion FILE the command names the skill: give a prompt or a name"
+    );
+    let mut o = session::turn(refiner, name, conversation, roots, false).unwrap_or_else(|e| {
+        tracing::warn!("no closest skill for \"{name}\" ({e}): training from scratch");
+        session::Outcome {
+            command: name.to_string(),
+            refinement: refine_chat::Refinement {
+                prompt: name.to_string(),
+                closest_prompt_in_history: None,
+                motion_history: Vec::new(),
+                backend: refiner.name().to_string(),
+            },
+            closest: None,
+        }
+    });
+    let r = &mut o.refinement;
+    if let Some(last) = r.motion_history.last_mut().filter(|l| **l == r.prompt) {
+        *last = name.to_string();
+    }
+    r.prompt = name.to_string();
+    Ok(o)
 }
 
 /// Text-to-motion samples (seeds `seed`, `seed + 1`, …) that `auto` checks before it falls

@@ -5,6 +5,7 @@
 
 mod bag;
 mod eval;
+mod export;
 mod launch;
 mod learn;
 mod motion;
@@ -58,6 +59,9 @@ enum Command {
     /// The main job: command → refined prompt → human motion → Digit reference → trained,
     /// evaluated skill in the library (warm-started from the closest skill).
     Learn(learn::LearnArgs),
+    /// Export a trained skill for another stack: safetensors actor, normaliser, action map,
+    /// a JSON description, a recorded rollout and a NumPy loader that reproduces it.
+    Export(export::ExportArgs),
     /// Refine the motion prompt with a command ("walk forward", "slow down") and pick the closest trained skill.
     Refine(refine::RefineArgs),
 }
@@ -79,5 +83,6 @@ fn main() -> anyhow::Result<()> {
         Command::Run(args) => run::run(args),
         Command::Launch(args) => launch::run(args),
         Command::Learn(args) => learn::run(args),
+        Command::Export(args) => export::run(args),
     }
 }

@@ -1,5 +1,6 @@
-//! `wia retarget MOTION.npy --out REF [--json] [--frames-png FILE]`: human motion (float32
-//! (T, 22, 3) .npy, z up, as `wia motion --out` writes) → Digit reference motion file.
+//! `wia retarget MOTION --out REF [--json] [--frames-png FILE]`: a human motion — BVH, a
+//! HumanML3D `new_joints` .npy or the project's .npy (z up, as `wia motion --out` writes) —
+//! → Digit reference motion file.
 
 use std::path::PathBuf;
 
@@ -10,12 +11,13 @@ use robot_model::reference::Provenance;
 /// Retarget a human motion onto Digit and write the reference motion.
 #[derive(clap::Args)]
 pub struct RetargetArgs {
-    /// Human motion, float32 (T, 22, 3) .npy in metres, z up.
+    /// Human motion: a .bvh file (CMU, Mixamo, SMPL naming; units detected), a HumanML3D
+    /// `new_joints` .npy (y up) or the project's float32 (T, 22, 3) .npy (metres, z up).
     motion: PathBuf,
     /// Output reference motion (*.ref.json).
     #[arg(long)]
     out: PathBuf,
-    /// Frame rate of the input motion.
+    /// Frame rate of a .npy input motion (a BVH file has its own).
     #[arg(long, default_value_t = 20.0)]
     input_fps: f32,
     /// Reference rate, Hz.
@@ -39,7 +41,8 @@ pub struct RetargetArgs {
 pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
     let bytes = std::fs::read(&args.motion)
         .with_context(|| format!("reading {}", args.motion.display()))?;
-    let motion = retarget::Motion::load_npy(&args.motion, args.input_fps)?;
+    let imported = import(&args.motion, args.input_fps)?;
+    let motion = &imported.motion;
     let model = RobotModel::digit();
     let config = retarget::RetargetConfig {
         fps: args.fps,
@@ -52,14 +55,16 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
         source_sha256: Some(retarget::sha256_hex(&bytes)),
         notes: Vec::new(),
     };
-    let out = r.retarget(&motion, args.prompt.as_deref(), provenance)?;
+    let out = r.retarget(motion, args.prompt.as_deref(), provenance)?;
     out.reference.save(&args.out)?;
     if let Some(png) = &args.frames_png {
         retarget::draw::draw_frames(&model, &out, args.png_frames, png)?;
     }
     let rep = &out.report;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(rep)?);
+        let mut v = serde_json::to_value(rep)?;
+        v["import"] = serde_json::to_value(&imported.report)?;
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
             "{}: {} frames at {} Hz; end-effector error mean {:.2} cm, max {:.2} cm; {} joint-limit violations; loop error {:.1e} m; foot slide {:.2} cm; {:.0} frames/s",
@@ -75,4 +80,18 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Reads a user's motion file onto the 22-joint skeleton at the project's rate, logging what
+/// was mapped and filled (`--json` carries the same as `import`).
+pub fn import(path: &std::path::Path, npy_fps: f32) -> anyhow::Result<human_motion::Imported> {
+    let imported = human_motion::import_motion(
+        path,
+        &human_motion::ImportOptions {
+            npy_fps,
+            ..Default::default()
+        },
+    )?;
+    tracing::info!("{}", imported.report.summary());
+    Ok(imported)
 }
