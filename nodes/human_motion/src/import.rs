@@ -26,6 +26,17 @@ pub enum MotionFormat {
     WiaNpy,
 }
 
+impl MotionFormat {
+    /// The name `--json` gives it (`bvh`, `humanml3d_new_joints`, `wia_npy`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionFormat::Bvh => "bvh",
+            MotionFormat::Humanml3dNewJoints => "humanml3d_new_joints",
+            MotionFormat::WiaNpy => "wia_npy",
+        }
+    }
+}
+
 /// Where one of the 22 joints came from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct JointSource {
@@ -76,9 +87,9 @@ impl ImportReport {
             format!("filled {}", f.join(", "))
         };
         format!(
-            "{}: {:?} of {} frames at {} fps → {} frames at {} fps; units {}; mapped {} joints, {filled}",
+            "{}: {} of {} frames at {:.2} fps → {} frames at {} fps; units {}; mapped {} joints, {filled}",
             self.path,
-            self.format,
+            self.format.name(),
             self.source_frames,
             self.source_fps,
             self.frames,
@@ -244,6 +255,9 @@ mod tests {
         assert_eq!(a.motion, m);
         assert_eq!(b.motion, m);
         assert_eq!(a.report.mapped.len(), NUM_JOINTS);
+        // The name is the JSON's.
+        let json = serde_json::to_value(&b.report).unwrap();
+        assert_eq!(json["format"], b.report.format.name());
         // A 60 fps file is resampled to the project's 20.
         let opts = ImportOptions {
             npy_fps: 60.0,

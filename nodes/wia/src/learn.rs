@@ -4,7 +4,8 @@
 //! run on the simulated Digit → add to the skill library — and leaves in DIR the
 //! checkpoint, reward_curve.png, motion_frames.png (human and robot, as the paper's
 //! figure), session.mcap (every topic the nodes would publish), rollout.mcap (the new skill
-//! on the simulated Digit) and summary.json.
+//! on the simulated Digit) and summary.json. With `--motion FILE` (BVH, HumanML3D
+//! `new_joints` or the project's .npy) the user's motion replaces text-to-motion.
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -297,7 +298,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         Some(f) => {
             let i = crate::retarget::import(f, human_motion::FPS)?;
             pb.println(i.report.summary());
-            let from = format!("motion file {} ({:?})", f.display(), i.report.format);
+            let from = format!("motion file {} ({})", f.display(), i.report.format.name());
             (i.motion, from, Some(i.report))
         }
         None => {
