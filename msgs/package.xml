@@ -3,7 +3,7 @@
 <package format="3">
   <name>wia_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of Words into Action (human motion, training requests and progress, skills).</description>
+  <description>Messages and actions of Words into Action (human motion, training requests and progress, the TrainSkill action, skills).</description>
   <maintainer email="maintainers@example.invalid">Words into Action maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
 

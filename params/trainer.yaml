@@ -1,4 +1,5 @@
-# Parameters of the trainer node (nodes/trainer/src/node.rs): trains skills on /train_request.
+# Parameters of the trainer node (nodes/trainer/src/node.rs): trains skills on /train_request and
+# as the action /train_skill (wia_msgs/action/TrainSkill).
 #   cargo run --release -p trainer --features node --bin trainer -- --ros-args --params-file params/trainer.yaml
 trainer:
   ros__parameters:
@@ -10,3 +11,5 @@ trainer:
     eval_episodes: 4              # deterministic evaluation after training
     eval_seconds: 5.0             # length of each evaluation episode (s)
     seed: 1                       # seed of new runs and of the evaluation
+    max_queued: 8                 # requests waiting behind the running job; one more is refused
+    action_rpc_mapping: cyclone   # /train_skill's request framing: cyclone (clients on rmw_cyclonedds_cpp) or enhanced (rmw_fastrtps_cpp)

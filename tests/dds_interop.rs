@@ -834,3 +834,232 @@ dds_test!(
         assert_eq!(started["level"], 10, "{started}");
     }
 );
+
+/// The TrainSkill action client (tests/python/train_skill_client.py, Cyclone DDS speaking
+/// rmw_cyclonedds's request framing) sending `goal`; `extra` are further client arguments.
+fn train_skill_client(goal: &serde_json::Value, extra: &[&str]) -> Process {
+    let goal = goal.to_string();
+    let mut args = vec!["send", "--goal", &goal];
+    args.extend_from_slice(extra);
+    Process::python("train_skill_client.py", &args)
+}
+
+/// The values of `key` in a process's JSON output lines.
+fn json_lines(lines: &[String], key: &str) -> Vec<serde_json::Value> {
+    lines
+        .iter()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter_map(|v| v.get(key).cloned())
+        .collect()
+}
+
+dds_test!(
+    fn a_cyclone_action_client_trains_a_skill_and_cancels_one_on_train_skill() {
+        // What `ros2 action send_goal /train_skill wia_msgs/action/TrainSkill "{…}" --feedback`
+        // does on rmw_cyclonedds, against the trainer binary: a short warm-started training
+        // (2 environments × 64 steps an iteration) that succeeds, one canceled mid-run, one
+        // rejected.
+        const ITER: u64 = 128;
+        let root = end_to_end::repo_root();
+        let tmp = tempfile::tempdir().unwrap();
+        let skills = tmp.path().join("skills");
+        let mut trainer = Process::node(
+            "trainer",
+            &[
+                "--ros-args",
+                "-p",
+                &format!("skills_dir:={}", skills.display()),
+                "-p",
+                &format!("reference_dir:={}", tmp.path().display()),
+                "-p",
+                "envs:=2",
+                "-p",
+                "eval_episodes:=2",
+                "-p",
+                "eval_seconds:=1.0",
+                "-p",
+                "action_rpc_mapping:=cyclone",
+            ],
+        );
+        trainer.wait_line(T, |l| l.contains("trainer ready"));
+        let goal = |id: &str, skill: &str, budget: u64| {
+            serde_json::json!({
+                "request_id": id,
+                "skill_name": skill,
+                "reference_path": root.join("skills/raise_right_hand/reference.ref.json"),
+                "init_checkpoint": root.join("skills/raise_right_hand"),
+                "budget_steps": budget,
+            })
+        };
+        let long = Duration::from_secs(180);
+
+        // A goal the topic path would fail at once is rejected.
+        let mut bad = train_skill_client(&goal("bad", "../evil", ITER), &[]);
+        assert_eq!(bad.wait_json(T, "accepted"), false);
+        assert!(bad.finish(T).0);
+        trainer.wait_line(T, |l| l.contains("goal rejected") && l.contains(".."));
+
+        // A goal trains: feedback each iteration, the result succeeded with its checkpoint.
+        let mut ok = train_skill_client(
+            &goal("act1", "raise_by_action", 2 * ITER),
+            &["--timeout", "170"],
+        );
+        assert_eq!(ok.wait_json(T, "accepted"), true);
+        let done = ok.wait_json(long, "result");
+        let (exited, lines) = ok.finish(T);
+        assert!(exited, "{lines:#?}");
+        let feedback = json_lines(&lines, "feedback");
+        let iterations: Vec<(u64, u64)> = feedback
+            .iter()
+            .filter(|f| f["state"] == "running" && f["iteration"].as_u64() > Some(0))
+            .map(|f| {
+                (
+                    f["iteration"].as_u64().unwrap(),
+                    f["steps"].as_u64().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(iterations, vec![(1, ITER), (2, 2 * ITER)], "{feedback:#?}");
+        assert!(
+            feedback
+                .iter()
+                .all(|f| f["request_id"] == "act1" && f["budget_steps"] == 2 * ITER),
+            "{feedback:#?}"
+        );
+        assert_eq!(done["status"], 4, "STATUS_SUCCEEDED: {done:#?}");
+        let result = &done["result"];
+        assert_eq!(result["state"], "done", "{result:#?}");
+        assert_eq!(result["steps"], 2 * ITER);
+        let checkpoint = std::path::PathBuf::from(result["checkpoint"].as_str().unwrap());
+        assert!(checkpoint.join("policy.bpk").is_file(), "{result:#?}");
+        assert!(checkpoint.starts_with(std::fs::canonicalize(&skills).unwrap()));
+        assert!(
+            result["fall_fraction"]
+                .as_f64()
+                .is_some_and(|f| (0.0..=1.0).contains(&f))
+        );
+
+        // A long goal canceled after two iterations ends canceled at an iteration boundary,
+        // with its checkpoint.
+        let mut c = train_skill_client(
+            &goal("act2", "raise_cancelled", 1000 * ITER),
+            &["--cancel-after-feedback", "2", "--timeout", "170"],
+        );
+        assert_eq!(c.wait_json(T, "accepted"), true);
+        let reply = c.wait_json(long, "cancel_reply");
+        let goal_id = c.wait_json(long, "goal_id");
+        let (exited, lines) = c.finish(T);
+        assert!(exited, "{lines:#?}");
+        let end = json_lines(&lines, "result").pop().expect("a result");
+        assert_eq!(reply["return_code"], 0, "ERROR_NONE: {reply:#?}");
+        assert_eq!(
+            reply["goals_canceling"],
+            serde_json::json!([goal_id]),
+            "{reply:#?}"
+        );
+        assert_eq!(end["status"], 5, "STATUS_CANCELED: {end:#?}");
+        let result = &end["result"];
+        assert_eq!(result["state"], "cancelled", "{result:#?}");
+        let steps = result["steps"].as_u64().unwrap();
+        assert!(
+            steps >= 2 * ITER && steps < 1000 * ITER && steps.is_multiple_of(ITER),
+            "{result:#?}"
+        );
+        let checkpoint = std::path::PathBuf::from(result["checkpoint"].as_str().unwrap());
+        assert!(checkpoint.join("policy.bpk").is_file(), "{result:#?}");
+
+        // The action's hidden topics: left out of `wia topic list` unless asked for, typed as
+        // ROS names them, and `wia topic echo` decodes the (latched) goal states.
+        let list = |extra: &[&str]| {
+            let mut args = vec!["topic", "list", "--json"];
+            args.extend_from_slice(extra);
+            let (ok, lines) = Process::wia(&args).finish(T);
+            assert!(ok, "wia topic list failed: {lines:#?}");
+            serde_json::from_str::<serde_json::Value>(&lines.join("\n")).unwrap()
+        };
+        let topics = |v: &serde_json::Value| -> Vec<(String, String)> {
+            v.as_array()
+                .unwrap()
+                .iter()
+                .map(|t| {
+                    (
+                        t["name"].as_str().unwrap().to_string(),
+                        t["types"][0].as_str().unwrap().to_string(),
+                    )
+                })
+                .collect()
+        };
+        let visible = topics(&list(&[]));
+        assert!(
+            visible.iter().any(|(n, _)| n == "/train_progress"),
+            "{visible:?}"
+        );
+        assert!(
+            !visible.iter().any(|(n, _)| n.contains("/_action/")),
+            "{visible:?}"
+        );
+        let all = topics(&list(&["--include-hidden-topics"]));
+        for (name, ty) in [
+            (
+                "/train_skill/_action/feedback",
+                "wia_msgs/action/TrainSkill_FeedbackMessage",
+            ),
+            (
+                "/train_skill/_action/status",
+                "action_msgs/msg/GoalStatusArray",
+            ),
+        ] {
+            assert!(
+                all.contains(&(name.to_string(), ty.to_string())),
+                "{name} [{ty}] not in {all:?}"
+            );
+        }
+        let (ok, lines) = Process::wia(&[
+            "topic",
+            "echo",
+            "/train_skill/_action/status",
+            "--count",
+            "1",
+        ])
+        .finish(T);
+        let text = lines.join("\n");
+        assert!(
+            ok && text.contains("status_list:") && text.contains("uuid:"),
+            "{text}"
+        );
+        // The newest goal states: both goals, ended. (A late subscriber of the latched status
+        // gets the writer's retained history first, the newest last.)
+        let mut reader = Node::new("status_reader", &RosArgs::default()).unwrap();
+        let status = reader
+            .subscription::<msgs::action_msgs::GoalStatusArray>(
+                "/train_skill/_action/status",
+                qos::latched(),
+            )
+            .unwrap();
+        let start = Instant::now();
+        let mut newest = None;
+        while start.elapsed() < Duration::from_secs(5) {
+            while let Ok(Some((m, _))) = status.take() {
+                newest = Some(m);
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let newest = newest.expect("no goal status");
+        let mut states: Vec<(String, i8)> = newest
+            .status_list
+            .iter()
+            .map(|s| (s.goal_info.goal_id.hex(), s.status))
+            .collect();
+        states.sort_by_key(|s| s.1);
+        assert_eq!(states.len(), 2, "{states:?}");
+        assert_eq!(
+            (states[0].1, &states[1]),
+            (4, &(goal_id.as_str().unwrap().to_string(), 5)),
+            "{states:?}"
+        );
+
+        trainer.interrupt();
+        let (stopped, _) = trainer.finish(T);
+        assert!(stopped, "the trainer did not stop cleanly");
+    }
+);

@@ -62,3 +62,13 @@ pub fn from_bytes<M: Message>(bytes: &[u8]) -> Result<M, CdrError> {
     };
     Ok(message)
 }
+
+/// Converts between two Rust twins of one ROS type (ours and another library's) through
+/// their common wire form: what one encodes, the other decodes.
+pub fn recode<A: serde::Serialize, B: serde::de::DeserializeOwned>(
+    value: &A,
+) -> Result<B, cdr_encoding::Error> {
+    let bytes = cdr_encoding::to_vec::<A, byteorder::LittleEndian>(value)?;
+    let (out, _) = cdr_encoding::from_bytes::<B, byteorder::LittleEndian>(&bytes)?;
+    Ok(out)
+}

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 /// What can go wrong with a definition.
 #[derive(Debug, thiserror::Error)]
 pub enum SchemaError {
-    /// A type name that is not `pkg/msg/Type` or `pkg/Type`.
-    #[error("bad message type name '{0}' (expected pkg/msg/Type)")]
+    /// A type name that is not `pkg/msg/Type`, `pkg/action/Type` or `pkg/Type`.
+    #[error("bad message type name '{0}' (expected pkg/msg/Type or pkg/action/Type)")]
     BadTypeName(String),
     /// A line of a `.msg` text that does not parse.
     #[error("{type_name}: cannot parse definition line '{line}': {why}")]
@@ -202,10 +202,8 @@ fn parse_element(owner: &TypeName, base: &str) -> Option<ElementType> {
         return TypeName::parse(base).ok().map(ElementType::Message);
     }
     if base.chars().next()?.is_ascii_uppercase() {
-        return Some(ElementType::Message(TypeName {
-            package: owner.package.clone(),
-            name: base.to_string(),
-        }));
+        // A relative name is a message of the owner's package (also inside an action).
+        return Some(ElementType::Message(TypeName::msg(&owner.package, base)));
     }
     None
 }
@@ -235,7 +233,7 @@ impl SchemaSet {
         }
         let text = crate::definitions::lookup(&name.to_string())
             .ok_or_else(|| SchemaError::Unknown(name.to_string()))?;
-        let schema = MessageSchema::parse(name, text)?;
+        let schema = MessageSchema::parse(name, &text)?;
         let nested: Vec<TypeName> = schema.nested_types().cloned().collect();
         self.schemas.insert(name.clone(), schema);
         for n in nested {
@@ -301,6 +299,15 @@ impl MessageSchema {
     }
 }
 
+/// A type's name in a `MSG:` line: `pkg/Type` for a message, as rosbag2 writes it; the full
+/// `pkg/action/Type` for an action's part, which the short form would call a message.
+fn bag_type_name(name: &TypeName) -> String {
+    match name.interface {
+        crate::Interface::Msg => format!("{}/{}", name.package, name.name),
+        crate::Interface::Action => name.to_string(),
+    }
+}
+
 /// The definition of a known type concatenated with its dependencies, as rosbag2 stores it
 /// (dependencies depth-first in order of first use, each after a line of 80 `=` and a
 /// `MSG: pkg/Type` header).
@@ -311,7 +318,7 @@ pub fn concatenated_definition(type_name: &str) -> Result<String, SchemaError> {
     let mut out = text.trim_end().to_string();
     out.push('\n');
     let mut seen = vec![root.clone()];
-    let mut stack: Vec<TypeName> = MessageSchema::parse(&root, text)?
+    let mut stack: Vec<TypeName> = MessageSchema::parse(&root, &text)?
         .nested_types()
         .cloned()
         .collect();
@@ -323,10 +330,10 @@ pub fn concatenated_definition(type_name: &str) -> Result<String, SchemaError> {
         let text = crate::definitions::lookup(&name.to_string())
             .ok_or_else(|| SchemaError::Unknown(name.to_string()))?;
         out.push_str(SEPARATOR);
-        out.push_str(&format!("\nMSG: {}/{}\n", name.package, name.name));
+        out.push_str(&format!("\nMSG: {}\n", bag_type_name(&name)));
         out.push_str(text.trim_end());
         out.push('\n');
-        let mut nested: Vec<TypeName> = MessageSchema::parse(&name, text)?
+        let mut nested: Vec<TypeName> = MessageSchema::parse(&name, &text)?
             .nested_types()
             .cloned()
             .collect();

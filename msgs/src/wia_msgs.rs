@@ -1,5 +1,6 @@
-//! wia_msgs: the project's own messages. Their ROS 2 definitions are `msgs/msg/*.msg`
-//! (an interface package that colcon builds for rclpy users); these are the Rust twins.
+//! wia_msgs: the project's own messages. Their ROS 2 definitions are `msgs/msg/*.msg` and
+//! `msgs/action/*.action` (an interface package that colcon builds for rclpy users); these
+//! are the Rust twins.
 
 use crate::geometry_msgs::Point;
 use crate::ros_message;
@@ -101,3 +102,58 @@ pub struct ReferenceReady {
     pub message: String,
 }
 ros_message!(ReferenceReady, "wia_msgs/msg/ReferenceReady");
+
+/// wia_msgs/action/TrainSkill goal: a TrainRequest without its header (see
+/// `msgs/action/TrainSkill.action`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainSkillGoal {
+    pub request_id: String,
+    pub skill_name: String,
+    pub prompt: String,
+    pub reference_path: String,
+    pub init_checkpoint: String,
+    pub budget_steps: u64,
+}
+ros_message!(TrainSkillGoal, "wia_msgs/action/TrainSkill_Goal");
+
+/// wia_msgs/action/TrainSkill result: how the job ended.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainSkillResult {
+    pub request_id: String,
+    pub skill_name: String,
+    pub state: String,
+    pub checkpoint: String,
+    pub steps: u64,
+    pub budget_steps: u64,
+    pub mean_reward: f64,
+    pub fall_fraction: f64,
+    pub tracking_error_m: f64,
+    pub message: String,
+}
+ros_message!(TrainSkillResult, "wia_msgs/action/TrainSkill_Result");
+
+/// wia_msgs/action/TrainSkill feedback: one per state change and per PPO iteration.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainSkillFeedback {
+    pub request_id: String,
+    pub state: String,
+    pub iteration: u32,
+    pub steps: u64,
+    pub budget_steps: u64,
+    pub mean_reward: f64,
+    pub fall_fraction: f64,
+    pub steps_per_s: f64,
+    pub message: String,
+}
+ros_message!(TrainSkillFeedback, "wia_msgs/action/TrainSkill_Feedback");
+
+/// wia_msgs/action/TrainSkill_FeedbackMessage: what `/train_skill/_action/feedback` carries.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainSkillFeedbackMessage {
+    pub goal_id: crate::unique_identifier_msgs::UUID,
+    pub feedback: TrainSkillFeedback,
+}
+ros_message!(
+    TrainSkillFeedbackMessage,
+    "wia_msgs/action/TrainSkill_FeedbackMessage"
+);

@@ -3,7 +3,7 @@
 //! the same bytes through the struct (serde CDR) and through the definition (dynamic).
 
 use msgs::schema::{ElementType, Multiplicity, Primitive, SchemaSet};
-use msgs::{Message, TypeName, cdr, dynamic};
+use msgs::{Message, TypeName, cdr, definitions, dynamic};
 use serde_yaml::{Mapping, Number, Value};
 
 /// A value for every field, each different, so that a swapped or missing field shows.
@@ -117,6 +117,10 @@ fn every_struct_matches_its_definition() {
         diagnostic_msgs::KeyValue,
         diagnostic_msgs::DiagnosticStatus,
         diagnostic_msgs::DiagnosticArray,
+        unique_identifier_msgs::UUID,
+        action_msgs::GoalInfo,
+        action_msgs::GoalStatus,
+        action_msgs::GoalStatusArray,
         wia_msgs::HumanMotion,
         wia_msgs::TrainRequest,
         wia_msgs::TrainProgress,
@@ -124,13 +128,63 @@ fn every_struct_matches_its_definition() {
         wia_msgs::RefineResult,
         wia_msgs::MotionPrompt,
         wia_msgs::ReferenceReady,
+        wia_msgs::TrainSkillGoal,
+        wia_msgs::TrainSkillResult,
+        wia_msgs::TrainSkillFeedback,
+        wia_msgs::TrainSkillFeedbackMessage,
     );
-    // Every definition has a struct, and every struct a definition.
-    let mut defined: Vec<&str> = definitions::ALL.iter().map(|(n, _)| *n).collect();
-    let mut checked = checked;
+    // Every message definition has a struct, and every struct a definition; of an action's
+    // generated parts, those its topics carry (the services' wrappers come from ros2-client).
+    let services = [
+        "_SendGoal_Request",
+        "_SendGoal_Response",
+        "_GetResult_Request",
+        "_GetResult_Response",
+    ];
+    let mut defined: Vec<String> = definitions::all_type_names()
+        .into_iter()
+        .filter(|n| !services.iter().any(|s| n.ends_with(s)))
+        .collect();
+    let mut checked: Vec<String> = checked.into_iter().map(String::from).collect();
     defined.sort();
     checked.sort();
     assert_eq!(defined, checked);
+}
+
+#[test]
+fn an_actions_generated_messages_are_its_sections_and_rosidls_wrappers() {
+    let goal = definitions::lookup("wia_msgs/action/TrainSkill_Goal").unwrap();
+    assert!(goal.contains("string request_id") && goal.contains("uint64 budget_steps"));
+    assert!(
+        !goal.contains("---") && !goal.contains("string state"),
+        "{goal}"
+    );
+    let feedback = definitions::lookup("wia_msgs/action/TrainSkill_Feedback").unwrap();
+    assert!(
+        feedback.contains("uint32 iteration") && !feedback.contains("string skill_name"),
+        "{feedback}"
+    );
+    // Each wrapper resolves to a closed schema (UUID, Time, the part).
+    for part in definitions::ACTION_PARTS {
+        let name = format!("wia_msgs/action/TrainSkill{part}");
+        SchemaSet::builtin(&name).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let text = definitions::lookup("wia_msgs/action/TrainSkill_SendGoal_Request").unwrap();
+    assert_eq!(
+        text,
+        "unique_identifier_msgs/UUID goal_id\nwia_msgs/action/TrainSkill_Goal goal\n"
+    );
+    assert!(definitions::lookup("wia_msgs/action/TrainSkill_Nope").is_none());
+    assert!(definitions::lookup("wia_msgs/action/Other_Goal").is_none());
+    // The bag form keeps the action parts' full names, so it parses back closed.
+    let bag = msgs::schema::concatenated_definition("wia_msgs/action/TrainSkill_FeedbackMessage")
+        .unwrap();
+    assert!(
+        bag.contains("MSG: wia_msgs/action/TrainSkill_Feedback\n"),
+        "{bag}"
+    );
+    assert!(bag.contains("MSG: unique_identifier_msgs/UUID\n"), "{bag}");
+    SchemaSet::from_concatenated("wia_msgs/action/TrainSkill_FeedbackMessage", &bag).unwrap();
 }
 
 #[test]
@@ -151,6 +205,25 @@ fn interface_package_lists_exactly_the_registered_own_messages() {
     assert_eq!(
         on_disk, registered,
         "msgs/msg/*.msg and definitions::ALL disagree"
+    );
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/action");
+    let mut on_disk: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter_map(|f| {
+            f.strip_suffix(".action")
+                .map(|s| format!("wia_msgs/action/{s}"))
+        })
+        .collect();
+    let mut registered: Vec<String> = definitions::ACTIONS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    on_disk.sort();
+    registered.sort();
+    assert_eq!(
+        on_disk, registered,
+        "msgs/action/*.action and definitions::ACTIONS disagree"
     );
 }
 

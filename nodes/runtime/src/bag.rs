@@ -298,8 +298,11 @@ pub fn record(
                 let Some(name) = ros_topic_name(&t.name) else {
                     continue;
                 };
+                // As `ros2 bag record -a`: hidden topics (an action's) only when named.
                 let interesting = if wanted.is_empty() {
-                    !name.starts_with("/rosout") && name != "/parameter_events"
+                    !name.starts_with("/rosout")
+                        && name != "/parameter_events"
+                        && !topic::is_hidden(&name)
                 } else {
                     wanted.contains(&name)
                 };

@@ -4,6 +4,7 @@
 //!   --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to`);
 //! - [`params`]: typed node parameters with defaults, files, overrides and validation;
 //! - [`node`]: a node (name, namespace, `ROS_DOMAIN_ID`, topics, remapping, spinner);
+//! - [`action`]: ROS 2 action servers the node's loop polls;
 //! - [`clock`]: wall or simulated time (`use_sim_time`, `/clock`) for message stamps;
 //! - [`logging`]: tracing to stderr at the `--log-level` asked for, and to `/rosout`;
 //! - [`qos`]: the QoS presets the project uses;
@@ -14,6 +15,7 @@
 //! - [`bag`]: MCAP bags exactly as rosbag2 writes them;
 //! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS.
 
+pub mod action;
 pub mod bag;
 pub mod clock;
 pub mod logging;

@@ -210,6 +210,11 @@ impl Node {
         resolve_topic(&self.fq_name, topic)
     }
 
+    /// The absolute name of a topic or action after the node's `-r from:=to` remappings.
+    pub fn resolve_remapped(&self, name: &str) -> String {
+        self.resolve(self.args.remap(name))
+    }
+
     /// The DDS participant's context (for discovery and tools).
     pub fn context(&self) -> &Context {
         &self.context
@@ -228,8 +233,7 @@ impl Node {
         type_name: &str,
         qos: &QosProfile,
     ) -> Result<ros2_client::dds::rustdds::Topic, RuntimeError> {
-        let remapped = self.args.remap(topic).to_string();
-        let name = parse_topic_name(&self.resolve(&remapped))?;
+        let name = parse_topic_name(&self.resolve_remapped(topic))?;
         let t = msgs::TypeName::parse(type_name)
             .map_err(|e| RuntimeError::Topic(topic.into(), e.to_string()))?;
         self.inner()

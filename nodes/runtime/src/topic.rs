@@ -46,14 +46,24 @@ pub fn ros_topic_name(dds_name: &str) -> Option<String> {
     dds_name.strip_prefix("rt/").map(|t| format!("/{t}"))
 }
 
-/// Lists the topics discovered within `wait`.
-pub fn list(context: &Context, wait: Duration) -> Vec<TopicInfo> {
+/// Whether a ROS name is hidden: one of its parts starts with `_`, as an action's
+/// `/train_skill/_action/feedback` (`ros2 topic list` leaves these out unless asked).
+pub fn is_hidden(name: &str) -> bool {
+    name.split('/').any(|part| part.starts_with('_'))
+}
+
+/// Lists the topics discovered within `wait`; hidden ones ([`is_hidden`]) only with
+/// `include_hidden`.
+pub fn list(context: &Context, wait: Duration, include_hidden: bool) -> Vec<TopicInfo> {
     std::thread::sleep(wait);
     let mut by_name: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for t in context.discovered_topics() {
         let Some(name) = ros_topic_name(&t.name) else {
             continue;
         };
+        if is_hidden(&name) && !include_hidden {
+            continue;
+        }
         let ty = TypeName::from_dds(&t.type_name)
             .map(|t| t.to_string())
             .unwrap_or(t.type_name.clone());
@@ -389,6 +399,8 @@ mod tests {
             Some("/joint_states")
         );
         assert_eq!(ros_topic_name("rq/x/get_parametersRequest"), None);
+        assert!(is_hidden("/train_skill/_action/feedback"));
+        assert!(!is_hidden("/train_skill_progress") && !is_hidden("/rosout"));
         assert_eq!(absolute("command"), "/command");
         let s = rate_stats(&[0.0, 0.1, 0.2, 0.3]).unwrap();
         assert!((s.average_hz - 10.0).abs() < 1e-9 && s.std_dev_s < 1e-9);

@@ -5,8 +5,14 @@
 //! `train_progress` (wia_msgs/TrainProgress, reliable: one per state change and one per PPO
 //! iteration) and `skill_ready` (wia_msgs/SkillReady, reliable + transient local).
 //!
-//! One job runs at a time, on a worker thread; further requests wait in a FIFO queue (each
-//! gets a `queued` progress message). A job's run directory is `skills_dir/<skill_name>`: a
+//! The same jobs can be asked for as the ROS 2 action `train_skill` (wia_msgs/action/
+//! TrainSkill, see [`ACTION_NAME`]): a goal is a request (accepted, or rejected where a topic
+//! request would fail at once), each progress message is also the goal's feedback, the job's
+//! end its result (done → succeeded, cancelled → canceled, failed → aborted), and a cancel
+//! request cancels as `train_cancel` does. Topics and action share one queue.
+//!
+//! One job runs at a time, on a worker thread; further requests wait in a FIFO queue of at
+//! most `max_queued` (each gets a `queued` progress message). A job's run directory is `skills_dir/<skill_name>`: a
 //! directory that already holds checkpoints resumes (so a cancelled job continues where it
 //! stopped), otherwise `init_checkpoint` warm-starts. Cancel stops at the next iteration
 //! boundary after writing a checkpoint. A finished job is evaluated (deterministic policy)
@@ -23,8 +29,12 @@ use std::sync::mpsc;
 use std::time::{Duration, SystemTime};
 
 use msgs::std_msgs;
-use msgs::wia_msgs::{SkillReady, TrainProgress, TrainRequest};
+use msgs::unique_identifier_msgs::UUID;
+use msgs::wia_msgs::{
+    SkillReady, TrainProgress, TrainRequest, TrainSkillFeedback, TrainSkillGoal, TrainSkillResult,
+};
 use serde::{Deserialize, Serialize};
+use wia_runtime::action::{ActionRequest, ActionServer, GoalEnd, RpcMapping};
 use wia_runtime::node::Publisher;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
@@ -40,6 +50,10 @@ pub const CANCEL_TOPIC: &str = topics::TRAIN_CANCEL.name;
 pub const PROGRESS_TOPIC: &str = topics::TRAIN_PROGRESS.name;
 /// Skill-ready topic.
 pub const READY_TOPIC: &str = topics::SKILL_READY.name;
+/// The training action (relative: it resolves in the node's namespace).
+pub const ACTION_NAME: &str = "train_skill";
+/// The training action's type.
+pub const ACTION_TYPE: &str = "wia_msgs/action/TrainSkill";
 
 /// Progress states (`TrainProgress::state`).
 pub mod state {
@@ -82,6 +96,13 @@ pub struct TrainerParams {
     pub eval_seconds: f64,
     /// Seed of new runs and of the evaluation.
     pub seed: i64,
+    /// Requests that may wait behind the running job; one more is refused (`failed`, or a
+    /// rejected goal).
+    pub max_queued: i64,
+    /// How the `train_skill` action's services frame a request's id on DDS, which must be
+    /// what the clients' RMW does: `cyclone` (rmw_cyclonedds_cpp) or `enhanced`
+    /// (rmw_fastrtps_cpp, ROS 2's default RMW; rmw_connextdds).
+    pub action_rpc_mapping: String,
 }
 
 impl Default for TrainerParams {
@@ -95,6 +116,8 @@ impl Default for TrainerParams {
             eval_episodes: 4,
             eval_seconds: 5.0,
             seed: 1,
+            max_queued: 8,
+            action_rpc_mapping: "cyclone".into(),
         }
     }
 }
@@ -129,6 +152,14 @@ impl Parameters for TrainerParams {
         if self.seed < 0 {
             return Err(format!("seed must be ≥ 0, got {}", self.seed));
         }
+        if !(0..=1024).contains(&self.max_queued) {
+            return Err(format!(
+                "max_queued must be 0..=1024, got {}",
+                self.max_queued
+            ));
+        }
+        RpcMapping::parse(&self.action_rpc_mapping)
+            .map_err(|e| format!("action_rpc_mapping: {e}"))?;
         Ok(())
     }
 }
@@ -273,8 +304,32 @@ struct Job {
 
 /// What the worker reports (published by the message thread, in order).
 enum Event {
-    Progress(TrainProgress),
+    Progress(Report),
     Ready(SkillReady),
+}
+
+/// One progress report of a job: its `train_progress` message, and what the action's
+/// feedback and result carry beyond it.
+#[derive(Clone, Debug)]
+struct Report {
+    progress: TrainProgress,
+    /// The PPO iteration just ended (0 before the first).
+    iteration: u32,
+    /// Collection speed of that iteration (NaN outside iterations).
+    steps_per_s: f64,
+    /// The checkpoint directory a finished job left ("" if none).
+    checkpoint: String,
+}
+
+impl From<TrainProgress> for Report {
+    fn from(progress: TrainProgress) -> Report {
+        Report {
+            progress,
+            iteration: 0,
+            steps_per_s: f64::NAN,
+            checkpoint: String::new(),
+        }
+    }
 }
 
 fn header(job: &Job) -> std_msgs::Header {
@@ -296,6 +351,8 @@ fn progress(job: &Job, state: &str, steps: u64, message: impl Into<String>) -> T
     }
 }
 
+type TrainSkillServer = ActionServer<TrainSkillGoal, TrainSkillResult, TrainSkillFeedback>;
+
 /// Runs the node until `shutdown` is requested; the running job is then stopped at its next
 /// iteration boundary with a checkpoint, and queued jobs are reported cancelled.
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
@@ -305,6 +362,8 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let cancels = node.subscribe_to(&topics::TRAIN_CANCEL)?;
     let progress_pub = node.publish_on(&topics::TRAIN_PROGRESS)?;
     let ready_pub = node.publish_on(&topics::SKILL_READY)?;
+    let mapping = RpcMapping::parse(&p.action_rpc_mapping).expect("checked with the parameters");
+    let mut action: TrainSkillServer = node.action_server(ACTION_NAME, ACTION_TYPE, mapping)?;
     let clock = node.clock();
 
     let (job_tx, job_rx) = mpsc::channel::<Job>();
@@ -321,10 +380,10 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                     execute(&j, &worker_params, &worker_dir, &tx)
                 }));
                 let last = match r {
-                    Ok(Ok(p)) => p,
+                    Ok(Ok(report)) => report,
                     Ok(Err(why)) => {
                         tracing::error!(request = %job.request_id, "training request failed: {why}");
-                        progress(&job, state::FAILED, 0, why)
+                        progress(&job, state::FAILED, 0, why).into()
                     }
                     Err(panic) => {
                         let why = panic
@@ -334,6 +393,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                             .unwrap_or_else(|| "unknown panic".into());
                         tracing::error!(request = %job.request_id, "training panicked: {why}");
                         progress(&job, state::FAILED, 0, format!("training panicked: {why}"))
+                            .into()
                     }
                 };
                 if ev_tx.send(Event::Progress(last)).is_err() {
@@ -346,6 +406,8 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         node = node.fully_qualified_name(),
         skills_dir = %skills_dir.display(),
         reference_dir = %p.reference_dir,
+        action = action.name(),
+        action_rpc_mapping = %p.action_rpc_mapping,
         "trainer ready"
     );
 
@@ -355,34 +417,19 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             .publish(m)
             .map_err(|e| NodeError::Publish(PROGRESS_TOPIC, format!("{e:?}")))
     };
-    let mut queue: VecDeque<Job> = VecDeque::new();
-    let mut running: Option<Job> = None;
-    let mut seen: HashSet<String> = HashSet::new();
-    let mut counter = 0u64;
-    let mut last_steps = 0u64;
+    let mut jobs = Jobs::default();
+    let mut goals = Goals::default();
     while !shutdown.is_requested() {
         loop {
             match requests.take() {
-                Ok(Some((msg, _))) => {
-                    counter += 1;
-                    let Some(job) = accept(msg, &p, counter, &mut seen, &clock) else {
-                        continue;
-                    };
-                    if let Err(why) = check_skill_name(&job.skill_name) {
+                Ok(Some((msg, _))) => match jobs.admit(msg, &p, &clock) {
+                    Ok((job, ahead)) => publish(queued(&job, ahead))?,
+                    Err(Refusal::Duplicate(_)) => {}
+                    Err(Refusal::Invalid(job, why)) => {
                         tracing::error!(request = %job.request_id, "rejected training request: {why}");
                         publish(progress(&job, state::FAILED, 0, why))?;
-                        continue;
                     }
-                    let ahead = queue.len() + usize::from(running.is_some());
-                    tracing::info!(request = %job.request_id, skill = %job.skill_name, budget = job.budget_steps, ahead, "training request queued");
-                    publish(progress(
-                        &job,
-                        state::QUEUED,
-                        0,
-                        format!("{ahead} job(s) ahead"),
-                    ))?;
-                    queue.push_back(job);
-                }
+                },
                 Ok(None) => break,
                 Err(e) => {
                     tracing::error!("cannot read a /{REQUEST_TOPIC} sample: {e:?}");
@@ -394,34 +441,14 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             match cancels.take() {
                 Ok(Some((msg, _))) => {
                     let id = msg.data.trim();
-                    if let Some(job) = running
-                        .as_ref()
-                        .filter(|j| id.is_empty() || id == "*" || j.request_id == id)
-                    {
-                        if !job.cancel.swap(true, Ordering::SeqCst) {
-                            tracing::info!(request = %job.request_id, "cancel requested");
-                            publish(progress(
-                                job,
-                                state::RUNNING,
-                                last_steps,
-                                "cancel requested; stopping after this iteration",
-                            ))?;
-                        }
-                    } else if let Some(k) = queue.iter().position(|j| j.request_id == id) {
-                        let job = queue.remove(k).expect("index from position");
-                        tracing::info!(request = %job.request_id, "queued request cancelled");
-                        publish(progress(
-                            &job,
-                            state::CANCELLED,
-                            0,
-                            "cancelled before it started",
-                        ))?;
-                    } else {
+                    let c = jobs.cancel(id);
+                    if matches!(c, Cancel::Nothing) {
                         tracing::warn!(
                             request = id,
                             "cancel for no queued or running request; ignored"
                         );
                     }
+                    report_cancel(c, &jobs, &publish, &mut action, &mut goals)?;
                 }
                 Ok(None) => break,
                 Err(e) => {
@@ -430,38 +457,44 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                 }
             }
         }
+        serve_action(&mut action, &mut goals, &mut jobs, &p, &clock, &publish)?;
         while let Ok(ev) = ev_rx.try_recv() {
-            handle_event(ev, &mut running, &publish, &ready_pub, &mut last_steps)?;
+            handle_event(ev, &mut jobs, &publish, &ready_pub, &mut action, &mut goals)?;
         }
-        if running.is_none()
-            && let Some(job) = queue.pop_front()
+        if jobs.running.is_none()
+            && let Some(job) = jobs.queue.pop_front()
         {
-            last_steps = 0;
+            jobs.last_steps = 0;
             if job_tx.send(job.clone()).is_err() {
                 return Err(NodeError::Worker("the training worker stopped".into()));
             }
-            running = Some(job);
+            if let Some(id) = goals.of(&job.request_id) {
+                log_action_error(action.execute(&id));
+            }
+            jobs.running = Some(job);
         }
         shutdown.sleep(Duration::from_millis(10));
     }
     // Shutdown: stop the running job at its next iteration boundary (it checkpoints), report
     // the queued ones, and publish what the worker still says.
-    if let Some(job) = &running {
+    if let Some(job) = &jobs.running {
         job.cancel.store(true, Ordering::SeqCst);
         tracing::info!(request = %job.request_id, "shutting down: stopping the running job");
     }
-    for job in queue.drain(..) {
-        publish(progress(
+    for job in std::mem::take(&mut jobs.queue) {
+        let m = progress(
             &job,
             state::CANCELLED,
             0,
             "the trainer node shut down before it started",
-        ))?;
+        );
+        goals.report(&mut action, &m.clone().into());
+        publish(m)?;
     }
     drop(job_tx);
-    while running.is_some() {
+    while jobs.running.is_some() {
         match ev_rx.recv() {
-            Ok(ev) => handle_event(ev, &mut running, &publish, &ready_pub, &mut last_steps)?,
+            Ok(ev) => handle_event(ev, &mut jobs, &publish, &ready_pub, &mut action, &mut goals)?,
             Err(_) => break,
         }
     }
@@ -469,12 +502,242 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     Ok(())
 }
 
+fn queued(job: &Job, ahead: usize) -> TrainProgress {
+    tracing::info!(request = %job.request_id, skill = %job.skill_name, budget = job.budget_steps, ahead, "training request queued");
+    progress(job, state::QUEUED, 0, format!("{ahead} job(s) ahead"))
+}
+
+/// The node's one job queue, which the topics and the action share.
+#[derive(Default)]
+struct Jobs {
+    queue: VecDeque<Job>,
+    running: Option<Job>,
+    /// Every request id ever admitted (requests are idempotent).
+    seen: HashSet<String>,
+    /// Requests received, for the ids of requests without one.
+    counter: u64,
+    /// Steps of the running job's latest report.
+    last_steps: u64,
+}
+
+/// Why a request was not queued.
+#[derive(Debug)]
+enum Refusal {
+    /// Its request id was queued, running or handled before.
+    Duplicate(String),
+    /// It cannot run; the message says why.
+    Invalid(Job, String),
+}
+
+/// What a cancel did.
+enum Cancel {
+    /// The running job stops at its next iteration boundary (`true` the first time asked).
+    Running(bool),
+    /// A queued job was removed.
+    Queued(Job),
+    /// No such job.
+    Nothing,
+}
+
+impl Jobs {
+    /// Queues a request that can run; returns the job and how many are ahead of it.
+    fn admit(
+        &mut self,
+        msg: TrainRequest,
+        p: &TrainerParams,
+        clock: &wia_runtime::clock::Clock,
+    ) -> Result<(Job, usize), Refusal> {
+        self.counter += 1;
+        let job = accept(msg, p, self.counter, clock);
+        if self.seen.contains(&job.request_id) {
+            tracing::debug!(request = %job.request_id, "duplicate training request ignored");
+            return Err(Refusal::Duplicate(job.request_id));
+        }
+        if let Err(why) = check_job(&job) {
+            // For good: the same request would fail again.
+            self.seen.insert(job.request_id.clone());
+            return Err(Refusal::Invalid(job, why));
+        }
+        // Not remembered: the same request may come again when the queue is shorter.
+        if self.queue.len() >= p.max_queued as usize {
+            let why = format!(
+                "the queue is full ({} request(s) waiting, max_queued {}); send it again later",
+                self.queue.len(),
+                p.max_queued
+            );
+            return Err(Refusal::Invalid(job, why));
+        }
+        self.seen.insert(job.request_id.clone());
+        let ahead = self.queue.len() + usize::from(self.running.is_some());
+        self.queue.push_back(job.clone());
+        Ok((job, ahead))
+    }
+
+    /// Cancels the job `id` (`""` or `"*"`: the running one).
+    fn cancel(&mut self, id: &str) -> Cancel {
+        if let Some(job) = self
+            .running
+            .as_ref()
+            .filter(|j| id.is_empty() || id == "*" || j.request_id == id)
+        {
+            return Cancel::Running(!job.cancel.swap(true, Ordering::SeqCst));
+        }
+        match self.queue.iter().position(|j| j.request_id == id) {
+            Some(k) => Cancel::Queued(self.queue.remove(k).expect("index from position")),
+            None => Cancel::Nothing,
+        }
+    }
+}
+
+/// Publishes what a cancel did (and ends a queued job's goal).
+fn report_cancel(
+    c: Cancel,
+    jobs: &Jobs,
+    publish: &dyn Fn(TrainProgress) -> Result<(), NodeError>,
+    action: &mut TrainSkillServer,
+    goals: &mut Goals,
+) -> Result<(), NodeError> {
+    match c {
+        Cancel::Running(true) => {
+            let job = jobs.running.as_ref().expect("a running job was cancelled");
+            tracing::info!(request = %job.request_id, "cancel requested");
+            let m = progress(
+                job,
+                state::RUNNING,
+                jobs.last_steps,
+                "cancel requested; stopping after this iteration",
+            );
+            goals.report(action, &m.clone().into());
+            publish(m)
+        }
+        Cancel::Queued(job) => {
+            tracing::info!(request = %job.request_id, "queued request cancelled");
+            let m = progress(&job, state::CANCELLED, 0, "cancelled before it started");
+            goals.report(action, &m.clone().into());
+            publish(m)
+        }
+        Cancel::Running(false) | Cancel::Nothing => Ok(()),
+    }
+}
+
+/// The action's goals by request id: which jobs answer to a goal.
+#[derive(Default)]
+struct Goals {
+    by_request: std::collections::HashMap<String, UUID>,
+}
+
+impl Goals {
+    fn of(&self, request_id: &str) -> Option<UUID> {
+        self.by_request.get(request_id).copied()
+    }
+
+    fn request_of(&self, goal: &UUID) -> Option<String> {
+        self.by_request
+            .iter()
+            .find(|(_, g)| *g == goal)
+            .map(|(r, _)| r.clone())
+    }
+
+    /// Sends a report of a goal's job as feedback, or as its result when the job is over.
+    fn report(&mut self, action: &mut TrainSkillServer, r: &Report) {
+        let Some(id) = self.of(&r.progress.request_id) else {
+            return;
+        };
+        if state::is_terminal(&r.progress.state) {
+            self.by_request.remove(&r.progress.request_id);
+            let (end, result) = goal_result(r);
+            log_action_error(action.finish(&id, end, result));
+        } else {
+            log_action_error(action.feedback(&id, goal_feedback(r)));
+        }
+    }
+}
+
+/// An action reply that cannot be sent is the client's loss, not a reason to stop training.
+fn log_action_error(r: Result<(), RuntimeError>) {
+    if let Err(e) = r {
+        tracing::warn!("train_skill action: {e}");
+    }
+}
+
+/// Answers the action's goal and cancel requests: a goal is a train request (rejected where
+/// one would fail at once), a cancel request cancels as `train_cancel` does.
+fn serve_action(
+    action: &mut TrainSkillServer,
+    goals: &mut Goals,
+    jobs: &mut Jobs,
+    p: &TrainerParams,
+    clock: &wia_runtime::clock::Clock,
+    publish: &dyn Fn(TrainProgress) -> Result<(), NodeError>,
+) -> Result<(), NodeError> {
+    loop {
+        let request = match action.next_request() {
+            Ok(Some(r)) => r,
+            Ok(None) => return Ok(()),
+            Err(e) => {
+                tracing::error!("train_skill action: {e}");
+                return Ok(());
+            }
+        };
+        match request {
+            ActionRequest::Goal(goal) => {
+                let request = goal_request(&goal.goal, &goal.id);
+                match jobs.admit(request, p, clock) {
+                    Ok((job, ahead)) => {
+                        tracing::info!(request = %job.request_id, goal = %goal.id.hex(), "goal accepted");
+                        match action.accept(goal) {
+                            Ok(id) => {
+                                goals.by_request.insert(job.request_id.clone(), id);
+                            }
+                            Err(e) => tracing::warn!("train_skill action: {e}"),
+                        }
+                        let m = queued(&job, ahead);
+                        goals.report(action, &m.clone().into());
+                        publish(m)?;
+                    }
+                    Err(Refusal::Duplicate(id)) => {
+                        tracing::warn!(request = %id, "goal rejected: request id {id} was queued, running or handled before");
+                        log_action_error(action.reject(goal));
+                    }
+                    Err(Refusal::Invalid(job, why)) => {
+                        tracing::error!(request = %job.request_id, "goal rejected: {why}");
+                        log_action_error(action.reject(goal));
+                        publish(progress(&job, state::FAILED, 0, why))?;
+                    }
+                }
+            }
+            ActionRequest::Cancel(c) => {
+                let (mut canceling, mut done) = (Vec::new(), Vec::new());
+                for id in &c.goals {
+                    let Some(request_id) = goals.request_of(id) else {
+                        continue;
+                    };
+                    match jobs.cancel(&request_id) {
+                        Cancel::Nothing => {}
+                        d => {
+                            canceling.push(*id);
+                            done.push(d);
+                        }
+                    }
+                }
+                // The reply first: a queued job's goal ends (canceled) at once, and a client
+                // expects the reply to name it as canceling before its result.
+                log_action_error(action.answer_cancel(c, &canceling));
+                for d in done {
+                    report_cancel(d, jobs, publish, action, goals)?;
+                }
+            }
+        }
+    }
+}
+
 fn handle_event(
     ev: Event,
-    running: &mut Option<Job>,
+    jobs: &mut Jobs,
     publish: &dyn Fn(TrainProgress) -> Result<(), NodeError>,
     ready_pub: &Publisher<SkillReady>,
-    last_steps: &mut u64,
+    action: &mut TrainSkillServer,
+    goals: &mut Goals,
 ) -> Result<(), NodeError> {
     match ev {
         Event::Ready(r) => {
@@ -483,47 +746,44 @@ fn handle_event(
                 .publish(r)
                 .map_err(|e| NodeError::Publish(READY_TOPIC, format!("{e:?}")))?;
         }
-        Event::Progress(m) => {
-            *last_steps = m.steps;
+        Event::Progress(r) => {
+            let m = &r.progress;
+            jobs.last_steps = m.steps;
             if state::is_terminal(&m.state)
-                && running
+                && jobs
+                    .running
                     .as_ref()
                     .is_some_and(|j| j.request_id == m.request_id)
             {
                 tracing::info!(request = %m.request_id, state = %m.state, steps = m.steps, "{}", m.message);
-                *running = None;
+                jobs.running = None;
             }
-            publish(m)?;
+            goals.report(action, &r);
+            publish(r.progress)?;
         }
     }
     Ok(())
 }
 
-/// Normalises a request into a job; `None` for a duplicate request id (already queued,
-/// running or handled: requests are idempotent, so a sender may re-send until it sees
-/// `queued`).
+/// Normalises a request into a job: request id (`request_<counter>` when empty), skill name
+/// (the prompt's slug when empty), budget (the default when 0).
 fn accept(
     msg: TrainRequest,
     p: &TrainerParams,
     counter: u64,
-    seen: &mut HashSet<String>,
     clock: &wia_runtime::clock::Clock,
-) -> Option<Job> {
+) -> Job {
     let request_id = if msg.request_id.trim().is_empty() {
         format!("request_{counter}")
     } else {
         msg.request_id.trim().to_string()
     };
-    if !seen.insert(request_id.clone()) {
-        tracing::debug!(request = %request_id, "duplicate training request ignored");
-        return None;
-    }
     let prompt = msg.prompt.trim().to_string();
     let skill_name = match msg.skill_name.trim() {
         "" if !prompt.is_empty() => robot_model::reference::slug(&prompt),
         s => s.to_string(),
     };
-    Some(Job {
+    Job {
         request_id,
         skill_name,
         prompt,
@@ -536,7 +796,81 @@ fn accept(
         },
         cancel: Arc::new(AtomicBool::new(false)),
         clock: clock.clone(),
-    })
+    }
+}
+
+/// Why a job cannot run, if it cannot: a bad skill name, no reference to train on, or a given
+/// reference file that does not exist. (What only training finds out, such as a corrupt
+/// file, fails the job later.)
+fn check_job(job: &Job) -> Result<(), String> {
+    check_skill_name(&job.skill_name)?;
+    if job.reference_path.is_empty() && job.prompt.is_empty() {
+        return Err("the request has neither reference_path nor prompt".into());
+    }
+    if !job.reference_path.is_empty() && !Path::new(&job.reference_path).is_file() {
+        return Err(format!(
+            "reference motion {} does not exist",
+            job.reference_path
+        ));
+    }
+    Ok(())
+}
+
+/// The train request a goal asks for; a goal without a request id is named after its goal id.
+fn goal_request(goal: &TrainSkillGoal, id: &UUID) -> TrainRequest {
+    let request_id = match goal.request_id.trim() {
+        "" => format!("goal_{}", id.hex()),
+        given => given.to_string(),
+    };
+    TrainRequest {
+        header: std_msgs::Header::default(),
+        request_id,
+        skill_name: goal.skill_name.clone(),
+        prompt: goal.prompt.clone(),
+        reference_path: goal.reference_path.clone(),
+        init_checkpoint: goal.init_checkpoint.clone(),
+        budget_steps: goal.budget_steps,
+    }
+}
+
+/// A goal's feedback: its job's progress message with the iteration's number and speed.
+fn goal_feedback(r: &Report) -> TrainSkillFeedback {
+    let m = &r.progress;
+    TrainSkillFeedback {
+        request_id: m.request_id.clone(),
+        state: m.state.clone(),
+        iteration: r.iteration,
+        steps: m.steps,
+        budget_steps: m.budget_steps,
+        mean_reward: m.mean_reward,
+        fall_fraction: m.fall_fraction,
+        steps_per_s: r.steps_per_s,
+        message: m.message.clone(),
+    }
+}
+
+/// A goal's end and result from its job's terminal report: done → succeeded, cancelled →
+/// canceled, failed → aborted.
+fn goal_result(r: &Report) -> (GoalEnd, TrainSkillResult) {
+    let m = &r.progress;
+    let end = match m.state.as_str() {
+        state::DONE => GoalEnd::Succeeded,
+        state::CANCELLED => GoalEnd::Canceled,
+        _ => GoalEnd::Aborted,
+    };
+    let result = TrainSkillResult {
+        request_id: m.request_id.clone(),
+        skill_name: m.skill_name.clone(),
+        state: m.state.clone(),
+        checkpoint: r.checkpoint.clone(),
+        steps: m.steps,
+        budget_steps: m.budget_steps,
+        mean_reward: m.mean_reward,
+        fall_fraction: m.fall_fraction,
+        tracking_error_m: m.tracking_error_m,
+        message: m.message.clone(),
+    };
+    (end, result)
 }
 
 fn absolute(p: &Path) -> PathBuf {
@@ -552,7 +886,7 @@ fn execute(
     p: &TrainerParams,
     skills_dir: &Path,
     tx: &mpsc::Sender<Event>,
-) -> Result<TrainProgress, String> {
+) -> Result<Report, String> {
     let send = |e: Event| {
         let _ = tx.send(e);
     };
@@ -625,7 +959,7 @@ fn execute(
     tracing::info!(request = %job.request_id, run_dir = %run_dir.display(), budget, "{start_msg}");
     let mut first = progress(job, state::RUNNING, t.steps(), start_msg);
     first.budget_steps = budget;
-    send(Event::Progress(first));
+    send(Event::Progress(first.into()));
     if job.cancel.load(Ordering::SeqCst) {
         let mut m = progress(
             job,
@@ -634,7 +968,7 @@ fn execute(
             "cancelled before the first iteration",
         );
         m.budget_steps = budget;
-        return Ok(m);
+        return Ok(m.into());
     }
     let mut hook = |m: &IterationMetrics| {
         let mut msg = progress(
@@ -664,7 +998,12 @@ fn execute(
         if m.episodes > 0 {
             msg.fall_fraction = m.fall_frac;
         }
-        send(Event::Progress(msg));
+        send(Event::Progress(Report {
+            progress: msg,
+            iteration: u32::try_from(m.iteration).unwrap_or(u32::MAX),
+            steps_per_s: m.collect_steps_per_s,
+            checkpoint: String::new(),
+        }));
         if job.cancel.load(Ordering::SeqCst) {
             ControlFlow::Break(())
         } else {
@@ -691,7 +1030,10 @@ fn execute(
         if last.episodes > 0 {
             m.fall_fraction = last.fall_frac;
         }
-        return Ok(m);
+        return Ok(Report {
+            checkpoint: checkpoint.display().to_string(),
+            ..m.into()
+        });
     }
     let steps = t.steps();
     drop(t);
@@ -743,7 +1085,10 @@ fn execute(
     m.mean_reward = ws * last.style_reward + wt * last.task_reward;
     m.tracking_error_m = eval.tracking_error_m;
     m.fall_fraction = eval.fall_rate;
-    Ok(m)
+    Ok(Report {
+        checkpoint: checkpoint.display().to_string(),
+        ..m.into()
+    })
 }
 
 /// Stores an evaluation in a checkpoint's manifest (`eval`), as `wia eval --save` does.
@@ -754,4 +1099,166 @@ fn save_eval(checkpoint: &Path, eval: &crate::eval::EvalResult) -> Result<(), St
     m["eval"] = serde_json::to_value(eval).map_err(|e| e.to_string())?;
     let bytes = serde_json::to_string_pretty(&m).map_err(|e| e.to_string())?;
     crate::checkpoint::write_atomic(&path, bytes.as_bytes()).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wia_runtime::clock::Clock;
+
+    fn params() -> TrainerParams {
+        TrainerParams {
+            max_queued: 2,
+            ..TrainerParams::default()
+        }
+    }
+
+    fn request(id: &str, skill: &str, reference: &str) -> TrainRequest {
+        TrainRequest {
+            request_id: id.into(),
+            skill_name: skill.into(),
+            reference_path: reference.into(),
+            budget_steps: 128,
+            ..TrainRequest::default()
+        }
+    }
+
+    fn refusal(r: Result<(Job, usize), Refusal>) -> String {
+        match r {
+            Err(Refusal::Invalid(_, why)) => why,
+            other => panic!("not refused as invalid: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_goal_becomes_the_job_a_train_request_would() {
+        let id = UUID { uuid: [0xab; 16] };
+        let goal = TrainSkillGoal {
+            prompt: "  Wave to a friend ".into(),
+            ..TrainSkillGoal::default()
+        };
+        let job = accept(goal_request(&goal, &id), &params(), 7, &Clock::wall());
+        assert_eq!(job.request_id, format!("goal_{}", "ab".repeat(16)));
+        assert_eq!(job.skill_name, "wave_to_a_friend");
+        assert_eq!(job.prompt, "Wave to a friend");
+        assert_eq!(job.budget_steps, 400_000, "budget 0 is the default");
+        let named = TrainSkillGoal {
+            request_id: "r1".into(),
+            skill_name: "wave_again".into(),
+            reference_path: " refs/wave.ref.json ".into(),
+            init_checkpoint: "wave_to_a_friend".into(),
+            budget_steps: 64,
+            ..TrainSkillGoal::default()
+        };
+        let job = accept(goal_request(&named, &id), &params(), 8, &Clock::wall());
+        assert_eq!(
+            (
+                job.request_id.as_str(),
+                job.skill_name.as_str(),
+                job.reference_path.as_str(),
+                job.init_checkpoint.as_str(),
+                job.budget_steps
+            ),
+            (
+                "r1",
+                "wave_again",
+                "refs/wave.ref.json",
+                "wave_to_a_friend",
+                64
+            )
+        );
+    }
+
+    #[test]
+    fn requests_that_cannot_run_are_refused_with_the_reason() {
+        let reference = tempfile::NamedTempFile::new().unwrap();
+        let good = reference.path().to_str().unwrap();
+        let (p, clock) = (params(), Clock::wall());
+        let mut jobs = Jobs::default();
+        let (job, ahead) = jobs.admit(request("a", "a", good), &p, &clock).unwrap();
+        assert_eq!((job.request_id.as_str(), ahead), ("a", 0));
+        assert!(matches!(
+            jobs.admit(request("a", "a", good), &p, &clock),
+            Err(Refusal::Duplicate(id)) if id == "a"
+        ));
+        let why = refusal(jobs.admit(request("b", "../evil", good), &p, &clock));
+        assert!(why.contains("'../evil'") && why.contains(".."), "{why}");
+        let why = refusal(jobs.admit(request("c", "c", "/no/such.ref.json"), &p, &clock));
+        assert!(
+            why.contains("/no/such.ref.json") && why.contains("does not exist"),
+            "{why}"
+        );
+        let why = refusal(jobs.admit(request("d", "d", ""), &p, &clock));
+        assert!(why.contains("neither reference_path nor prompt"), "{why}");
+        // A refused bad request stays refused (a duplicate)…
+        assert!(matches!(
+            jobs.admit(request("b", "../evil", good), &p, &clock),
+            Err(Refusal::Duplicate(_))
+        ));
+        // …a request refused for a full queue may come again.
+        jobs.admit(request("e", "e", good), &p, &clock).unwrap();
+        let why = refusal(jobs.admit(request("f", "f", good), &p, &clock));
+        assert!(
+            why.contains("queue is full") && why.contains("max_queued 2"),
+            "{why}"
+        );
+        jobs.queue.pop_front();
+        let (_, ahead) = jobs.admit(request("f", "f", good), &p, &clock).unwrap();
+        assert_eq!(ahead, 1);
+    }
+
+    #[test]
+    fn cancel_removes_a_queued_job_and_stops_the_running_one_once() {
+        let reference = tempfile::NamedTempFile::new().unwrap();
+        let good = reference.path().to_str().unwrap();
+        let (p, clock) = (params(), Clock::wall());
+        let mut jobs = Jobs::default();
+        jobs.admit(request("run", "run", good), &p, &clock).unwrap();
+        jobs.admit(request("wait", "wait", good), &p, &clock)
+            .unwrap();
+        jobs.running = jobs.queue.pop_front();
+        assert!(matches!(jobs.cancel("wait"), Cancel::Queued(j) if j.request_id == "wait"));
+        assert!(jobs.queue.is_empty());
+        assert!(matches!(jobs.cancel("nope"), Cancel::Nothing));
+        assert!(matches!(jobs.cancel("run"), Cancel::Running(true)));
+        assert!(
+            matches!(jobs.cancel("*"), Cancel::Running(false)),
+            "asked once"
+        );
+        assert!(jobs.running.as_ref().unwrap().cancel.load(Ordering::SeqCst));
+    }
+
+    #[test]
+    fn a_goal_ends_as_its_job_did_and_its_feedback_is_the_progress() {
+        let job = accept(request("r", "s", ""), &params(), 1, &Clock::wall());
+        for (s, end) in [
+            (state::DONE, GoalEnd::Succeeded),
+            (state::CANCELLED, GoalEnd::Canceled),
+            (state::FAILED, GoalEnd::Aborted),
+        ] {
+            let mut m = progress(&job, s, 256, format!("{s} message"));
+            m.fall_fraction = 0.25;
+            let r = Report {
+                checkpoint: "/skills/s".into(),
+                ..m.into()
+            };
+            let (e, result) = goal_result(&r);
+            assert_eq!(e, end, "{s}");
+            assert_eq!(result.state, s);
+            assert_eq!(result.checkpoint, "/skills/s");
+            assert_eq!((result.steps, result.budget_steps), (256, 128));
+            assert_eq!(result.fall_fraction, 0.25);
+            assert_eq!(result.message, format!("{s} message"));
+        }
+        let r = Report {
+            progress: progress(&job, state::RUNNING, 128, "iteration 1: …"),
+            iteration: 1,
+            steps_per_s: 3000.0,
+            checkpoint: String::new(),
+        };
+        let f = goal_feedback(&r);
+        assert_eq!((f.iteration, f.steps, f.budget_steps), (1, 128, 128));
+        assert_eq!((f.state.as_str(), f.steps_per_s), ("running", 3000.0));
+        assert_eq!(f.request_id, "r");
+    }
 }

@@ -20,6 +20,10 @@ pub enum TopicCommand {
         /// Print JSON: [{"name", "types"}].
         #[arg(long)]
         json: bool,
+        /// Also list hidden topics (a part starting with `_`, such as an action's
+        /// `/train_skill/_action/feedback` and `…/status`), as `ros2 topic list` does.
+        #[arg(long)]
+        include_hidden_topics: bool,
     },
     /// Print messages of a topic as YAML, like `ros2 topic echo`.
     Echo {
@@ -86,8 +90,13 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
             show_types,
             wait,
             json,
+            include_hidden_topics,
         } => {
-            let topics = topic::list(&context, Duration::from_secs_f64(wait));
+            let topics = topic::list(
+                &context,
+                Duration::from_secs_f64(wait),
+                include_hidden_topics,
+            );
             if json {
                 println!("{}", serde_json::to_string_pretty(&topics)?);
             } else {

@@ -1,11 +1,13 @@
 //! `trainer`: the training node (see `trainer::node`): trains skills on `/train_request`,
-//! reports on `/train_progress`, announces them on `/skill_ready`, cancels on `/train_cancel`.
+//! reports on `/train_progress`, announces them on `/skill_ready`, cancels on `/train_cancel`;
+//! the same as the action `/train_skill` (wia_msgs/action/TrainSkill).
 //!
 //! `trainer [--ros-args --params-file params/trainer.yaml -p envs:=16 -r __ns:=/robot1 …]`
 
 /// `--help`: the doc comment above.
 const USAGE: &str = r#"`trainer`: the training node (see `trainer::node`): trains skills on `/train_request`,
-reports on `/train_progress`, announces them on `/skill_ready`, cancels on `/train_cancel`.
+reports on `/train_progress`, announces them on `/skill_ready`, cancels on `/train_cancel`;
+the same as the action `/train_skill` (wia_msgs/action/TrainSkill).
 
 `trainer [--ros-args --params-file params/trainer.yaml -p envs:=16 -r __ns:=/robot1 …]`"#;
 
