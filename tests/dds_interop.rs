@@ -962,7 +962,7 @@ dds_test!(
         assert_eq!(result["state"], "cancelled", "{result:#?}");
         let steps = result["steps"].as_u64().unwrap();
         assert!(
-            steps >= 2 * ITER && steps < 1000 * ITER && steps.is_multiple_of(ITER),
+            (2 * ITER..1000 * ITER).contains(&steps) && steps.is_multiple_of(ITER),
             "{result:#?}"
         );
         let checkpoint = std::path::PathBuf::from(result["checkpoint"].as_str().unwrap());
@@ -1061,5 +1061,112 @@ dds_test!(
         trainer.interrupt();
         let (stopped, _) = trainer.finish(T);
         assert!(stopped, "the trainer did not stop cleanly");
+    }
+);
+
+dds_test!(
+    fn with_the_enhanced_mapping_ros2_clients_action_client_trains_on_train_skill() {
+        // `action_rpc_mapping:=enhanced` (DDS-RPC's enhanced mapping, what Fast DDS clients
+        // speak), with ros2-client's ActionClient as the client: goal, feedback, result.
+        use ros2_client::action::ActionClientQosPolicies;
+        use wia_runtime::action::Wire;
+        type TrainGoal = Wire<msgs::wia_msgs::TrainSkillGoal>;
+        type TrainResult = Wire<msgs::wia_msgs::TrainSkillResult>;
+        type TrainFeedback = Wire<msgs::wia_msgs::TrainSkillFeedback>;
+        const ITER: u64 = 128;
+        let root = end_to_end::repo_root();
+        let tmp = tempfile::tempdir().unwrap();
+        let mut trainer = Process::node(
+            "trainer",
+            &[
+                "--ros-args",
+                "-p",
+                &format!("skills_dir:={}", tmp.path().display()),
+                "-p",
+                "envs:=2",
+                "-p",
+                "eval_episodes:=1",
+                "-p",
+                "eval_seconds:=0.5",
+                "-p",
+                "action_rpc_mapping:=enhanced",
+            ],
+        );
+        trainer.wait_line(T, |l| l.contains("trainer ready"));
+        let mut node = Node::new("enhanced_client", &RosArgs::default()).unwrap();
+        let qos = ActionClientQosPolicies {
+            goal_service: qos::reliable(),
+            result_service: qos::reliable(),
+            cancel_service: qos::reliable(),
+            feedback_subscription: qos::reliable(),
+            status_subscription: qos::latched(),
+        };
+        let client = node
+            .inner()
+            .create_action_client::<TrainGoal, TrainResult, TrainFeedback>(
+                ros2_client::ServiceMapping::Enhanced,
+                &ros2_client::Name::parse("/train_skill").unwrap(),
+                &ros2_client::ActionTypeName::new("wia_msgs", "TrainSkill"),
+                qos,
+            )
+            .unwrap();
+        let goal = Wire(msgs::wia_msgs::TrainSkillGoal {
+            request_id: "enhanced1".into(),
+            skill_name: "raise_enhanced".into(),
+            reference_path: root
+                .join("skills/raise_right_hand/reference.ref.json")
+                .display()
+                .to_string(),
+            init_checkpoint: root.join("skills/raise_right_hand").display().to_string(),
+            budget_steps: ITER,
+            ..Default::default()
+        });
+        // Re-sent until answered: requests sent before the server matched us are lost. A
+        // repeat the server did get is rejected (its request id is taken).
+        let start = Instant::now();
+        let mut accepted = None;
+        while accepted.is_none() && start.elapsed() < T {
+            let (request, goal_id) = client.send_goal(goal.clone()).unwrap();
+            let sent = Instant::now();
+            while sent.elapsed() < Duration::from_secs(1) {
+                if let Some(r) = client.receive_goal_response(request).unwrap() {
+                    assert!(r.accepted, "goal rejected");
+                    accepted = Some(goal_id);
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+        }
+        let goal_id = accepted.expect("no reply to the goal");
+        let request = client.request_result(goal_id).unwrap();
+        let (mut feedback, mut result) = (Vec::new(), None);
+        let start = Instant::now();
+        while result.is_none() && start.elapsed() < Duration::from_secs(120) {
+            while let Some(f) = client.receive_feedback(goal_id).unwrap() {
+                feedback.push(f.0);
+            }
+            result = client.receive_result(request).unwrap();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let (status, result) = result.expect("no result");
+        assert_eq!(
+            status,
+            ros2_client::action::GoalStatusEnum::Succeeded,
+            "{result:?}"
+        );
+        assert_eq!((result.0.state.as_str(), result.0.steps), ("done", ITER));
+        assert!(
+            std::path::Path::new(&result.0.checkpoint)
+                .join("policy.bpk")
+                .is_file()
+        );
+        assert!(
+            feedback
+                .iter()
+                .any(|f| f.iteration == 1 && f.steps == ITER && f.state == "running"),
+            "{feedback:#?}"
+        );
+        trainer.interrupt();
+        assert!(trainer.finish(T).0, "the trainer did not stop cleanly");
     }
 );

@@ -526,7 +526,7 @@ enum Refusal {
     /// Its request id was queued, running or handled before.
     Duplicate(String),
     /// It cannot run; the message says why.
-    Invalid(Job, String),
+    Invalid(Box<Job>, String),
 }
 
 /// What a cancel did.
@@ -556,7 +556,7 @@ impl Jobs {
         if let Err(why) = check_job(&job) {
             // For good: the same request would fail again.
             self.seen.insert(job.request_id.clone());
-            return Err(Refusal::Invalid(job, why));
+            return Err(Refusal::Invalid(Box::new(job), why));
         }
         // Not remembered: the same request may come again when the queue is shorter.
         if self.queue.len() >= p.max_queued as usize {
@@ -565,7 +565,7 @@ impl Jobs {
                 self.queue.len(),
                 p.max_queued
             );
-            return Err(Refusal::Invalid(job, why));
+            return Err(Refusal::Invalid(Box::new(job), why));
         }
         self.seen.insert(job.request_id.clone());
         let ahead = self.queue.len() + usize::from(self.running.is_some());
