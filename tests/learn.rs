@@ -60,6 +60,7 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
         "human_motion.npy",
         "motion_frames.png",
         "reward_curve.png",
+        "skill.gif",
         "session.mcap",
         "rollout.mcap",
         "summary.json",
@@ -103,6 +104,15 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
         .filter(|m| m["topic"] == "/joint_targets")
         .count();
     assert!(n_targets > 50, "{n_targets} joint_targets in rollout.mcap");
+
+    // skill.gif animates that rollout: it decodes (the gif crate's decoder) to the frames
+    // the summary reports, small, and the robot moves.
+    let anim = &s["rollout"]["animation"];
+    let gif = figures::read_frames(&out.join("skill.gif")).unwrap();
+    assert_eq!(gif.canvases.len() as u64, anim["frames"].as_u64().unwrap());
+    assert!(gif.canvases.len() >= 25, "{anim}");
+    assert!(anim["bytes"].as_u64().unwrap() < 2_000_000, "{anim}");
+    assert_ne!(gif.canvases.first(), gif.canvases.last());
 
     // `wia skills` lists it; the next command refines its prompt and picks it.
     let p = wia_in(tmp.path(), &library, &["skills", "--json"]);

@@ -11,6 +11,15 @@ use nalgebra::{DVector, Isometry3, Matrix6xX, Point3, UnitQuaternion, Vector3};
 use crate::error::ModelError;
 use crate::model::{JointKind, RobotModel};
 
+/// A robot drawn as line segments between world points ([`RobotModel::stick_figure`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StickFigure {
+    /// Each non-root link's origin to its parent link's origin, in link order.
+    pub links: Vec<[Vector3<f64>; 2]>,
+    /// Each closed loop's rod, between its two attachment points.
+    pub rods: Vec<[Vector3<f64>; 2]>,
+}
+
 /// Where the robot is and how it moves: floating root plus every movable joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KinematicState {
@@ -111,6 +120,35 @@ impl RobotModel {
             poses.push(poses[j.parent_link] * j.origin * j.motion(q));
         }
         poses
+    }
+
+    /// The robot as a stick figure at link poses `poses` (from
+    /// [`RobotModel::forward_kinematics`]): what figures and animations draw.
+    pub fn stick_figure(&self, poses: &[Isometry3<f64>]) -> StickFigure {
+        let links = self.links[1..]
+            .iter()
+            .map(|link| {
+                let parent = self.joints[link
+                    .parent_joint
+                    .expect("non-root links have a parent joint")]
+                .parent_link;
+                [
+                    poses[parent].translation.vector,
+                    poses[link.index].translation.vector,
+                ]
+            })
+            .collect();
+        let rods = self
+            .loops
+            .iter()
+            .map(|l| {
+                [
+                    (poses[l.body_a] * Point3::from(l.point_a)).coords,
+                    (poses[l.body_b] * Point3::from(l.point_b)).coords,
+                ]
+            })
+            .collect();
+        StickFigure { links, rods }
     }
 
     /// Each non-root link's pose in its parent link's frame, as `(parent link, child link,

@@ -22,7 +22,7 @@ pub mod observation;
 pub mod reference;
 
 pub use error::ModelError;
-pub use kinematics::KinematicState;
+pub use kinematics::{KinematicState, StickFigure};
 pub use loops::{LoopConstraint, LoopFile, LoopSpec, SpringSpec};
 pub use model::{
     CollisionShape, DIGIT_LOOPS_JSON, DIGIT_URDF, Geometry, Joint, JointKind, Link, RobotModel,

@@ -506,3 +506,31 @@ fn joint_transforms_compose_to_the_link_poses_one_per_non_root_link() {
         );
     }
 }
+
+#[test]
+fn stick_figure_joins_each_link_to_its_parent_and_draws_each_rod_at_its_length() {
+    let m = digit();
+    let s = m.standing_state();
+    let poses = m.forward_kinematics(&s);
+    let fig = m.stick_figure(&poses);
+    assert_eq!(fig.links.len(), m.links().len() - 1);
+    assert_eq!(fig.rods.len(), m.loops().len());
+    // Standing: the feet on the ground, the highest point well above the pelvis.
+    let top = fig
+        .links
+        .iter()
+        .flatten()
+        .map(|p| p.z)
+        .fold(f64::MIN, f64::max);
+    assert!(top > s.root_pose.translation.z + 0.3, "top {top}");
+    // Closed loops: each rod spans its length.
+    for (rod, l) in fig.rods.iter().zip(m.loops()) {
+        let len = (rod[1] - rod[0]).norm();
+        assert!(
+            (len - l.length).abs() < 1e-3,
+            "{}: {len} vs {}",
+            l.name,
+            l.length
+        );
+    }
+}

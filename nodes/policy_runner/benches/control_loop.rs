@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use policy_runner::ControllerConfig;
-use policy_runner::local::run_local;
+use policy_runner::local::{RunFiles, run_local};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{RosArgs, netns};
 
@@ -35,7 +35,14 @@ fn in_process() {
     )
     .unwrap();
     let policy = trainer::policy::Policy::load(&skill(), None, &shared).unwrap();
-    let r = run_local(shared, policy, ControllerConfig::default(), seconds(), None).unwrap();
+    let r = run_local(
+        shared,
+        policy,
+        ControllerConfig::default(),
+        seconds(),
+        RunFiles::default(),
+    )
+    .unwrap();
     println!(
         "in process, {:.0} s simulated in {:.1} s: observation → targets p50 {:.1} µs, p99 {:.1} µs; fell: {}",
         r.seconds, r.wall_s, r.inference_us_p50, r.inference_us_p99, r.fell

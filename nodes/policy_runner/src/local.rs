@@ -14,6 +14,7 @@ use msgs::nav_msgs::Odometry;
 use msgs::sensor_msgs::JointState;
 use msgs::trajectory_msgs::JointTrajectory;
 use serde::{Deserialize, Serialize};
+use trainer::animation::{AnimationReport, SkillAnimation};
 use trainer::policy::Policy;
 use wia_runtime::bag::BagWriter;
 use wia_runtime::raw::SerializedMessage;
@@ -50,6 +51,19 @@ pub struct RunReport {
     /// Mean distance (m) of the simulated right hand from the reference, relative to the
     /// pelvis in the heading frame (as `wia eval` measures it), while the reference lasts.
     pub tracking_error_m: f64,
+    /// The animation of the run, when one was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation: Option<AnimationReport>,
+}
+
+/// Files a local run writes besides its report.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunFiles<'a> {
+    /// An MCAP bag of what a user would see over DDS (see [`run_local`]).
+    pub bag: Option<&'a Path>,
+    /// An animated GIF of the simulated Digit and the skill's reference
+    /// ([`trainer::animation`]).
+    pub gif: Option<&'a Path>,
 }
 
 /// Percentile `p` (0..100) of `v` (sorted copy; NaN when empty).
@@ -120,19 +134,27 @@ impl Recorder {
 }
 
 /// Runs `policy` on a simulated Digit for `seconds` of simulated time, starting from the
-/// reference's first frame; `bag` records `/joint_states`, `/odom`, `/imu`,
+/// reference's first frame. `files.bag` records `/joint_states`, `/odom`, `/imu`,
 /// `/joint_targets` and `/diagnostics` as a user would see them over DDS, and what
 /// robot_state_publisher would add: `/robot_description` once and `/tf` of every link at each
-/// control step.
+/// control step; `files.gif` animates the run with the reference frame being tracked (its
+/// last frame once the clip is over; its clock restarts after a fall, as tracking's).
 pub fn run_local(
     shared: Arc<SimShared>,
     policy: Policy,
     cfg: ControllerConfig,
     seconds: f64,
-    bag: Option<&Path>,
+    files: RunFiles<'_>,
 ) -> Result<RunReport> {
     let wall = std::time::Instant::now();
-    let mut rec = bag.map(Recorder::new).transpose()?;
+    let mut rec = files.bag.map(Recorder::new).transpose()?;
+    let mut animation = files.gif.map(|_| {
+        SkillAnimation::new(format!(
+            "{}: {seconds:.1} s through the policy runner, simulated Digit",
+            policy.name
+        ))
+    });
+    let reference_states = policy.reference.states.clone();
     let mut driver = SimDriver::new(shared.clone(), DriverConfig::default())?;
     driver.reset_to(&policy.reference.states[0])?;
     let reference = policy.reference.observations.clone();
@@ -173,6 +195,10 @@ pub fn run_local(
             let state = driver.env().state();
             let tf = crate::tf::robot_tf(&shared.model, state, log_stamp, &world_frame);
             r.write(topics::TF, &tf, stamp.as_nanos())?;
+        }
+        if let Some(a) = animation.as_mut() {
+            let f = (((now - start_s) * fps).round() as usize).min(reference_states.len() - 1);
+            a.offer(now, driver.env().state(), Some(&reference_states[f]));
         }
         assembler.joint_states(js, now);
         assembler.odometry(od, now);
@@ -222,6 +248,10 @@ pub fn run_local(
     if let Some(r) = rec {
         r.bag.finish()?;
     }
+    let animation = match (&animation, files.gif) {
+        (Some(a), Some(path)) => Some(a.write(&shared.model, path)?),
+        _ => None,
+    };
     let inf = controller.inference_us();
     Ok(RunReport {
         fell: driver.resets() > 0,
@@ -235,6 +265,7 @@ pub fn run_local(
         skill,
         wall_s: wall.elapsed().as_secs_f64(),
         tracking_error_m: track_sum / track_n.max(1) as f64,
+        animation,
     })
 }
 

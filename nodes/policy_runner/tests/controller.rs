@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use digit_sim::driver::{DriverConfig, SimDriver};
 use digit_sim::{SimConfig, SimShared};
-use policy_runner::local::{replay, run_local};
+use policy_runner::local::{RunFiles, replay, run_local};
 use policy_runner::state::{StateAssembler, StateError};
 use policy_runner::{Controller, ControllerConfig, Mode};
 use robot_model::RobotModel;
@@ -66,7 +66,10 @@ fn shipped_skill_stays_up_and_replays_bit_for_bit() {
         policy,
         ControllerConfig::default(),
         10.0,
-        Some(&bag),
+        RunFiles {
+            bag: Some(&bag),
+            gif: None,
+        },
     )
     .unwrap();
     assert!(!r.fell, "{r:?}");
@@ -77,6 +80,38 @@ fn shipped_skill_stays_up_and_replays_bit_for_bit() {
     let rep = replay(shared, policy, ControllerConfig::default(), &bag).unwrap();
     assert_eq!(rep.targets_compared, 500);
     assert!(rep.max_abs_diff_rad < 1e-12, "{rep:?}");
+}
+
+#[test]
+fn a_run_animates_the_simulated_digit_at_12_5_frames_per_second() {
+    let (shared, policy) = setup();
+    let dir = tempfile::tempdir().unwrap();
+    let gif = dir.path().join("skill.gif");
+    let files = RunFiles {
+        bag: None,
+        gif: Some(&gif),
+    };
+    let r = run_local(shared, policy, ControllerConfig::default(), 3.0, files).unwrap();
+    let a = r.animation.expect("an animation was asked for");
+    // 150 control steps at 50 Hz, one frame every fourth from t = 0.
+    assert_eq!(a.frames, 38, "{a:?}");
+    assert_eq!(a.bytes, std::fs::metadata(&gif).unwrap().len());
+    let read = figures::read_frames(&gif).unwrap();
+    assert_eq!(read.canvases.len(), 38);
+    assert!(
+        read.delays_cs.iter().all(|&d| d == 8),
+        "{:?}",
+        read.delays_cs
+    );
+    assert_eq!((read.width as u32, read.height as u32), (a.width, a.height));
+    // Below the header (title, legend, time) the views change: the robot moves.
+    let header = figures::HEADER_PX as usize * read.width * 4;
+    let (first, last) = (&read.canvases[0], &read.canvases[37]);
+    let changed = (header..first.len())
+        .step_by(4)
+        .filter(|&i| first[i..i + 3] != last[i..i + 3])
+        .count();
+    assert!(changed > 200, "{changed} pixels changed in the views");
 }
 
 #[test]

@@ -1,11 +1,12 @@
-//! PNG figures without fonts (plotters' bitmap backend): loss curves and strips of
-//! stick figures, as the paper's motion-frame figures.
+//! PNG figures (drawn the project's one way, `figures`): loss curves and strips of stick
+//! figures, as the paper's motion-frame figures.
 
 use std::path::Path;
 
+use figures::plotters::prelude::*;
+use figures::{Curve, LegendEntry, LineChart, RULER_PX, header, height_ruler, text};
 use human_motion::Motion;
 use human_motion::skeleton::PARENTS;
-use plotters::prelude::*;
 
 use crate::error::{Error, Result};
 
@@ -16,69 +17,32 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
     }
 }
 
-const COLORS: [RGBColor; 4] = [BLUE, RED, GREEN, MAGENTA];
-
-/// Loss curves (x: step, y: log10 loss), one colour per series, with axes and a
-/// grid line at every power of ten; written atomically.
-pub fn loss_curve(path: &Path, series: &[&[(f32, f32)]]) -> Result<()> {
-    let (w, h) = (800i32, 400i32);
-    let pts: Vec<&(f32, f32)> = series
-        .iter()
-        .flat_map(|s| s.iter())
-        .filter(|p| p.1 > 0.0)
-        .collect();
-    if pts.is_empty() {
-        return Ok(());
-    }
-    let xmax = pts.iter().map(|p| p.0).fold(1.0f32, f32::max);
-    let ly: Vec<f32> = pts.iter().map(|p| p.1.log10()).collect();
-    let (ymin, ymax) = (
-        ly.iter().cloned().fold(f32::INFINITY, f32::min).floor(),
-        ly.iter()
-            .cloned()
-            .fold(f32::NEG_INFINITY, f32::max)
-            .ceil()
-            .max(ly[0].floor() + 1.0),
-    );
-    let tmp = path.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (w as u32, h as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-        let (l, r, t, b) = (40, w - 20, 20, h - 30);
-        let px = |x: f32| l + ((x / xmax) * (r - l) as f32) as i32;
-        let py = |y: f32| b - (((y - ymin) / (ymax - ymin).max(1e-6)) * (b - t) as f32) as i32;
-        let mut decade = ymin;
-        while decade <= ymax {
-            root.draw(&PathElement::new(
-                vec![(l, py(decade)), (r, py(decade))],
-                RGBColor(220, 220, 220),
-            ))
-            .map_err(|e| plot_err(path, e))?;
-            decade += 1.0;
-        }
-        root.draw(&PathElement::new(vec![(l, t), (l, b), (r, b)], BLACK))
-            .map_err(|e| plot_err(path, e))?;
-        for (i, s) in series.iter().enumerate() {
-            let line: Vec<(i32, i32)> = s
-                .iter()
-                .filter(|p| p.1 > 0.0)
-                .map(|p| (px(p.0), py(p.1.log10())))
-                .collect();
-            root.draw(&PathElement::new(
-                line,
-                COLORS[i % COLORS.len()].stroke_width(2),
-            ))
-            .map_err(|e| plot_err(path, e))?;
-        }
-        root.present().map_err(|e| plot_err(path, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+/// Loss curves titled `title`: x training step, y loss on a log scale, one named series
+/// per curve; written atomically.
+pub fn loss_curve(path: &Path, title: &str, series: &[(&str, &[(f32, f32)])]) -> Result<()> {
+    let chart = LineChart {
+        title: title.to_string(),
+        x_label: "training step".into(),
+        y_label: "loss (log scale)".into(),
+        y_range: None,
+        log_y: true,
+        curves: series
+            .iter()
+            .zip(figures::SERIES_COLORS.iter().cycle())
+            .map(|(&(label, pts), &color)| Curve {
+                label: label.to_string(),
+                color,
+                points: pts.iter().map(|&(x, y)| (x as f64, y as f64)).collect(),
+            })
+            .collect(),
+    };
+    chart.save(path).map_err(|e| plot_err(path, e.why))
 }
 
-/// A strip of `count` stick figures (side view: x forward to the right, z up), evenly
-/// spaced in time, each drawn at its place along x so travel shows; left limbs blue,
-/// right limbs red.
-pub fn stick_strip(path: &Path, motion: &Motion, count: usize) -> Result<()> {
+/// A strip of `count` stick figures titled `title` (side view: x forward to the right, z
+/// up), evenly spaced in time, each centred on its pelvis in its own cell and labelled with
+/// its time; left limbs blue, right limbs red; a height scale in metres at the left.
+pub fn stick_strip(path: &Path, title: &str, motion: &Motion, count: usize) -> Result<()> {
     let n = motion.num_frames();
     if n == 0 {
         return Err(plot_err(path, "empty motion"));
@@ -88,21 +52,35 @@ pub fn stick_strip(path: &Path, motion: &Motion, count: usize) -> Result<()> {
         .map(|i| i * (n - 1) / (count - 1).max(1))
         .collect();
     let cell = 160i32;
-    let (w, h) = (cell * count as i32, 240i32);
-    let scale = 120.0; // pixels per metre
-    let tmp = path.with_extension("tmp.png");
-    {
-        let root = BitMapBackend::new(&tmp, (w as u32, h as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-        let ground = h - 25;
-        root.draw(&PathElement::new(
-            vec![(0, ground), (w, ground)],
+    let size = (
+        (RULER_PX + cell * count as i32) as u32,
+        figures::HEADER_PX + 250,
+    );
+    let [blue, red, _, black, ..] = figures::SERIES_COLORS;
+    figures::save_png(path, size, |root| {
+        let body = header(
+            root,
+            title,
+            &[
+                LegendEntry::line("left limbs", blue),
+                LegendEntry::line("right limbs", red),
+                LegendEntry::line("spine and head", black),
+            ],
+        )?;
+        let (scale, ground) = (120.0, 250 - 25); // pixels per metre; floor line
+        height_ruler(&body, RULER_PX - 10, ground, scale, 1.75)?;
+        body.draw(&PathElement::new(
+            vec![(RULER_PX, ground), (size.0 as i32, ground)],
             RGBColor(160, 160, 160),
         ))
-        .map_err(|e| plot_err(path, e))?;
+        .map_err(|e| e.to_string())?;
         for (i, &t) in frames.iter().enumerate() {
-            // Each figure centred on its pelvis in its own cell.
-            let cx = cell * i as i32 + cell / 2;
+            let cx = RULER_PX + cell * i as i32 + cell / 2;
+            text(13.0, BLACK).draw(
+                &body,
+                &format!("t = {:.2} s", t as f64 / motion.fps as f64),
+                (cx - cell / 2 + 8, 2),
+            )?;
             let px = motion.joint(t, 0).x;
             let p = |j: usize| {
                 let v = motion.joint(t, j);
@@ -115,20 +93,20 @@ pub fn stick_strip(path: &Path, motion: &Motion, count: usize) -> Result<()> {
                 if let Some(pj) = parent {
                     let name = human_motion::skeleton::JOINT_NAMES[j];
                     let color = if name.starts_with("left") {
-                        BLUE
+                        blue
                     } else if name.starts_with("right") {
-                        RED
+                        red
                     } else {
-                        BLACK
+                        black
                     };
-                    root.draw(&PathElement::new(vec![p(*pj), p(j)], color.stroke_width(3)))
-                        .map_err(|e| plot_err(path, e))?;
+                    body.draw(&PathElement::new(vec![p(*pj), p(j)], color.stroke_width(3)))
+                        .map_err(|e| e.to_string())?;
                 }
             }
-            root.draw(&Circle::new(p(15), 7, BLACK.stroke_width(2)))
-                .map_err(|e| plot_err(path, e))?;
+            body.draw(&Circle::new(p(15), 7, black.stroke_width(2)))
+                .map_err(|e| e.to_string())?;
         }
-        root.present().map_err(|e| plot_err(path, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+        Ok(())
+    })
+    .map_err(|e| plot_err(path, e.why))
 }

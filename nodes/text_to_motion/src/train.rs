@@ -239,8 +239,19 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
         let out_of_time = checkpoint_if_due(opts, start, state.step, || {
             save_weights(&model.valid(), &wpath)?;
             write_json(&spath, &state)?;
-            let pts: Vec<(f32, f32)> = state.losses.iter().map(|l| (l.0 as f32, l.2)).collect();
-            crate::plot::loss_curve(&opts.dir.join("vqvae_loss.png"), &[&pts])
+            let at = |k: fn(&(usize, f32, f32, f32, usize)) -> f32| -> Vec<(f32, f32)> {
+                state.losses.iter().map(|l| (l.0 as f32, k(l))).collect()
+            };
+            let (total, rec, commit) = (at(|l| l.1), at(|l| l.2), at(|l| l.3));
+            crate::plot::loss_curve(
+                &opts.dir.join("vqvae_loss.png"),
+                &format!("VQ-VAE training losses: {}", opts.dir.display()),
+                &[
+                    ("total", &total),
+                    ("reconstruction", &rec),
+                    ("commitment", &commit),
+                ],
+            )
         })?;
         if out_of_time {
             break;
@@ -415,7 +426,11 @@ pub fn train_gpt(
             save_weights(&model.valid(), &wpath)?;
             write_json(&spath, &state)?;
             let pts: Vec<(f32, f32)> = state.losses.iter().map(|l| (l.0 as f32, l.1)).collect();
-            crate::plot::loss_curve(&opts.dir.join("gpt_loss.png"), &[&pts])
+            crate::plot::loss_curve(
+                &opts.dir.join("gpt_loss.png"),
+                &format!("GPT training loss: {}", opts.dir.display()),
+                &[("cross-entropy of the next code", &pts)],
+            )
         })?;
         if out_of_time {
             break;

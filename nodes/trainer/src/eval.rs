@@ -12,6 +12,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::amp::Amp;
+use crate::animation::{AnimationReport, SkillAnimation};
 use crate::checkpoint;
 use crate::env::ImitationEnv;
 use crate::error::Result;
@@ -52,6 +53,10 @@ pub struct EvalOptions {
     pub randomization: DomainRandomization,
     /// Simulation.
     pub physics: EvalPhysics,
+    /// Write an animated GIF of the first episode here ([`crate::animation`]); not part of
+    /// the settings stored with a result.
+    #[serde(skip)]
+    pub gif: Option<std::path::PathBuf>,
 }
 
 impl Default for EvalOptions {
@@ -64,6 +69,7 @@ impl Default for EvalOptions {
             random_phases: false,
             randomization: DomainRandomization::off(),
             physics: EvalPhysics::Trained,
+            gif: None,
         }
     }
 }
@@ -113,6 +119,9 @@ pub struct EvalResult {
     /// The settings evaluated with.
     #[serde(default)]
     pub options: Option<EvalOptions>,
+    /// The animation of the first episode, when one was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation: Option<AnimationReport>,
 }
 
 /// Runs `episodes` deterministic episodes of at most `seconds` from frame 0, without domain
@@ -262,10 +271,26 @@ pub fn evaluate_with(
         };
         episodes
     ];
+    let ctrl_dt = shared.config.dt * shared.config.control_decimation as f64;
+    let mut animation = opts.gif.as_ref().map(|_| {
+        SkillAnimation::new(format!(
+            "{}: evaluation, episode 1 of {episodes}{}",
+            l.manifest.name,
+            match opts.physics {
+                EvalPhysics::Trained => "",
+                EvalPhysics::Fine => ", fine simulation",
+            }
+        ))
+    });
     for (e, (sim_env, f)) in eps.iter_mut().zip(env.batch.envs().zip(env.frames())) {
         let p = sim_env.state().root_pose.translation.vector;
         let r = env.reference.states[f].root_pose.translation.vector;
         e.start = Some((p, r));
+    }
+    if let (Some(a), Some((sim_env, f))) =
+        (&mut animation, env.batch.envs().zip(env.frames()).next())
+    {
+        a.offer(0.0, sim_env.state(), Some(&env.reference.states[f]));
     }
     let (mut style_sum, mut track_sum, mut count) = (0.0, 0.0, 0usize);
     let (mut root_sum, mut key_sum, mut task_sum) = (0.0, 0.0, 0.0);
@@ -296,6 +321,13 @@ pub fn evaluate_with(
                 .sum::<f64>()
                 .sqrt();
             let state = &step.states[e];
+            if let Some(a) = animation.as_mut().filter(|_| e == 0) {
+                a.offer(
+                    ep.steps as f64 * ctrl_dt,
+                    state,
+                    Some(&env.reference.states[f]),
+                );
+            }
             let key = crate::reference::key_positions(&shared.model, state);
             if let Some(sw) = &mut swing {
                 let contacts = env.reference.motion.frames[f].foot_contacts;
@@ -317,7 +349,10 @@ pub fn evaluate_with(
             }
         }
     }
-    let ctrl_dt = shared.config.dt * shared.config.control_decimation as f64;
+    let animation = match (&animation, &opts.gif) {
+        (Some(a), Some(path)) => Some(a.write(&shared.model, path)?),
+        _ => None,
+    };
     let n = count.max(1) as f64;
     Ok(EvalResult {
         fall_rate: eps.iter().filter(|e| e.fell).count() as f64 / episodes as f64,
@@ -334,6 +369,7 @@ pub fn evaluate_with(
         swing_foot_clearance_m: swing.as_ref().and_then(SwingFoot::clearance),
         swing_foot_lifted_frac: swing.as_ref().and_then(SwingFoot::lifted_frac),
         options: Some(opts.clone()),
+        animation,
     })
 }
 

@@ -5,11 +5,13 @@
 //! initialisation, early termination, actions → PD targets), [`networks`] (actor-critic,
 //! discriminator), [`storage`] (rollouts, GAE), [`ppo`], [`amp`] (discriminator objective,
 //! gradient penalty, style reward), [`normalizer`], [`checkpoint`], [`runner`] (the loop),
-//! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`], [`policy`] (a trained policy
+//! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`], [`animation`] (a GIF of a
+//! rollout: the simulated Digit and its reference), [`policy`] (a trained policy
 //! for inference) and [`skills`] (the skill library), [`reference`] (prepared reference motions and the raise-hand generator).
 
 pub mod action;
 pub mod amp;
+pub mod animation;
 pub mod assist;
 pub mod checkpoint;
 pub mod config;

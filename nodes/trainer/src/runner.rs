@@ -438,6 +438,7 @@ impl Trainer {
         )?;
         crate::log::plot(
             &self.run_dir.join("reward_curve.png"),
+            &self.manifest.name,
             &self.manifest.history,
             self.cfg.imitation.episode_s,
         )?;

@@ -235,16 +235,26 @@ fn the_held_last_frame_is_at_rest() {
 }
 
 #[test]
-fn the_shipped_kick_keeps_its_swing_foot_off_the_ground() {
+fn the_shipped_kick_keeps_its_swing_foot_off_the_ground_and_its_evaluation_animates() {
     let skills = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../skills");
+    let dir = tempfile::tempdir().unwrap();
+    let gif = dir.path().join("kick.gif");
     let opts = trainer::eval::EvalOptions {
         episodes: 1,
         seconds: 7.0,
         threads: 1,
+        gif: Some(gif.clone()),
         ..Default::default()
     };
     let kick = trainer::eval::evaluate_with(&skills.join("kick"), None, &opts).unwrap();
     assert_eq!(kick.fall_rate, 0.0, "{kick:?}");
+    // The episode's animation: 12.5 frames/s from t = 0 to its end, the robot moving.
+    let a = kick.animation.as_ref().expect("an animation was asked for");
+    let expected = (kick.mean_episode_len_s * trainer::animation::FPS + 1e-6).floor() as usize + 1;
+    assert_eq!(a.frames, expected, "{a:?}");
+    let read = figures::read_frames(&gif).unwrap();
+    assert_eq!(read.canvases.len(), expected);
+    assert_ne!(read.canvases[0], read.canvases[expected / 2]);
     let lifted = kick
         .swing_foot_lifted_frac
         .expect("the kick stands on one foot");

@@ -43,6 +43,10 @@ pub struct EvalArgs {
     /// skill trained on.
     #[arg(long)]
     pub fine: bool,
+    /// Write an animated GIF of the first episode (side and front views, the reference
+    /// ghosted, 12.5 frames/s).
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
     /// Store the result in the checkpoint's manifest (`eval`).
     #[arg(long)]
     pub save: bool,
@@ -75,6 +79,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         } else {
             EvalPhysics::Trained
         },
+        gif: a.gif.clone(),
     };
     let r = trainer::eval::evaluate_with(&dir, a.reference.as_deref(), &opts)?;
     if a.save {
@@ -88,7 +93,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3}{} ({} episodes of {} s)",
+            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3}{} ({} episodes of {} s){}",
             r.fall_rate,
             r.mean_episode_len_s,
             r.root_error_m,
@@ -108,8 +113,23 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
                 _ => String::new(),
             },
             r.episodes,
-            r.seconds
+            r.seconds,
+            r.animation
+                .as_ref()
+                .map(describe_animation)
+                .unwrap_or_default()
         );
     }
     Ok(())
+}
+
+/// "; animation PATH (N frames, S s, K KB)" for the text output of `wia eval` and `wia run`.
+pub fn describe_animation(a: &trainer::animation::AnimationReport) -> String {
+    format!(
+        "; animation {} ({} frames, {:.1} s, {} KB)",
+        a.path,
+        a.frames,
+        a.seconds,
+        a.bytes / 1024
+    )
 }

@@ -3,8 +3,9 @@
 //! text-to-motion → retarget → train (warm-started from the closest skill) → evaluate →
 //! run on the simulated Digit → add to the skill library — and leaves in DIR the
 //! checkpoint, reward_curve.png, motion_frames.png (human and robot, as the paper's
-//! figure), session.mcap (every topic the nodes would publish), rollout.mcap (the new skill
-//! on the simulated Digit) and summary.json.
+//! figure), skill.gif (the new skill on the simulated Digit, its reference ghosted),
+//! session.mcap (every topic the nodes would publish), rollout.mcap (the same run as a bag)
+//! and summary.json.
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -416,7 +417,10 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         policy,
         policy_runner::ControllerConfig::default(),
         seconds,
-        Some(&rollout_path),
+        policy_runner::local::RunFiles {
+            bag: Some(&rollout_path),
+            gif: Some(&out.join("skill.gif")),
+        },
     )?;
     // The bar: no fall in evaluation and none on the simulated Digit. A run that misses it
     // stays a resumable run in `out/run` and does not become anyone's closest skill.
@@ -494,7 +498,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         "skill_dir": skill_dir,
         "checkpoint": checkpoint,
         "out": out,
-        "files": ["reference.ref.json", "human_motion.npy", "motion_frames.png", "reward_curve.png", "session.mcap", "rollout.mcap", "summary.json", "run/"],
+        "files": ["reference.ref.json", "human_motion.npy", "motion_frames.png", "reward_curve.png", "skill.gif", "session.mcap", "rollout.mcap", "summary.json", "run/"],
         "wall_s": wall.elapsed().as_secs_f64(),
     });
     wia_runtime::bag::write_atomically(

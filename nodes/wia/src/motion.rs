@@ -67,7 +67,12 @@ pub fn run(a: MotionArgs) -> Result<()> {
         .save_npy(&a.out)
         .with_context(|| format!("writing {}", a.out.display()))?;
     if let Some(png) = &a.frames_png {
-        text_to_motion::plot::stick_strip(png, &g.motion, 8)?;
+        text_to_motion::plot::stick_strip(
+            png,
+            &format!("\"{}\": generated human motion", a.prompt),
+            &g.motion,
+            8,
+        )?;
     }
     let info = serde_json::json!({
         "frames": g.motion.num_frames(),

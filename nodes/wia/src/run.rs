@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 use policy_runner::ControllerConfig;
-use policy_runner::local::{replay, run_local};
+use policy_runner::local::{RunFiles, replay, run_local};
 use trainer::policy::Policy;
 
 /// `wia run` arguments.
@@ -24,8 +24,12 @@ pub struct RunArgs {
     pub bag: Option<PathBuf>,
     /// Instead of simulating, feed this recorded bag's states to the policy and compare its
     /// targets with the recorded ones.
-    #[arg(long, conflicts_with = "bag")]
+    #[arg(long, conflicts_with_all = ["bag", "gif"])]
     pub replay: Option<PathBuf>,
+    /// Write an animated GIF of the run (side and front views, the reference ghosted,
+    /// 12.5 frames/s).
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
     /// Seconds to blend from the start pose into the skill.
     #[arg(long, default_value_t = policy_runner::ControllerConfig::default().blend_s)]
     pub blend_s: f64,
@@ -67,13 +71,17 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let r = run_local(shared, policy, cfg, a.seconds, a.bag.as_deref())?;
+    let files = RunFiles {
+        bag: a.bag.as_deref(),
+        gif: a.gif.as_deref(),
+    };
+    let r = run_local(shared, policy, cfg, a.seconds, files)?;
     if a.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
             "{}: {:.1} s, {} ({} falls), mean pelvis height {:.3} m, right-hand tracking {:.2} cm, \
-             inference p50 {:.0} µs p99 {:.0} µs, {} target sets at {:.0} Hz{}",
+             inference p50 {:.0} µs p99 {:.0} µs, {} target sets at {:.0} Hz{}{}",
             r.skill,
             r.seconds,
             if r.fell { "fell" } else { "stayed up" },
@@ -87,6 +95,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             a.bag
                 .as_ref()
                 .map(|b| format!("; recorded {}", b.display()))
+                .unwrap_or_default(),
+            r.animation
+                .as_ref()
+                .map(crate::eval::describe_animation)
                 .unwrap_or_default()
         );
     }
