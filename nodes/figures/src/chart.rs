@@ -76,16 +76,14 @@ impl LineChart {
             .map_err(|e| e.to_string())?;
         self.axes(area, &chart, xr, yr)?;
         for c in &self.curves {
-            chart
-                .plotting_area()
-                .draw(&PathElement::new(
-                    c.points
-                        .iter()
-                        .filter_map(|&p| self.plotted(p))
-                        .collect::<Vec<_>>(),
-                    c.color.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?;
+            let pts: Vec<(f64, f64)> = c.points.iter().filter_map(|&p| self.plotted(p)).collect();
+            let plot = chart.plotting_area();
+            // A lone point is a dot: a line through it would not show.
+            match pts.as_slice() {
+                [p] => plot.draw(&Circle::new(*p, 4, c.color.filled())),
+                _ => plot.draw(&PathElement::new(pts, c.color.stroke_width(2))),
+            }
+            .map_err(|e| e.to_string())?;
         }
         Ok(())
     }

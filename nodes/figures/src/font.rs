@@ -101,10 +101,11 @@ impl Text {
                 } else {
                     (pos.0 + u, pos.1 + v)
                 };
-                if coverage > 0.0 && err.is_none() {
-                    if let Err(e) = area.draw_pixel(p, &self.color.mix(coverage.min(1.0) as f64)) {
-                        err = Some(e.to_string());
-                    }
+                if coverage > 0.0
+                    && err.is_none()
+                    && let Err(e) = area.draw_pixel(p, &self.color.mix(coverage.min(1.0) as f64))
+                {
+                    err = Some(e.to_string());
                 }
             });
         }

@@ -110,3 +110,27 @@ pub fn stick_strip(path: &Path, title: &str, motion: &Motion, count: usize) -> R
     })
     .map_err(|e| plot_err(path, e.why))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loss_curves_and_stick_strips_are_written_and_an_empty_motion_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let pts: Vec<(f32, f32)> = (1..50).map(|i| (i as f32, 1.0 / i as f32)).collect();
+        let loss = dir.path().join("loss.png");
+        loss_curve(&loss, "VQ-VAE training losses: test", &[("total", &pts)]).unwrap();
+        // Two frames of a made-up pose (joint j at height 0.07 j), the second further on.
+        let frame = |x: f32| std::array::from_fn(|j| [x + 0.01 * j as f32, 0.0, 0.07 * j as f32]);
+        let motion = Motion::new(20.0, vec![frame(0.0), frame(0.3)]).unwrap();
+        let strip = dir.path().join("strip.png");
+        stick_strip(&strip, "\"stand\": test", &motion, 8).unwrap();
+        for p in [&loss, &strip] {
+            assert_eq!(&std::fs::read(p).unwrap()[1..4], b"PNG", "{}", p.display());
+        }
+        let empty = Motion::new(20.0, vec![]).unwrap();
+        let e = stick_strip(&dir.path().join("e.png"), "empty", &empty, 8).unwrap_err();
+        assert!(e.to_string().contains("empty motion"), "{e}");
+    }
+}

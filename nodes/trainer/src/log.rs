@@ -14,9 +14,15 @@ use crate::runner::IterationMetrics;
 /// CSV columns, in order.
 pub const CSV_HEADER: &str = "iteration,steps,wall_s,collect_steps_per_s,learn_samples_per_s,collect_s,learn_s,disc_s,episodes,mean_episode_len_s,fall_frac,style_reward,task_reward,d_ref,d_pol,disc_loss,grad_penalty,value_loss,surrogate,kl,lr,action_std,steps_per_s,assist_scale,fail_frac";
 
-/// One curve of the reward plot: its label, colour and value for an iteration, given the
-/// episode length (s).
-type CurveOf = (&'static str, RGBColor, fn(&IterationMetrics, f64) -> f64);
+/// One curve of the reward plot: its label, colour, whether it is a statistic of finished
+/// episodes (drawn only where an iteration finished some), and its value for an iteration
+/// given the episode length (s).
+type CurveOf = (
+    &'static str,
+    RGBColor,
+    bool,
+    fn(&IterationMetrics, f64) -> f64,
+);
 
 /// Appends one row (writes the header first when the file is new).
 pub fn append_csv(path: &Path, m: &IterationMetrics) -> Result<()> {
@@ -40,20 +46,21 @@ pub fn append_csv(path: &Path, m: &IterationMetrics) -> Result<()> {
 }
 
 /// Draws the reward curve of the run `name`: x environment steps; y in [0, 1]: mean task
-/// and style reward per step, mean episode length over the episode limit, and 1 − the fall
-/// fraction of finished episodes. Nothing is written before the second iteration.
+/// and style reward per step, and over the episodes that finished in an iteration their
+/// mean length over the episode limit and 1 − their fall fraction (left out, legend and
+/// all, while no episode has finished). Nothing is written before the second iteration.
 pub fn plot(path: &Path, name: &str, history: &[IterationMetrics], episode_s: f64) -> Result<()> {
     if history.len() < 2 {
         return Ok(());
     }
     let [blue, red, green, black, ..] = figures::SERIES_COLORS;
     let series: [CurveOf; 4] = [
-        ("task reward", red, |m, _| m.task_reward),
-        ("style reward", blue, |m, _| m.style_reward),
-        ("episode length / limit", green, |m, ep| {
+        ("task reward", red, false, |m, _| m.task_reward),
+        ("style reward", blue, false, |m, _| m.style_reward),
+        ("episode length / limit", green, true, |m, ep| {
             m.mean_episode_len_s / ep
         }),
-        ("1 − fall fraction", black, |m, _| 1.0 - m.fall_frac),
+        ("1 − fall fraction", black, true, |m, _| 1.0 - m.fall_frac),
     ];
     let chart = LineChart {
         title: format!(
@@ -66,15 +73,16 @@ pub fn plot(path: &Path, name: &str, history: &[IterationMetrics], episode_s: f6
         log_y: false,
         curves: series
             .iter()
-            .map(|&(label, color, f)| Curve {
+            .map(|&(label, color, of_episodes, f)| Curve {
                 label: label.into(),
                 color,
                 points: history
                     .iter()
-                    .filter(|m| m.episodes > 0 || f(m, episode_s) > 0.0)
+                    .filter(|m| !of_episodes || m.episodes > 0)
                     .map(|m| (m.steps as f64, f(m, episode_s).clamp(0.0, 1.05)))
                     .collect(),
             })
+            .filter(|c| !c.points.is_empty())
             .collect(),
     };
     chart.save(path).map_err(|e| TrainError::Io {
