@@ -952,10 +952,10 @@ dds_test!(
             while Instant::now() < end {
                 for a in wia_runtime::node::drain(&diagnostics, "diagnostics") {
                     for s in &a.status {
-                        if let Some(kv) = s.values.iter().find(|kv| kv.key == key) {
-                            if pred(&kv.value) {
-                                return Some(kv.value.clone());
-                            }
+                        if let Some(kv) = s.values.iter().find(|kv| kv.key == key)
+                            && pred(&kv.value)
+                        {
+                            return Some(kv.value.clone());
                         }
                     }
                 }
