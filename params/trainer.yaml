@@ -6,6 +6,7 @@ trainer:
     skills_dir: ""                # "" = $WIA_LOCAL_SKILLS or ~/.local/share/wia/skills; a skill trains in <skills_dir>/<skill_name>
     reference_dir: references     # where the retarget node writes <prompt slug>.ref.json (its output_dir)
     default_budget_steps: 400000  # environment steps of a request with budget_steps 0
+    max_budget_steps: 50000000    # a request asking for more is refused
     envs: 32                      # parallel environments of a new run (32 × 32-step rollouts = 1,024 steps per iteration)
     threads: 2                    # simulation threads (training and evaluation)
     eval_episodes: 4              # deterministic evaluation after training

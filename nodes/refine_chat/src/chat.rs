@@ -95,6 +95,35 @@ impl ChatConfig {
     pub fn url(&self) -> String {
         format!("{}/chat/completions", self.base_url.trim_end_matches('/'))
     }
+
+    /// Whether the API key may travel to `base_url`: over https, or in plain http only to
+    /// this host (`localhost`, 127.0.0.0/8, `[::1]`), where nobody on the network reads it.
+    pub fn key_may_be_sent(&self) -> bool {
+        let url = self.base_url.trim();
+        if url
+            .get(..8)
+            .is_some_and(|p| p.eq_ignore_ascii_case("https://"))
+        {
+            return true;
+        }
+        let Some(rest) = url
+            .get(..7)
+            .filter(|p| p.eq_ignore_ascii_case("http://"))
+            .map(|_| &url[7..])
+        else {
+            return false;
+        };
+        let authority = rest.split(['/', '?', '#']).next().unwrap_or("");
+        let host = authority.rsplit_once('@').map_or(authority, |(_, h)| h);
+        let host = match host.strip_prefix('[') {
+            Some(v6) => v6.split(']').next().unwrap_or(""),
+            None => host.split(':').next().unwrap_or(""),
+        };
+        host.eq_ignore_ascii_case("localhost")
+            || host
+                .parse::<std::net::IpAddr>()
+                .is_ok_and(|ip| ip.is_loopback())
+    }
 }
 
 /// The chat-completions refiner, falling back to the embedded one.
@@ -180,6 +209,12 @@ impl ChatRefiner {
             .post(self.config.url())
             .header("Content-Type", "application/json");
         if let Some(k) = &self.config.api_key {
+            if !self.config.key_may_be_sent() {
+                return Err(RefineError::Chat(format!(
+                    "refusing to send the API key to {} in plain http: use https, or a server on this host",
+                    self.config.base_url
+                )));
+            }
             req = req.header("Authorization", format!("Bearer {k}"));
         }
         let resp = req
@@ -320,6 +355,33 @@ impl Refiner for ChatRefiner {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_api_key_goes_only_over_https_or_to_this_host() {
+        let may = |url: &str| super::ChatConfig::new(Some(url), Some("m")).key_may_be_sent();
+        for ok in [
+            "https://example.org/v1",
+            "HTTPS://example.org",
+            "http://localhost:11434/v1",
+            "http://127.0.0.1:8080/v1",
+            "http://127.9.9.9/v1",
+            "http://[::1]:8000/v1",
+            "http://user@localhost/v1",
+        ] {
+            assert!(may(ok), "{ok}");
+        }
+        for bad in [
+            "http://example.org/v1",
+            "http://10.0.0.5:8000/v1",
+            "http://localhost.example.org/v1",
+            "http://127.0.0.1.example.org/v1",
+            "http://[2001:db8::1]/v1",
+            "ftp://localhost/v1",
+            "localhost:8000",
+        ] {
+            assert!(!may(bad), "{bad}");
+        }
+    }
+
     use super::*;
 
     #[test]

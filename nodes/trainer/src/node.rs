@@ -86,6 +86,9 @@ pub struct TrainerParams {
     pub reference_dir: String,
     /// Step budget of requests with `budget_steps` 0.
     pub default_budget_steps: i64,
+    /// Largest budget a request may ask for; above it the request is refused (a message
+    /// must not occupy the machine for days).
+    pub max_budget_steps: i64,
     /// Parallel environments of a new run (a resumed run keeps its own).
     pub envs: i64,
     /// Simulation threads (training and evaluation).
@@ -111,6 +114,7 @@ impl Default for TrainerParams {
             skills_dir: String::new(),
             reference_dir: "references".into(),
             default_budget_steps: 400_000,
+            max_budget_steps: 50_000_000,
             envs: 32,
             threads: 2,
             eval_episodes: 4,
@@ -128,6 +132,12 @@ impl Parameters for TrainerParams {
             return Err(format!(
                 "default_budget_steps must be ≥ 1, got {}",
                 self.default_budget_steps
+            ));
+        }
+        if self.max_budget_steps < self.default_budget_steps {
+            return Err(format!(
+                "max_budget_steps ({}) must be ≥ default_budget_steps ({})",
+                self.max_budget_steps, self.default_budget_steps
             ));
         }
         if !(1..=4096).contains(&self.envs) {
@@ -553,7 +563,7 @@ impl Jobs {
             tracing::debug!(request = %job.request_id, "duplicate training request ignored");
             return Err(Refusal::Duplicate(job.request_id));
         }
-        if let Err(why) = check_job(&job) {
+        if let Err(why) = check_job(&job, p) {
             // For good: the same request would fail again.
             self.seen.insert(job.request_id.clone());
             return Err(Refusal::Invalid(Box::new(job), why));
@@ -802,8 +812,14 @@ fn accept(
 /// Why a job cannot run, if it cannot: a bad skill name, no reference to train on, or a given
 /// reference file that does not exist. (What only training finds out, such as a corrupt
 /// file, fails the job later.)
-fn check_job(job: &Job) -> Result<(), String> {
+fn check_job(job: &Job, p: &TrainerParams) -> Result<(), String> {
     check_skill_name(&job.skill_name)?;
+    if job.budget_steps > p.max_budget_steps as u64 {
+        return Err(format!(
+            "budget_steps {} is above the node's max_budget_steps {}",
+            job.budget_steps, p.max_budget_steps
+        ));
+    }
     if job.reference_path.is_empty() && job.prompt.is_empty() {
         return Err("the request has neither reference_path nor prompt".into());
     }
@@ -1190,6 +1206,12 @@ mod tests {
         );
         let why = refusal(jobs.admit(request("d", "d", ""), &p, &clock));
         assert!(why.contains("neither reference_path nor prompt"), "{why}");
+        let huge = TrainRequest {
+            budget_steps: p.max_budget_steps as u64 + 1,
+            ..request("g", "g", good)
+        };
+        let why = refusal(jobs.admit(huge, &p, &clock));
+        assert!(why.contains("above the node's max_budget_steps"), "{why}");
         // A refused bad request stays refused (a duplicate)…
         assert!(matches!(
             jobs.admit(request("b", "../evil", good), &p, &clock),
