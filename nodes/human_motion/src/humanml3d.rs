@@ -234,7 +234,7 @@ pub fn load_dataset(root: &Path, opts: &LoadOptions) -> Result<Humanml3d> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::skeleton::Skeleton;
     use nalgebra::Vector3;
@@ -246,7 +246,8 @@ mod tests {
         d
     }
 
-    fn walking(n: usize) -> Motion {
+    /// A skeleton in its rest pose gliding forward 5 cm per frame at 20 fps.
+    pub(crate) fn walking(n: usize) -> Motion {
         let s = Skeleton::default();
         let frames = (0..n)
             .map(|t| {

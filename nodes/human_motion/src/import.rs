@@ -225,25 +225,14 @@ fn import_npy(path: &Path, fps: f32) -> Result<Imported> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::humanml3d::tests::walking;
     use crate::humanml3d::write_new_joints;
-    use crate::skeleton::Skeleton;
     use nalgebra::Vector3;
-
-    fn walk(n: usize) -> Motion {
-        let s = Skeleton::default();
-        let frames = (0..n)
-            .map(|t| {
-                s.rest_pose(Vector3::new(0.05 * t as f64, 0.0, 0.94))
-                    .map(|p| [p.x as f32, p.y as f32, p.z as f32])
-            })
-            .collect();
-        Motion::new(FPS, frames).unwrap()
-    }
 
     #[test]
     fn both_npy_layouts_are_told_apart_and_read_alike() {
         let dir = tempfile::tempdir().unwrap();
-        let m = walk(30);
+        let m = walking(30);
         let ours = dir.path().join("ours.npy");
         let hml = dir.path().join("000001.NPY");
         m.save_npy(&ours).unwrap();
@@ -274,7 +263,7 @@ mod tests {
         let e = import_motion(&dir.path().join("x.fbx"), &ImportOptions::default()).unwrap_err();
         assert!(e.to_string().contains(".bvh"), "{e}");
         // Lying down: the head is along +x from the feet.
-        let m = walk(3).transformed(0.0, Vector3::zeros());
+        let m = walking(3).transformed(0.0, Vector3::zeros());
         let lying: Vec<[[f32; 3]; NUM_JOINTS]> = m
             .frames
             .iter()

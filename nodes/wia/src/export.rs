@@ -8,7 +8,6 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 use policy_runner::ControllerConfig;
-use trainer::policy::Policy;
 
 /// The NumPy loader, copied next to the export so the directory travels on its own.
 const LOADER: &str = include_str!("../../../scripts/wia_policy.py");
@@ -32,13 +31,7 @@ pub struct ExportArgs {
 /// Runs `wia export`.
 pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.steps > 0, "--steps must be positive");
-    let dir = policy_runner::node::resolve_skill(&a.skill)?;
-    let shared = digit_sim::SimShared::new(
-        robot_model::RobotModel::digit(),
-        digit_sim::SimConfig::default(),
-    )?;
-    let policy =
-        Policy::load(&dir, None, &shared).with_context(|| format!("loading {}", dir.display()))?;
+    let (shared, policy) = crate::run::load_skill(&a.skill)?;
     let mut report = policy_runner::export::export(
         policy,
         shared,

@@ -41,6 +41,21 @@ pub struct RunArgs {
     pub json: bool,
 }
 
+/// The skill named (library name or directory, as `wia run` resolves it) loaded for the
+/// shipped Digit model with its default simulation.
+pub fn load_skill(
+    name_or_path: &str,
+) -> anyhow::Result<(std::sync::Arc<digit_sim::SimShared>, Policy)> {
+    let dir = policy_runner::node::resolve_skill(name_or_path)?;
+    let shared = digit_sim::SimShared::new(
+        robot_model::RobotModel::digit(),
+        digit_sim::SimConfig::default(),
+    )?;
+    let policy =
+        Policy::load(&dir, None, &shared).with_context(|| format!("loading {}", dir.display()))?;
+    Ok((shared, policy))
+}
+
 /// Runs `wia run`.
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
@@ -48,13 +63,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         "--seconds must be positive, got {}",
         a.seconds
     );
-    let dir = policy_runner::node::resolve_skill(&a.skill)?;
-    let shared = digit_sim::SimShared::new(
-        robot_model::RobotModel::digit(),
-        digit_sim::SimConfig::default(),
-    )?;
-    let policy =
-        Policy::load(&dir, None, &shared).with_context(|| format!("loading {}", dir.display()))?;
+    let (shared, policy) = load_skill(&a.skill)?;
     let cfg = ControllerConfig {
         blend_s: a.blend_s,
         max_step_rad: a.max_step_rad,
