@@ -13,4 +13,5 @@ trainer:
     eval_seconds: 5.0             # length of each evaluation episode (s)
     seed: 1                       # seed of new runs and of the evaluation
     max_queued: 8                 # requests waiting behind the running job; one more is refused
+    path_roots: []                # besides reference_dir, skills_dir and the skill library: where reference_path and init_checkpoint may point
     action_rpc_mapping: cyclone   # /train_skill's request framing: cyclone (clients on rmw_cyclonedds_cpp) or enhanced (rmw_fastrtps_cpp)

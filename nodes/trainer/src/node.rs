@@ -102,6 +102,10 @@ pub struct TrainerParams {
     /// Requests that may wait behind the running job; one more is refused (`failed`, or a
     /// rejected goal).
     pub max_queued: i64,
+    /// Directories besides `reference_dir`, the skills directory and the skill library's
+    /// roots from which a request's `reference_path` and `init_checkpoint` may come; a path
+    /// elsewhere is refused.
+    pub path_roots: Vec<String>,
     /// How the `train_skill` action's services frame a request's id on DDS, which must be
     /// what the clients' RMW does: `cyclone` (rmw_cyclonedds_cpp) or `enhanced`
     /// (rmw_fastrtps_cpp, ROS 2's default RMW; rmw_connextdds).
@@ -121,6 +125,7 @@ impl Default for TrainerParams {
             eval_seconds: 5.0,
             seed: 1,
             max_queued: 8,
+            path_roots: Vec::new(),
             action_rpc_mapping: "cyclone".into(),
         }
     }
@@ -192,6 +197,15 @@ impl TrainerParams {
         std::env::var_os("WIA_LOCAL_SKILLS")
             .map(PathBuf::from)
             .unwrap_or_else(|| home().join(".local/share/wia/skills"))
+    }
+
+    /// Where paths named in requests must lie: `reference_dir`, the skills directory, the
+    /// skill library's roots and `path_roots`.
+    pub fn path_roots(&self) -> Vec<PathBuf> {
+        let mut roots = vec![PathBuf::from(&self.reference_dir), self.skills_root()];
+        roots.extend(crate::skills::default_roots().into_iter().map(|(r, _)| r));
+        roots.extend(self.path_roots.iter().map(PathBuf::from));
+        roots
     }
 
     /// The training settings of a new run with this budget.
@@ -829,6 +843,20 @@ fn check_job(job: &Job, p: &TrainerParams) -> Result<(), String> {
             job.reference_path
         ));
     }
+    let roots = p.path_roots();
+    let roots: Vec<&Path> = roots.iter().map(PathBuf::as_path).collect();
+    let confined = |field: &str, path: &str| {
+        crate::skills::confine(Path::new(path), &roots)
+            .map(drop)
+            .map_err(|e| format!("{field}: {e}"))
+    };
+    if !job.reference_path.is_empty() {
+        confined("reference_path", &job.reference_path)?;
+    }
+    // A bare skill name is looked up in the skills directory; an existing path is confined.
+    if !job.init_checkpoint.is_empty() && Path::new(&job.init_checkpoint).exists() {
+        confined("init_checkpoint", &job.init_checkpoint)?;
+    }
     Ok(())
 }
 
@@ -1125,6 +1153,8 @@ mod tests {
     fn params() -> TrainerParams {
         TrainerParams {
             max_queued: 2,
+            // The tests' references are temporary files.
+            path_roots: vec![std::env::temp_dir().display().to_string()],
             ..TrainerParams::default()
         }
     }
@@ -1206,6 +1236,19 @@ mod tests {
         );
         let why = refusal(jobs.admit(request("d", "d", ""), &p, &clock));
         assert!(why.contains("neither reference_path nor prompt"), "{why}");
+        // An existing file outside every root (this crate's manifest) is refused by name.
+        let manifest = concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml");
+        let why = refusal(jobs.admit(request("h", "h", manifest), &p, &clock));
+        assert!(
+            why.starts_with("reference_path: ") && why.contains("outside the allowed"),
+            "{why}"
+        );
+        let init_outside = TrainRequest {
+            init_checkpoint: env!("CARGO_MANIFEST_DIR").into(),
+            ..request("i", "i", good)
+        };
+        let why = refusal(jobs.admit(init_outside, &p, &clock));
+        assert!(why.starts_with("init_checkpoint: "), "{why}");
         let huge = TrainRequest {
             budget_steps: p.max_budget_steps as u64 + 1,
             ..request("g", "g", good)

@@ -100,7 +100,7 @@ pub enum ConfinedSkillError {
     /// Neither a skill name under the roots nor an existing directory.
     #[error("no skill '{0}' in the skill roots")]
     Unknown(String),
-    /// An existing directory outside every allowed root.
+    /// An existing file or directory outside every allowed root.
     #[error("'{path}' is outside the allowed skill roots ({roots}); refused")]
     Outside { path: String, roots: String },
 }
@@ -113,21 +113,34 @@ pub fn find_within(
 ) -> std::result::Result<PathBuf, ConfinedSkillError> {
     let dir = find(name_or_path, roots)
         .ok_or_else(|| ConfinedSkillError::Unknown(name_or_path.into()))?;
-    let real = dir
+    let dirs: Vec<&Path> = roots.iter().map(|(r, _)| r.as_path()).collect();
+    confine(&dir, &dirs).map_err(|e| match e {
+        ConfinedSkillError::Outside { roots, .. } => ConfinedSkillError::Outside {
+            path: name_or_path.into(),
+            roots,
+        },
+        other => other,
+    })
+}
+
+/// `path` resolved (links, `..`) if it exists strictly inside one of `roots`; an error that
+/// names it and the roots otherwise.
+pub fn confine(path: &Path, roots: &[&Path]) -> std::result::Result<PathBuf, ConfinedSkillError> {
+    let real = path
         .canonicalize()
-        .map_err(|_| ConfinedSkillError::Unknown(name_or_path.into()))?;
+        .map_err(|_| ConfinedSkillError::Unknown(path.display().to_string()))?;
     let inside = roots
         .iter()
-        .filter_map(|(r, _)| r.canonicalize().ok())
+        .filter_map(|r| r.canonicalize().ok())
         .any(|r| real.starts_with(&r) && real != r);
     if inside {
         Ok(real)
     } else {
         Err(ConfinedSkillError::Outside {
-            path: name_or_path.into(),
+            path: path.display().to_string(),
             roots: roots
                 .iter()
-                .map(|(r, _)| r.display().to_string())
+                .map(|r| r.display().to_string())
                 .collect::<Vec<_>>()
                 .join(", "),
         })

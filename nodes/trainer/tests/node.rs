@@ -35,6 +35,14 @@ fn start(skills: &Path, reference_dir: &Path) -> (Shutdown, JoinHandle<Result<()
         "-p".into(),
         format!("reference_dir:={refs}"),
         "-p".into(),
+        // The requests name the shipped skill and its reference.
+        concat!(
+            "path_roots:=[",
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../skills]"
+        )
+        .into(),
+        "-p".into(),
         "envs:=2".into(),
         "-p".into(),
         "eval_episodes:=2".into(),
