@@ -15,5 +15,6 @@ refine_chat:
     skills_dir: ""             # "" = $WIA_SKILLS or ./skills
     local_skills_dir: ""       # "" = $WIA_LOCAL_SKILLS or ~/.local/share/wia/skills
     repeat_window_s: 3.0       # the same command again within this many seconds of its last copy is one command (0: off)
+    max_commands_per_minute: 30 # new commands accepted per minute (repeats do not count; 0: no limit); more are refused (rate_limited)
     reference_timeout_s: 60.0  # a request whose reference motion has not arrived by then fails
     trainer_ack_timeout_s: 10.0 # a train request the trainer has not answered by then fails

@@ -71,6 +71,9 @@ pub struct RefineChatParams {
     pub reference_timeout_s: f64,
     /// Seconds to wait for the trainer's first answer to a train request before it fails.
     pub trainer_ack_timeout_s: f64,
+    /// New commands accepted in any minute (repeats do not count; 0: no limit); beyond it a
+    /// command is refused (`rate_limited` on `/refine_status`).
+    pub max_commands_per_minute: i64,
 }
 
 impl Default for RefineChatParams {
@@ -90,6 +93,7 @@ impl Default for RefineChatParams {
             repeat_window_s: PipelineConfig::default().repeat_window_s,
             reference_timeout_s: PipelineConfig::default().reference_timeout_s,
             trainer_ack_timeout_s: PipelineConfig::default().trainer_ack_timeout_s,
+            max_commands_per_minute: PipelineConfig::default().max_commands_per_minute as i64,
         }
     }
 }
@@ -101,6 +105,7 @@ impl Parameters for RefineChatParams {
             "repeat_window_s",
             "reference_timeout_s",
             "trainer_ack_timeout_s",
+            "max_commands_per_minute",
         ]
     }
 
@@ -133,6 +138,12 @@ impl Parameters for RefineChatParams {
             return Err(format!(
                 "similarity_threshold must be in [0, 1], got {}",
                 self.similarity_threshold
+            ));
+        }
+        if !(0..=100_000).contains(&self.max_commands_per_minute) {
+            return Err(format!(
+                "max_commands_per_minute must be in [0, 100000], got {}",
+                self.max_commands_per_minute
             ));
         }
         if !(self.repeat_window_s.is_finite() && (0.0..=3600.0).contains(&self.repeat_window_s)) {
@@ -169,6 +180,7 @@ impl RefineChatParams {
             repeat_window_s: self.repeat_window_s,
             reference_timeout_s: self.reference_timeout_s,
             trainer_ack_timeout_s: self.trainer_ack_timeout_s,
+            max_commands_per_minute: self.max_commands_per_minute as u32,
         }
     }
 

@@ -36,6 +36,8 @@ pub mod status {
     pub const CANCELLED: &str = "cancelled";
     /// Something failed; the message says what.
     pub const FAILED: &str = "failed";
+    /// Refused: more new commands in the last minute than `max_commands_per_minute`.
+    pub const RATE_LIMITED: &str = "rate_limited";
 }
 
 /// Timing rules of the pipeline.
@@ -49,6 +51,9 @@ pub struct PipelineConfig {
     /// Seconds from the train request to the trainer's first progress message before the
     /// request fails.
     pub trainer_ack_timeout_s: f64,
+    /// New commands accepted in any 60 s (repeats do not count; 0: no limit). Each new
+    /// command is a refinement, which with a hosted language model is a paid call.
+    pub max_commands_per_minute: u32,
 }
 
 impl Default for PipelineConfig {
@@ -57,6 +62,7 @@ impl Default for PipelineConfig {
             repeat_window_s: 3.0,
             reference_timeout_s: 60.0,
             trainer_ack_timeout_s: 10.0,
+            max_commands_per_minute: 30,
         }
     }
 }
@@ -126,6 +132,8 @@ pub struct Pipeline {
     next: u64,
     last_command: Option<(String, String, f64)>,
     jobs: Vec<Job>,
+    /// When the new commands of the last minute arrived (oldest first).
+    accepted_s: std::collections::VecDeque<f64>,
 }
 
 /// A command as compared for repeats: lower case, single spaces.
@@ -146,6 +154,7 @@ impl Pipeline {
             next: 0,
             last_command: None,
             jobs: Vec::new(),
+            accepted_s: std::collections::VecDeque::new(),
         }
     }
 
@@ -220,6 +229,22 @@ impl Pipeline {
         }
         let id = format!("{}-{}", self.id_prefix, self.next);
         self.next += 1;
+        while self.accepted_s.front().is_some_and(|t| now_s - t >= 60.0) {
+            self.accepted_s.pop_front();
+        }
+        let limit = self.cfg.max_commands_per_minute;
+        if limit > 0 && self.accepted_s.len() >= limit as usize {
+            return Action::Status(Status {
+                request_id: id,
+                command: command.to_string(),
+                prompt: String::new(),
+                status: status::RATE_LIMITED,
+                message: format!(
+                    "refused: {limit} new commands in the last minute (max_commands_per_minute); send it again later"
+                ),
+            });
+        }
+        self.accepted_s.push_back(now_s);
         self.last_command = Some((norm, id.clone(), now_s));
         self.jobs.push(Job {
             id: id.clone(),
@@ -366,6 +391,46 @@ impl Pipeline {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn new_commands_beyond_the_rate_limit_are_refused_and_repeats_do_not_count() {
+        let mut p = Pipeline::new(
+            PipelineConfig {
+                max_commands_per_minute: 3,
+                ..PipelineConfig::default()
+            },
+            "t",
+        );
+        for (k, c) in ["walk", "wave", "kick"].iter().enumerate() {
+            assert!(matches!(p.command(c, k as f64), Action::Refine { .. }));
+        }
+        // A repeat within the window is not a new command.
+        assert!(matches!(p.command("kick", 2.5), Action::Status(s) if s.status == status::REPEAT));
+        match p.command("hop", 10.0) {
+            Action::Status(s) => {
+                assert_eq!(s.status, status::RATE_LIMITED);
+                assert!(
+                    s.message.contains("max_commands_per_minute"),
+                    "{}",
+                    s.message
+                );
+            }
+            other => panic!("not refused: {other:?}"),
+        }
+        // A minute after the first, there is room again.
+        assert!(matches!(p.command("hop", 60.0), Action::Refine { .. }));
+        let unlimited = PipelineConfig {
+            max_commands_per_minute: 0,
+            ..PipelineConfig::default()
+        };
+        let mut p = Pipeline::new(unlimited, "u");
+        for k in 0..1000 {
+            assert!(matches!(
+                p.command(&format!("c{k}"), 0.001 * k as f64),
+                Action::Refine { .. }
+            ));
+        }
+    }
     use super::*;
 
     fn pipeline() -> Pipeline {
@@ -548,6 +613,7 @@ mod tests {
         let mut p = Pipeline::new(
             PipelineConfig {
                 repeat_window_s: 0.0,
+                max_commands_per_minute: 0,
                 ..Default::default()
             },
             "r",
