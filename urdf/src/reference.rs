@@ -249,14 +249,7 @@ impl ReferenceMotion {
         };
         let text =
             serde_json::to_string(self).map_err(|e| ReferenceError::Invalid(e.to_string()))?;
-        let tmp = path.with_extension("tmp");
-        {
-            use std::io::Write;
-            let mut f = std::fs::File::create(&tmp).map_err(io)?;
-            f.write_all(text.as_bytes()).map_err(io)?;
-            f.sync_all().map_err(io)?;
-        }
-        std::fs::rename(&tmp, path).map_err(io)
+        atomic_file::write(path, text.as_bytes()).map_err(io)
     }
 
     /// Reads a file and checks its schema version (not the robot: see [`Self::validate`]).

@@ -301,7 +301,11 @@ mod tests {
         chart().save(&p).unwrap();
         let bytes = std::fs::read(&p).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
-        assert!(!dir.path().join("c.tmp.png").exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "a temporary file left"
+        );
         let empty = dir.path().join("e.png");
         LineChart {
             curves: vec![],

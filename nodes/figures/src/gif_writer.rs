@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use gif::{DisposalMethod, Encoder, Frame, Repeat};
 use plotters::prelude::*;
 
-use crate::{Area, DrawResult, FigureError, sync_and_rename};
+use crate::{Area, DrawResult, FigureError};
 
 /// Blend steps from white to each ink (white itself is the palette's first colour).
 const BLEND_STEPS: usize = 7;
@@ -35,7 +35,8 @@ pub struct GifSummary {
 /// Writes an animated GIF frame by frame.
 pub struct GifWriter {
     path: PathBuf,
-    tmp: PathBuf,
+    /// The file being written, renamed into place by `finish`.
+    replacement: atomic_file::Replacement,
     encoder: Encoder<BufWriter<File>>,
     size: (u32, u32),
     delay_cs: u16,
@@ -76,8 +77,8 @@ impl GifWriter {
                 inks.len()
             )));
         }
-        let tmp = path.with_extension("tmp.gif");
-        let file = File::create(&tmp).map_err(|e| err(&e))?;
+        let replacement = atomic_file::Replacement::begin(path);
+        let file = File::create(replacement.temporary()).map_err(|e| err(&e))?;
         let flat: Vec<u8> = palette
             .iter()
             .chain([&TRANSPARENT_RGB])
@@ -88,7 +89,7 @@ impl GifWriter {
         encoder.set_repeat(Repeat::Infinite).map_err(|e| err(&e))?;
         Ok(Self {
             path: path.to_path_buf(),
-            tmp,
+            replacement,
             encoder,
             size,
             delay_cs: (100.0 / fps).round().max(1.0) as u16,
@@ -171,7 +172,9 @@ impl GifWriter {
         writer
             .into_inner()
             .map_err(|e| FigureError::new(&self.path, e.error()))?;
-        sync_and_rename(&self.tmp, &self.path)?;
+        self.replacement
+            .commit()
+            .map_err(|e| FigureError::new(&self.path, e))?;
         let bytes = std::fs::metadata(&self.path)
             .map_err(|e| FigureError::new(&self.path, e))?
             .len();
@@ -346,7 +349,11 @@ mod tests {
         assert_eq!(s.frames, 6);
         assert_eq!(s.fps, 12.5);
         assert_eq!(s.bytes, std::fs::metadata(&path).unwrap().len());
-        assert!(!dir.path().join("a.tmp.gif").exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "a temporary file left"
+        );
         let read = read_frames(&path).unwrap();
         assert_eq!((read.width, read.height), (120, 80));
         assert!(read.delays_cs.iter().all(|&d| d == 8));

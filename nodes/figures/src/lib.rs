@@ -60,25 +60,14 @@ pub fn save_png(
     size: (u32, u32),
     draw: impl FnOnce(&Area<'_>) -> DrawResult,
 ) -> Result<(), FigureError> {
-    let tmp = path.with_extension("tmp.png");
+    let replacement = atomic_file::Replacement::begin(path);
     {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        let root = BitMapBackend::new(replacement.temporary(), size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| FigureError::new(path, e))?;
         draw(&root).map_err(|e| FigureError::new(path, e))?;
         root.present().map_err(|e| FigureError::new(path, e))?;
     }
-    sync_and_rename(&tmp, path)
-}
-
-/// Syncs `tmp` to disk and renames it to `path`.
-pub(crate) fn sync_and_rename(tmp: &Path, path: &Path) -> Result<(), FigureError> {
-    std::fs::File::open(tmp)
-        .and_then(|f| f.sync_all())
-        .and_then(|_| std::fs::rename(tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(tmp);
-            FigureError::new(path, e)
-        })
+    replacement.commit().map_err(|e| FigureError::new(path, e))
 }
 
 /// A tick label for a count or a quantity that spans decades: 0, 250, 1.5k, 40k, 2.5M.

@@ -3,7 +3,6 @@
 //! versions 1–3. Enough for HumanML3D's `new_joints`, `new_joint_vecs`, `Mean.npy` and
 //! `Std.npy`, and for the project's own motion files.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -194,25 +193,7 @@ impl NpyArray {
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
+    atomic_file::write(path, bytes).map_err(|e| Error::io(path, e))
 }
 
 /// The text after `'key':` up to the next top-level comma (or closing brace).

@@ -3,7 +3,6 @@
 //! (temporary file, fsync, rename). A file that exists but does not parse is an error
 //! naming it; it is never overwritten silently.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -114,30 +113,9 @@ impl Conversation {
             .filter(|d| !d.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
         std::fs::create_dir_all(dir).map_err(io(dir))?;
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "conversation.json".into());
-        let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-        let json = serde_json::to_string_pretty(self).expect("a conversation serialises");
-        let write = || -> std::io::Result<()> {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(json.as_bytes())?;
-            f.write_all(b"\n")?;
-            f.sync_all()
-        };
-        if let Err(e) = write() {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(io(&tmp)(e));
-        }
-        std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io(path)(e)
-        })?;
-        if let Ok(d) = std::fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
+        let mut json = serde_json::to_string_pretty(self).expect("a conversation serialises");
+        json.push('\n');
+        atomic_file::write(path, json.as_bytes()).map_err(io(path))
     }
 }
 

@@ -251,12 +251,7 @@ impl BagWriter {
 
 /// Writes a file so that readers see the old content or the new, never half of it.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), BagError> {
-    use std::io::Write;
-    let tmp = path.with_extension("tmp");
-    let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
-    f.write_all(bytes).map_err(io_err(&tmp))?;
-    f.sync_all().map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    atomic_file::write(path, bytes).map_err(io_err(path))
 }
 
 /// What `wia bag record` does.

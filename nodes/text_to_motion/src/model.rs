@@ -24,19 +24,13 @@ use crate::vqvae::VqVae;
 pub fn save_weights<M: Module>(module: &M, path: &Path) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp",
-        path.file_name().and_then(|s| s.to_str()).unwrap_or("w")
-    ));
-    let mut store = SafetensorsStore::from_file(&tmp).overwrite(true);
+    let replacement = atomic_file::Replacement::begin(path);
+    let mut store = SafetensorsStore::from_file(replacement.temporary()).overwrite(true);
     module.save_into(&mut store).map_err(|e| Error::Weights {
         path: path.to_path_buf(),
         reason: e.to_string(),
     })?;
-    std::fs::File::open(&tmp)
-        .and_then(|f| f.sync_all())
-        .map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    replacement.commit().map_err(|e| Error::io(path, e))
 }
 
 /// Loads safetensors weights into a module of the right shape; every parameter must

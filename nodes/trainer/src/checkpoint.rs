@@ -352,9 +352,7 @@ fn write_file(p: &Path, bytes: &[u8]) -> Result<()> {
     f.sync_all().map_err(io_err(p))
 }
 
-/// Write, fsync, rename.
+/// Replaces a file atomically and durably (`atomic_file::write`).
 pub fn write_atomic(p: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = p.with_extension("tmp");
-    write_file(&tmp, bytes)?;
-    fs::rename(&tmp, p).map_err(io_err(p))
+    atomic_file::write(p, bytes).map_err(io_err(p))
 }
