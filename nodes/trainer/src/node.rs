@@ -1150,11 +1150,18 @@ mod tests {
     use super::*;
     use wia_runtime::clock::Clock;
 
+    /// The directory the tests' reference files live in (the only root they allow).
+    fn test_root() -> PathBuf {
+        let d = std::env::temp_dir().join(format!("wia-trainer-node-tests-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
     fn params() -> TrainerParams {
         TrainerParams {
             max_queued: 2,
-            // The tests' references are temporary files.
-            path_roots: vec![std::env::temp_dir().display().to_string()],
+            // The tests' references are temporary files in one directory.
+            path_roots: vec![test_root().display().to_string()],
             ..TrainerParams::default()
         }
     }
@@ -1217,7 +1224,7 @@ mod tests {
 
     #[test]
     fn requests_that_cannot_run_are_refused_with_the_reason() {
-        let reference = tempfile::NamedTempFile::new().unwrap();
+        let reference = tempfile::NamedTempFile::new_in(test_root()).unwrap();
         let good = reference.path().to_str().unwrap();
         let (p, clock) = (params(), Clock::wall());
         let mut jobs = Jobs::default();
@@ -1236,15 +1243,18 @@ mod tests {
         );
         let why = refusal(jobs.admit(request("d", "d", ""), &p, &clock));
         assert!(why.contains("neither reference_path nor prompt"), "{why}");
-        // An existing file outside every root (this crate's manifest) is refused by name.
-        let manifest = concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml");
-        let why = refusal(jobs.admit(request("h", "h", manifest), &p, &clock));
+        // An existing file and directory outside every root are refused by field name.
+        let elsewhere = tempfile::tempdir().unwrap();
+        let outside = elsewhere.path().join("walk.ref.json");
+        std::fs::write(&outside, "{}").unwrap();
+        let outside = outside.to_str().unwrap();
+        let why = refusal(jobs.admit(request("h", "h", outside), &p, &clock));
         assert!(
             why.starts_with("reference_path: ") && why.contains("outside the allowed"),
             "{why}"
         );
         let init_outside = TrainRequest {
-            init_checkpoint: env!("CARGO_MANIFEST_DIR").into(),
+            init_checkpoint: elsewhere.path().display().to_string(),
             ..request("i", "i", good)
         };
         let why = refusal(jobs.admit(init_outside, &p, &clock));
@@ -1274,7 +1284,7 @@ mod tests {
 
     #[test]
     fn cancel_removes_a_queued_job_and_stops_the_running_one_once() {
-        let reference = tempfile::NamedTempFile::new().unwrap();
+        let reference = tempfile::NamedTempFile::new_in(test_root()).unwrap();
         let good = reference.path().to_str().unwrap();
         let (p, clock) = (params(), Clock::wall());
         let mut jobs = Jobs::default();
