@@ -153,24 +153,28 @@ pub fn message_skill_roots(extra: &[String]) -> Vec<(PathBuf, &'static str)> {
 /// flood of `start`s never makes a thread each: requests that queued up while a load ran are
 /// skipped but for the newest.
 struct Loader {
-    requests: mpsc::Sender<(u64, String)>,
+    requests: mpsc::Sender<(u64, String, bool)>,
     results: mpsc::Receiver<(u64, std::result::Result<Policy, String>)>,
     asked: u64,
 }
 
 impl Loader {
     fn new(shared: std::sync::Arc<SimShared>, roots: Vec<(PathBuf, &'static str)>) -> Self {
-        let (requests, rx) = mpsc::channel::<(u64, String)>();
+        let (requests, rx) = mpsc::channel::<(u64, String, bool)>();
         let (tx, results) = mpsc::channel();
         std::thread::spawn(move || {
             while let Ok(mut request) = rx.recv() {
                 while let Ok(newer) = rx.try_recv() {
                     request = newer;
                 }
-                let (seq, name) = request;
-                let r = trainer::skills::find_within(&name, &roots)
-                    .map_err(|e| e.to_string())
-                    .and_then(|dir| Policy::load(&dir, None, &shared).map_err(|e| e.to_string()));
+                let (seq, name, confined) = request;
+                let dir = if confined {
+                    trainer::skills::find_within(&name, &roots).map_err(|e| e.to_string())
+                } else {
+                    resolve_skill(&name).map_err(|e| e.to_string())
+                };
+                let r =
+                    dir.and_then(|d| Policy::load(&d, None, &shared).map_err(|e| e.to_string()));
                 if tx.send((seq, r)).is_err() {
                     break;
                 }
@@ -183,10 +187,12 @@ impl Loader {
         }
     }
 
-    /// Asks for `name`; returns the request's sequence number.
-    fn load(&mut self, name: String) -> u64 {
+    /// Asks for `name`, confined to the roots when it came in a message (the `skill`
+    /// parameter is the operator's own choice, any path, as `wia run`); returns the
+    /// request's sequence number.
+    fn load(&mut self, name: String, confined: bool) -> u64 {
         self.asked += 1;
-        let _ = self.requests.send((self.asked, name));
+        let _ = self.requests.send((self.asked, name, confined));
         self.asked
     }
 }
@@ -245,21 +251,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     let names = controller.motor_names().to_vec();
     let order = joint_order(&names, &p.command_joint_order).map_err(RunnerError::Config)?;
     let mut assembler = StateAssembler::new(&shared.model, p.max_state_age_s);
-    // The `skill` parameter is the operator's own choice (any path, as `wia run`); names
-    // that arrive in messages are confined to the skill roots.
     let mut wanted = 0u64;
     let mut last_error = String::new();
-    let (startup_tx, startup_rx) = mpsc::channel();
-    if !p.skill.is_empty() {
-        let (name, sh, tx) = (p.skill.clone(), shared.clone(), startup_tx);
-        std::thread::spawn(move || {
-            let r = resolve_skill(&name)
-                .and_then(|dir| Policy::load(&dir, None, &sh).map_err(RunnerError::from))
-                .map_err(|e| e.to_string());
-            let _ = tx.send((0, r));
-        });
-    }
     let mut loader = Loader::new(shared.clone(), message_skill_roots(&p.skill_roots));
+    if !p.skill.is_empty() {
+        wanted = loader.load(p.skill.clone(), false);
+    }
     tracing::info!(node = node.fully_qualified_name(), "policy_runner running");
 
     let period = Duration::from_secs_f64(1.0 / p.control_rate_hz);
@@ -298,7 +295,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 }
                 Ok(PolicyCommand::Start(name)) => {
                     tracing::info!("loading skill {name}");
-                    wanted = loader.load(name);
+                    wanted = loader.load(name, true);
                     follow = following;
                 }
                 Err(e) => {
@@ -323,7 +320,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                     checkpoint = m.checkpoint,
                     "new skill ready; switching to it"
                 );
-                wanted = loader.load(m.checkpoint);
+                wanted = loader.load(m.checkpoint, true);
             } else {
                 tracing::info!(
                     skill = m.skill_name,
@@ -331,7 +328,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                 );
             }
         }
-        for (seq, r) in startup_rx.try_iter().chain(loader.results.try_iter()) {
+        for (seq, r) in loader.results.try_iter() {
             match r {
                 Ok(policy) if seq == wanted => {
                     tracing::info!(skill = policy.name, "skill started");
