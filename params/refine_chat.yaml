@@ -16,5 +16,6 @@ refine_chat:
     local_skills_dir: ""       # "" = $WIA_LOCAL_SKILLS or ~/.local/share/wia/skills
     repeat_window_s: 3.0       # the same command again within this many seconds of its last copy is one command (0: off)
     max_commands_per_minute: 30 # new commands accepted per minute (repeats do not count; 0: no limit); more are refused (rate_limited)
+    max_queued: 8              # commands waiting while one is refined; more fail at once (queue full)
     reference_timeout_s: 60.0  # a request whose reference motion has not arrived by then fails
     trainer_ack_timeout_s: 10.0 # a train request the trainer has not answered by then fails

@@ -11,3 +11,5 @@ retarget:
     world_frame: world
     # A frame whose end-effector error exceeds this is reported as unreachable, metres.
     unreachable_error_m: 0.05
+    # Clips waiting while one is solved; more are refused (a reference_ready with the reason).
+    max_queued: 8

@@ -9,3 +9,4 @@ text_to_motion:
     temperature: 1.0
     top_k: 10
     max_prompt_tokens: 64    # longer prompts are truncated with a warning
+    max_queued: 8            # prompts waiting while one is generated; more are refused (logged)

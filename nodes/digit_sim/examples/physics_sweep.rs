@@ -58,8 +58,8 @@ fn playback(
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    // `--configs DT:SUBSTEPS:PGS,…` replaces the default list.
-    let custom: Option<Vec<(f64, usize, usize)>> = args
+    // `--configs DT:SUBSTEPS:PGS[:w],…` replaces the default list (`w`: joint warm start).
+    let custom: Option<Vec<(f64, usize, usize, bool)>> = args
         .iter()
         .position(|a| a == "--configs")
         .and_then(|i| args.get(i + 1))
@@ -71,6 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         v.first()?.parse().ok()?,
                         v.get(1)?.parse().ok()?,
                         v.get(2)?.parse().ok()?,
+                        v.get(3) == Some(&"w"),
                     ))
                 })
                 .collect()
@@ -89,17 +90,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Ok((name.unwrap_or_default(), ReferenceMotion::load(p)?))
         })
         .collect::<Result<_, Box<dyn std::error::Error>>>()?;
-    // (dt, solver substeps, PGS iterations) at 50 Hz control.
-    let default_configs: &[(f64, usize, usize)] = &[
-        (0.002, 2, 4),
-        (0.004, 2, 4),
-        (0.005, 1, 4),
-        (0.005, 2, 4),
-        (0.005, 2, 2),
-        (0.010, 1, 4),
-        (0.010, 2, 4),
-        (0.010, 4, 4),
-        (0.020, 4, 4),
+    // (dt, solver substeps, PGS iterations, joint warm start) at 50 Hz control.
+    let default_configs: &[(f64, usize, usize, bool)] = &[
+        (0.002, 2, 4, false),
+        (0.004, 2, 4, false),
+        (0.005, 1, 4, false),
+        (0.005, 2, 4, false),
+        (0.005, 2, 2, false),
+        (0.010, 1, 4, false),
+        (0.010, 2, 4, false),
+        (0.010, 4, 4, false),
+        (0.010, 5, 4, false),
+        (0.020, 4, 4, false),
     ];
     let configs = custom.as_deref().unwrap_or(default_configs);
     let fine = SimShared::new(model.clone(), SimConfig::default())?;
@@ -119,13 +121,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
         println!("{line}");
     }
-    for &(dt, iters, pgs) in configs.iter() {
+    for &(dt, iters, pgs, warmstart_joints) in configs.iter() {
         let cfg = SimConfig {
             dt,
             control_decimation: (0.02 / dt).round() as usize,
             solver: digit_sim::SolverConfig {
                 num_solver_iterations: iters,
                 num_internal_pgs_iterations: pgs,
+                warmstart_joints,
                 ..Default::default()
             },
             ..SimConfig::default()
@@ -173,6 +176,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "control_decimation": shared.config.control_decimation,
             "substeps": iters,
             "pgs": pgs,
+            "warmstart_joints": warmstart_joints,
             "solver_substeps_per_control_step": iters * shared.config.control_decimation,
             "stands_10s": !st.fell,
             "pelvis_drop_m": st.pelvis_drop_m,

@@ -8,6 +8,9 @@ pub enum RefineError {
     /// The command is empty or whitespace only.
     #[error("empty command: say what the robot should do, e.g. \"walk forward\" or \"slow down\"")]
     EmptyCommand,
+    /// The command is longer than [`crate::MAX_COMMAND_CHARS`].
+    #[error("a command of {0} characters; at most {max} (say what the robot should do in a sentence)", max = crate::MAX_COMMAND_CHARS)]
+    CommandTooLong(usize),
     /// A command that only modifies (e.g. "slow down") arrived with no current prompt.
     #[error(
         "\"{command}\" changes the current motion, but there is none yet: start with an action such as \"walk forward\""

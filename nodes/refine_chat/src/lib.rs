@@ -74,12 +74,34 @@ pub fn history_with(history: &[String], prompt: &str) -> Vec<String> {
     h
 }
 
-/// Rejects empty or whitespace-only commands; returns the trimmed command.
+/// Rejects empty, whitespace-only and over-long commands; returns the trimmed command.
 pub fn check_command(command: &str) -> Result<&str, RefineError> {
     let c = command.trim();
+    let chars = c.chars().count();
     if c.is_empty() {
         Err(RefineError::EmptyCommand)
+    } else if chars > MAX_COMMAND_CHARS {
+        Err(RefineError::CommandTooLong(chars))
     } else {
         Ok(c)
+    }
+}
+
+/// The longest command accepted, in characters (a prompt the motion model reads is at most
+/// 256 tokens; a command is a sentence).
+pub const MAX_COMMAND_CHARS: usize = 1000;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_are_trimmed_and_empty_or_over_long_ones_refused() {
+        assert_eq!(check_command("  slow down ").unwrap(), "slow down");
+        assert!(matches!(check_command(" "), Err(RefineError::EmptyCommand)));
+        let long = "walk ".repeat(300);
+        let e = check_command(&long).unwrap_err();
+        assert!(matches!(e, RefineError::CommandTooLong(1499)), "{e}");
+        assert!(e.to_string().contains("at most 1000"), "{e}");
     }
 }

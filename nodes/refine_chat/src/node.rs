@@ -14,7 +14,6 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use msgs::builtin_interfaces::Time;
@@ -22,8 +21,9 @@ use msgs::std_msgs;
 use msgs::wia_msgs::{MotionPrompt, RefineResult, TrainRequest};
 use serde::{Deserialize, Serialize};
 use wia_runtime::clock::Clock;
-use wia_runtime::node::Publisher;
+use wia_runtime::node::{Publisher, drain};
 use wia_runtime::shutdown::Shutdown;
+use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, params::Parameters, topics};
 
 use crate::pipeline::{Action, Pipeline, PipelineConfig, Status, status};
@@ -74,6 +74,8 @@ pub struct RefineChatParams {
     /// New commands accepted in any minute (repeats do not count; 0: no limit); beyond it a
     /// command is refused (`rate_limited` on `/refine_status`).
     pub max_commands_per_minute: i64,
+    /// Commands that may wait while one is refined; more fail at once (`failed`, "queue full").
+    pub max_queued: i64,
 }
 
 impl Default for RefineChatParams {
@@ -94,6 +96,7 @@ impl Default for RefineChatParams {
             reference_timeout_s: PipelineConfig::default().reference_timeout_s,
             trainer_ack_timeout_s: PipelineConfig::default().trainer_ack_timeout_s,
             max_commands_per_minute: PipelineConfig::default().max_commands_per_minute as i64,
+            max_queued: 8,
         }
     }
 }
@@ -138,6 +141,12 @@ impl Parameters for RefineChatParams {
             return Err(format!(
                 "similarity_threshold must be in [0, 1], got {}",
                 self.similarity_threshold
+            ));
+        }
+        if !(1..=1024).contains(&self.max_queued) {
+            return Err(format!(
+                "max_queued must be 1..=1024, got {}",
+                self.max_queued
             ));
         }
         if !(0..=100_000).contains(&self.max_commands_per_minute) {
@@ -302,22 +311,23 @@ struct Outputs {
 }
 
 /// Carries out the pipeline's actions: refinement jobs to the worker, train requests and
-/// statuses to their topics.
+/// statuses to their topics. Returns the jobs the worker refused (request id, why).
 fn act(
     actions: Vec<Action>,
     out: &Outputs,
-    jobs: &mpsc::Sender<(String, String)>,
+    worker: &RefineWorker,
     pending: &mut HashMap<String, TrainRequest>,
-) -> Result<(), NodeError> {
+) -> Result<Vec<(String, String)>, NodeError> {
+    let mut refused = Vec::new();
     for a in actions {
         match a {
             Action::Refine {
                 request_id,
                 command,
-            } => {
-                tracing::info!(request = request_id, command, "command queued");
-                let _ = jobs.send((request_id, command));
-            }
+            } => match worker.submit((request_id.clone(), command.clone())) {
+                Ok(()) => tracing::info!(request = request_id, command, "command queued"),
+                Err(e) => refused.push((request_id, e.to_string())),
+            },
             Action::Train {
                 request_id,
                 reference_path,
@@ -352,41 +362,31 @@ fn act(
             }
         }
     }
-    Ok(())
+    Ok(refused)
 }
 
 type Refined = (String, Result<Outcome, String>);
 
 /// The refinement worker: (request id, command) in, (request id, outcome) out, in order, so
 /// each turn refines the conversation the previous one left.
-struct Worker {
-    jobs: mpsc::Sender<(String, String)>,
-    done: mpsc::Receiver<Refined>,
-    thread: std::thread::JoinHandle<()>,
-}
+type RefineWorker = Worker<(String, String), Refined>;
 
-impl Worker {
-    fn spawn(
-        mut refiner: Box<dyn Refiner + Send>,
-        conv_path: PathBuf,
-        roots: Vec<(PathBuf, &'static str)>,
-    ) -> Result<Worker, NodeError> {
-        let (jobs, job_rx) = mpsc::channel::<(String, String)>();
-        let (done_tx, done) = mpsc::channel::<Refined>();
-        let thread = std::thread::Builder::new()
-            .name("refine worker".into())
-            .spawn(move || {
-                for (id, command) in job_rx {
-                    let r = turn(refiner.as_mut(), &command, &conv_path, &roots, true)
-                        .map_err(|e| format!("{command:?}: {e}"));
-                    if done_tx.send((id, r)).is_err() {
-                        break;
-                    }
-                }
-            })
-            .map_err(|e| wia_runtime::RuntimeError::Dds(e.to_string()))?;
-        Ok(Worker { jobs, done, thread })
-    }
+fn spawn_worker(
+    mut refiner: Box<dyn Refiner + Send>,
+    conv_path: PathBuf,
+    roots: Vec<(PathBuf, &'static str)>,
+    max_queued: usize,
+) -> Result<RefineWorker, NodeError> {
+    Worker::spawn(
+        "refine worker",
+        max_queued,
+        move |(id, command): (String, String)| {
+            let r = turn(refiner.as_mut(), &command, &conv_path, &roots, true)
+                .map_err(|e| format!("{command:?}: {e}"));
+            (id, r)
+        },
+    )
+    .map_err(|e| wia_runtime::RuntimeError::Dds(format!("starting the worker: {e}")).into())
 }
 
 /// Runs the node until `shutdown`.
@@ -406,11 +406,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let refiner = p.refiner()?;
     let conv_path = p.conversation_path();
     Conversation::load(&conv_path)?;
-    let Worker {
-        jobs: job_tx,
-        done: done_rx,
-        thread: worker,
-    } = Worker::spawn(refiner, conv_path.clone(), p.skill_roots())?;
+    let worker = spawn_worker(
+        refiner,
+        conv_path.clone(),
+        p.skill_roots(),
+        p.max_queued as usize,
+    )?;
     tracing::info!(
         node = node.fully_qualified_name(),
         backend = p.backend,
@@ -434,20 +435,13 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             pipeline.set_config(p.pipeline_config());
         }
         let mut actions = Vec::new();
-        loop {
-            match commands.take() {
-                Ok(Some((msg, _))) => match check_command(&msg.data) {
-                    Ok(c) => actions.push(pipeline.command(c, now)),
-                    Err(e) => tracing::error!("rejected command: {e}"),
-                },
-                Ok(None) => break,
-                Err(e) => {
-                    tracing::error!("reading command: {e:?}");
-                    break;
-                }
+        for msg in drain(&commands, topics::COMMAND.name) {
+            match check_command(&msg.data) {
+                Ok(c) => actions.push(pipeline.command(c, now)),
+                Err(e) => tracing::error!("rejected command: {e}"),
             }
         }
-        while let Ok(Some((r, _))) = references.take() {
+        for r in drain(&references, topics::REFERENCE_READY.name) {
             let path = if r.reference_path.is_empty() {
                 Err(r.message.as_str())
             } else {
@@ -455,10 +449,10 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             };
             actions.extend(pipeline.reference(&r.request_id, path, now));
         }
-        while let Ok(Some((m, _))) = progress.take() {
+        for m in drain(&progress, topics::TRAIN_PROGRESS.name) {
             actions.extend(pipeline.progress(&m.request_id, &m.state, &m.message, now));
         }
-        while let Ok((id, done)) = done_rx.try_recv() {
+        for (id, done) in worker.finished() {
             match done {
                 Ok(o) => {
                     let (m, t, s) = messages(&o, &id, p.budget_steps as u64, out.clock.now());
@@ -483,10 +477,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             }
         }
         actions.extend(pipeline.tick(now));
-        act(actions, &out, &job_tx, &mut pending)?;
+        for (id, why) in act(actions, &out, &worker, &mut pending)? {
+            let failed = pipeline.refine_failed(&id, &why);
+            act(failed, &out, &worker, &mut pending)?;
+        }
         shutdown.sleep(Duration::from_millis(10));
     }
-    drop(job_tx);
-    let _ = worker.join();
+    drop(worker);
     Ok(())
 }

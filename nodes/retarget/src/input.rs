@@ -2,7 +2,8 @@
 //!
 //! Everything the solver would choke on is refused here, with a message that names the
 //! problem: fewer than 2 frames, non-finite coordinates (with frame and joint), a joint
-//! count other than 22, joint names that are not the HumanML3D skeleton's.
+//! count other than 22, joint names that are not the HumanML3D skeleton's; a message of more
+//! than [`MAX_MESSAGE_FRAMES`] frames or a prompt over [`MAX_PROMPT_CHARS`] characters.
 
 use human_motion::Motion;
 use human_motion::skeleton::{JOINT_NAMES, NUM_JOINTS};
@@ -42,10 +43,29 @@ pub fn validate_motion(motion: &Motion) -> Result<(), RetargetError> {
     Ok(())
 }
 
+/// The most frames a `/human_motion` message may carry (60 s at 100 fps; generated motions
+/// have at most 200).
+pub const MAX_MESSAGE_FRAMES: usize = 6000;
+
+/// The longest prompt a `/human_motion` message may carry, in characters (as text_to_motion).
+pub const MAX_PROMPT_CHARS: usize = 2000;
+
 /// Converts a `wia_msgs/HumanMotion` message into a [`Motion`] (joints reordered by name
 /// into HumanML3D order) and checks it with [`validate_motion`].
 pub fn motion_from_msg(msg: &HumanMotion) -> Result<Motion, RetargetError> {
     let bad = |s: String| Err(RetargetError::BadInput(s));
+    if msg.frame_count as usize > MAX_MESSAGE_FRAMES {
+        return bad(format!(
+            "frame_count {} is over the limit of {MAX_MESSAGE_FRAMES} frames per message",
+            msg.frame_count
+        ));
+    }
+    let chars = msg.prompt.chars().count();
+    if chars > MAX_PROMPT_CHARS {
+        return bad(format!(
+            "a prompt of {chars} characters; at most {MAX_PROMPT_CHARS}"
+        ));
+    }
     let nj = msg.joint_names.len();
     if nj != NUM_JOINTS {
         return bad(format!(

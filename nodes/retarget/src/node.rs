@@ -11,7 +11,6 @@
 //! and the reason; the node keeps running. Topic names are relative (namespaces work).
 
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 use std::time::Duration;
 
 use msgs::builtin_interfaces::Time;
@@ -20,7 +19,9 @@ use msgs::wia_msgs::{HumanMotion, ReferenceReady};
 use robot_model::RobotModel;
 use robot_model::reference::Provenance;
 use serde::{Deserialize, Serialize};
+use wia_runtime::node::drain;
 use wia_runtime::shutdown::Shutdown;
+use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
 use crate::error::RetargetError;
@@ -49,6 +50,8 @@ pub struct RetargetParams {
     pub world_frame: String,
     /// End-effector error above which a frame counts as unreachable (warned), m.
     pub unreachable_error_m: f64,
+    /// Clips that may wait while one is solved; more are refused (a failed reference_ready).
+    pub max_queued: i64,
 }
 
 impl Default for RetargetParams {
@@ -59,6 +62,7 @@ impl Default for RetargetParams {
             max_iterations: 3,
             world_frame: "world".into(),
             unreachable_error_m: 0.05,
+            max_queued: 8,
         }
     }
 }
@@ -72,6 +76,12 @@ impl Parameters for RetargetParams {
             return Err(format!(
                 "max_iterations must be 1..=100, got {}",
                 self.max_iterations
+            ));
+        }
+        if !(1..=1024).contains(&self.max_queued) {
+            return Err(format!(
+                "max_queued must be 1..=1024, got {}",
+                self.max_queued
             ));
         }
         if self.output_dir.trim().is_empty() {
@@ -212,54 +222,47 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     tracing::info!(node = node.fully_qualified_name(), output_dir = %output_dir.display(), "retarget ready");
 
     // Solving runs on its own thread so the subscription keeps draining while a long clip
-    // is solved; clips queue in order.
-    let (clip_tx, clip_rx) = mpsc::channel::<HumanMotion>();
-    let (out_tx, out_rx) = mpsc::channel::<Result<ClipOutput, ReferenceReady>>();
+    // is solved; clips queue in order, at most `max_queued` of them.
     let world_frame = params.world_frame.clone();
     let worker_dir = output_dir.clone();
-    let worker = std::thread::Builder::new()
-        .name("retarget solver".into())
-        .spawn(move || {
-            for msg in clip_rx {
-                let r = handle_clip(&retargeter, &msg, &worker_dir, &world_frame, worker_clock.now()).map_err(|e| {
-                    tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
-                    ReferenceReady {
-                        header: header(worker_clock.now()),
-                        request_id: msg.request_id.clone(),
-                        prompt: msg.prompt.clone(),
-                        message: format!("cannot retarget this human motion: {e}"),
-                        ..Default::default()
-                    }
-                });
-                if out_tx.send(r).is_err() {
-                    break;
-                }
-            }
+    let worker = Worker::spawn("retarget solver", params.max_queued as usize, move |msg: HumanMotion| {
+        handle_clip(&retargeter, &msg, &worker_dir, &world_frame, worker_clock.now()).map_err(|e| {
+            tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
+            Box::new(ReferenceReady {
+                header: header(worker_clock.now()),
+                request_id: msg.request_id.clone(),
+                prompt: msg.prompt.clone(),
+                message: format!("cannot retarget this human motion: {e}"),
+                ..Default::default()
+            })
         })
-        .map_err(|e| NodeError::Runtime(RuntimeError::Dds(e.to_string())))?;
+    })
+    .map_err(|e| NodeError::Runtime(RuntimeError::Dds(format!("starting the solver: {e}"))))?;
 
     while !shutdown.is_requested() {
-        loop {
-            match sub.take() {
-                Ok(Some((msg, _))) => {
-                    tracing::info!(request = %msg.request_id, prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
-                    if clip_tx.send(msg).is_err() {
-                        break;
-                    }
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    // A sample that does not deserialize is a bad input, not a reason to stop.
-                    tracing::error!("cannot read a /{HUMAN_MOTION_TOPIC} sample: {e:?}");
-                    break;
-                }
+        for msg in drain(&sub, HUMAN_MOTION_TOPIC) {
+            tracing::info!(request = %msg.request_id, prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
+            let (id, prompt) = (msg.request_id.clone(), msg.prompt.clone());
+            if let Err(e) = worker.submit(msg) {
+                tracing::error!(request = %id, "human motion refused: {e}");
+                let refused = ReferenceReady {
+                    header: header(clock.now()),
+                    request_id: id,
+                    prompt,
+                    message: format!("human motion refused: {e}"),
+                    ..Default::default()
+                };
+                ready_pub.publish(refused).map_err(|e| NodeError::Publish {
+                    topic: topics::REFERENCE_READY.name.into(),
+                    why: format!("{e:?}"),
+                })?;
             }
         }
-        while let Ok(out) = out_rx.try_recv() {
+        for out in worker.finished() {
             let out = match out {
                 Ok(o) => o,
                 Err(failed) => {
-                    ready_pub.publish(failed).map_err(|e| NodeError::Publish {
+                    ready_pub.publish(*failed).map_err(|e| NodeError::Publish {
                         topic: topics::REFERENCE_READY.name.into(),
                         why: format!("{e:?}"),
                     })?;
@@ -303,7 +306,6 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         }
         shutdown.sleep(Duration::from_millis(10));
     }
-    drop(clip_tx);
-    let _ = worker.join();
+    drop(worker);
     Ok(())
 }

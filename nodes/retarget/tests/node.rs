@@ -103,3 +103,94 @@ wia_runtime::dds_test!(
         assert!(bad.message.contains("tail"), "{}", bad.message);
     }
 );
+
+wia_runtime::dds_test!(
+    fn a_flood_of_clips_is_refused_beyond_the_queue_and_the_node_keeps_answering() {
+        let dir = tempfile::tempdir().unwrap();
+        let line = [
+            "retarget",
+            "--ros-args",
+            "-p",
+            &format!("output_dir:={}", dir.path().display()),
+            "-p",
+            "max_queued:=2",
+        ];
+        let (_, args) = RosArgs::split(line.map(String::from)).unwrap();
+        let shutdown = Shutdown::manual();
+        let stop = shutdown.clone();
+        let node_thread = std::thread::spawn(move || retarget::node::run(&args, &stop));
+        let mut node = Node::new("retarget_flood", &RosArgs::default()).unwrap();
+        let motions = node
+            .publisher::<HumanMotion>("/human_motion", qos::reliable())
+            .unwrap();
+        let ready = node
+            .subscription::<ReferenceReady>("/reference_ready", qos::reliable())
+            .unwrap();
+        let clip = |id: &str| {
+            let mut m = msg_from_motion(&skill_motion(Skill::RaiseHand, 0), "raise");
+            m.request_id = id.into();
+            m
+        };
+        // Wait until the node answers (discovery), then flood it.
+        let start = Instant::now();
+        let mut answers: Vec<ReferenceReady> = Vec::new();
+        let mut last_pub = None::<Instant>;
+        while !answers.iter().any(|r| r.request_id == "hello") && start.elapsed() < T {
+            if last_pub.is_none_or(|t| t.elapsed() > Duration::from_secs(3)) {
+                motions.publish(clip("hello")).unwrap();
+                last_pub = Some(Instant::now());
+            }
+            answers.extend(wia_runtime::node::drain(&ready, "reference_ready"));
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert!(!answers.is_empty(), "the node never answered");
+        const FLOOD: usize = 30;
+        for k in 0..FLOOD {
+            motions.publish(clip(&format!("flood-{k}"))).unwrap();
+        }
+        answers.clear();
+        let mut asked_after = false;
+        while start.elapsed() < T && !answers.iter().any(|r| r.request_id == "after") {
+            answers.extend(wia_runtime::node::drain(&ready, "reference_ready"));
+            let flood_answers = answers
+                .iter()
+                .filter(|r| r.request_id.starts_with("flood-"));
+            if !asked_after && flood_answers.count() >= FLOOD {
+                motions.publish(clip("after")).unwrap();
+                asked_after = true;
+            }
+            if !asked_after && start.elapsed() > T / 2 {
+                // Reliable keep-last may have dropped some of the flood: ask anyway.
+                motions.publish(clip("after")).unwrap();
+                asked_after = true;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        shutdown.request();
+        node_thread.join().unwrap().unwrap();
+        let flood: Vec<_> = answers
+            .iter()
+            .filter(|r| r.request_id.starts_with("flood-"))
+            .collect();
+        let refused = flood
+            .iter()
+            .filter(|r| r.message.contains("work queue is full"))
+            .count();
+        let done = flood
+            .iter()
+            .filter(|r| !r.reference_path.is_empty())
+            .count();
+        assert_eq!(
+            refused + done,
+            flood.len(),
+            "every answer is a reference or a refusal"
+        );
+        assert!(refused >= 1, "nothing refused of {} answers", flood.len());
+        assert!(done >= 2, "the queue's clips were solved: {done}");
+        let after = answers.iter().find(|r| r.request_id == "after");
+        assert!(
+            after.is_some_and(|r| !r.reference_path.is_empty()),
+            "the node did not answer after the flood"
+        );
+    }
+);

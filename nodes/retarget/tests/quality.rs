@@ -131,6 +131,15 @@ fn bad_input_is_refused_with_the_reason() {
         motion_from_msg(&HumanMotionEmpty::msg()),
         Err(RetargetError::BadInput(_))
     ));
+    // Message limits: refused before anything is allocated for the frames.
+    let mut huge = msg.clone();
+    huge.frame_count = u32::MAX;
+    let e = motion_from_msg(&huge).unwrap_err().to_string();
+    assert!(e.contains("over the limit of 6000 frames"), "{e}");
+    let mut wordy = msg.clone();
+    wordy.prompt = "walk ".repeat(500);
+    let e = motion_from_msg(&wordy).unwrap_err().to_string();
+    assert!(e.contains("2500 characters"), "{e}");
 }
 
 struct HumanMotionEmpty;

@@ -13,7 +13,8 @@
 //! - [`topic`]: `wia topic list/echo/pub/hz`;
 //! - [`topics`]: the project's topics (name, type, QoS) in one table;
 //! - [`bag`]: MCAP bags exactly as rosbag2 writes them;
-//! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS.
+//! - [`netns`]: the hermetic network-namespace harness for everything that opens DDS;
+//! - [`worker`]: a node's background worker with a bounded job queue.
 
 pub mod action;
 pub mod bag;
@@ -30,6 +31,7 @@ pub mod ros_args;
 pub mod shutdown;
 pub mod topic;
 pub mod topics;
+pub mod worker;
 
 pub use node::{Node, RuntimeError};
 pub use node_main::node_main;

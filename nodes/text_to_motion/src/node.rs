@@ -3,11 +3,11 @@
 //! while a motion is generated), publishes `human_motion` (wia_msgs/HumanMotion, with the
 //! prompt's `request_id`; a prompt without one gets `t2m-<n>`) and writes each motion as
 //! `.npy` (float32 (frames, 22, 3), z up) in `output_dir`.
-//! Empty or whitespace prompts are rejected with an error; prompts longer than
-//! `max_prompt_tokens` are truncated with a warning.
+//! Empty or whitespace prompts and prompts over [`MAX_PROMPT_CHARS`] are rejected with an
+//! error; prompts longer than `max_prompt_tokens` are truncated with a warning; beyond
+//! `max_queued` waiting prompts a new one is refused (logged, nothing published).
 
 use std::path::PathBuf;
-use std::sync::mpsc;
 use std::time::Duration;
 
 use burn::tensor::Device;
@@ -17,7 +17,9 @@ use msgs::geometry_msgs::Point;
 use msgs::std_msgs;
 use msgs::wia_msgs::HumanMotion;
 use serde::{Deserialize, Serialize};
+use wia_runtime::node::drain;
 use wia_runtime::shutdown::Shutdown;
+use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, params::Parameters, topics};
 
 use crate::model::{GenerateOptions, T2m, default_model_dir};
@@ -42,6 +44,8 @@ pub struct TextToMotionParams {
     pub top_k: i64,
     /// Longer prompts are cut to this many tokens (with a warning).
     pub max_prompt_tokens: i64,
+    /// Prompts that may wait while one is generated; more are refused.
+    pub max_queued: i64,
 }
 
 impl Default for TextToMotionParams {
@@ -55,6 +59,7 @@ impl Default for TextToMotionParams {
             temperature: 1.0,
             top_k: 10,
             max_prompt_tokens: 64,
+            max_queued: 8,
         }
     }
 }
@@ -69,6 +74,12 @@ impl Parameters for TextToMotionParams {
         }
         if self.top_k < 0 {
             return Err(format!("top_k must be ≥ 0, got {}", self.top_k));
+        }
+        if !(1..=1024).contains(&self.max_queued) {
+            return Err(format!(
+                "max_queued must be 1..=1024, got {}",
+                self.max_queued
+            ));
         }
         if self.max_prompt_tokens < 3 {
             return Err(format!(
@@ -94,13 +105,21 @@ pub enum NodeError {
     Publish(&'static str, String),
 }
 
-/// Rejects empty prompts; returns the trimmed prompt.
+/// The longest prompt accepted, in characters (the encoder reads at most 256 tokens).
+pub const MAX_PROMPT_CHARS: usize = 2000;
+
+/// Rejects empty and over-long prompts; returns the trimmed prompt.
 pub fn check_prompt(prompt: &str) -> Result<&str, crate::Error> {
     let p = prompt.trim();
     if p.is_empty() {
         Err(crate::Error::InvalidPrompt(
             "empty or whitespace-only prompt on motion_prompt; send a description such as \"a person waves with the right hand\"".into(),
         ))
+    } else if p.chars().count() > MAX_PROMPT_CHARS {
+        Err(crate::Error::InvalidPrompt(format!(
+            "prompt of {} characters on motion_prompt; at most {MAX_PROMPT_CHARS}",
+            p.chars().count()
+        )))
     } else {
         Ok(p)
     }
@@ -166,51 +185,42 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     // Load before serving so a missing model is a start-up error, not a silent node.
     let t2m = T2m::load(&model_dir, &text_dir, &Device::flex())?;
     let out_dir = PathBuf::from(&p.output_dir);
-    let (job_tx, job_rx) = mpsc::channel::<Job>();
-    let (done_tx, done_rx) = mpsc::channel::<(String, Generated)>();
     let params = p.clone();
-    let worker = std::thread::Builder::new()
-        .name("t2m worker".into())
-        .spawn(move || {
-            for job in job_rx {
-                let id = job.request_id.clone();
-                let r = generate(&t2m, &params, &out_dir, job);
-                if done_tx.send((id, r)).is_err() {
-                    break;
-                }
-            }
-        })
-        .map_err(|e| wia_runtime::RuntimeError::Dds(e.to_string()))?;
+    let worker = Worker::spawn("t2m worker", p.max_queued as usize, move |job: Job| {
+        let id = job.request_id.clone();
+        (id, generate(&t2m, &params, &out_dir, job))
+    })
+    .map_err(|e| wia_runtime::RuntimeError::Dds(format!("starting the worker: {e}")))?;
     tracing::info!(node = node.fully_qualified_name(), model = %model_dir.display(), "text_to_motion running");
     let mut index = 0usize;
     while !shutdown.is_requested() {
-        loop {
-            match prompts.take() {
-                Ok(Some((msg, _))) => match check_prompt(&msg.prompt) {
-                    Ok(prompt) => {
-                        let request_id = match msg.request_id.trim() {
-                            "" => format!("t2m-{index}"),
-                            id => id.to_string(),
-                        };
-                        tracing::info!(request = request_id, prompt, "prompt queued");
-                        let _ = job_tx.send(Job {
-                            request_id,
-                            prompt: prompt.to_string(),
-                            seed: p.seed as u64 + index as u64,
-                            index,
-                        });
-                        index += 1;
-                    }
-                    Err(e) => tracing::error!("rejected prompt: {e}"),
-                },
-                Ok(None) => break,
+        for msg in drain(&prompts, topics::MOTION_PROMPT.name) {
+            let prompt = match check_prompt(&msg.prompt) {
+                Ok(prompt) => prompt,
                 Err(e) => {
-                    tracing::error!("reading motion_prompt: {e:?}");
-                    break;
+                    tracing::error!("rejected prompt: {e}");
+                    continue;
                 }
+            };
+            let request_id = match msg.request_id.trim() {
+                "" => format!("t2m-{index}"),
+                id => id.to_string(),
+            };
+            let job = Job {
+                request_id: request_id.clone(),
+                prompt: prompt.to_string(),
+                seed: p.seed as u64 + index as u64,
+                index,
+            };
+            match worker.submit(job) {
+                Ok(()) => {
+                    tracing::info!(request = request_id, prompt, "prompt queued");
+                    index += 1;
+                }
+                Err(e) => tracing::error!(request = request_id, "prompt refused: {e}"),
             }
         }
-        while let Ok((request_id, done)) = done_rx.try_recv() {
+        for (request_id, done) in worker.finished() {
             match done {
                 Ok((prompt, motion, path, ms)) => {
                     out.publish(to_message(&request_id, &prompt, &motion, clock.now()))
@@ -222,8 +232,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         }
         shutdown.sleep(Duration::from_millis(10));
     }
-    drop(job_tx);
-    let _ = worker.join();
+    drop(worker);
     Ok(())
 }
 
@@ -255,4 +264,33 @@ fn generate(t2m: &T2m, p: &TextToMotionParams, out_dir: &std::path::Path, job: J
     let path = out_dir.join(format!("motion_{:04}.npy", job.index));
     g.motion.save_npy(&path).map_err(|e| e.to_string())?;
     Ok((prompt.to_string(), g.motion.clone(), path, g.total_ms()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prompts_are_trimmed_and_empty_or_over_long_ones_refused() {
+        assert_eq!(
+            check_prompt("  a person waves \n").unwrap(),
+            "a person waves"
+        );
+        assert!(check_prompt(" \t").is_err());
+        let long = "a".repeat(MAX_PROMPT_CHARS + 1);
+        let e = check_prompt(&long).unwrap_err().to_string();
+        assert!(e.contains("2001 characters") && e.contains("2000"), "{e}");
+        assert!(check_prompt(&"a".repeat(MAX_PROMPT_CHARS)).is_ok());
+    }
+
+    #[test]
+    fn the_queue_limit_is_validated() {
+        let ok = TextToMotionParams::default();
+        assert!(ok.validate().is_ok());
+        let none = TextToMotionParams {
+            max_queued: 0,
+            ..ok
+        };
+        assert!(none.validate().unwrap_err().contains("max_queued"));
+    }
 }
