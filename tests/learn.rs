@@ -69,6 +69,13 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
     }
     let skill = std::path::PathBuf::from(s["skill_dir"].as_str().unwrap());
     assert!(skill.join("manifest.json").is_file());
+    // The turn was recorded once the skill was in the library.
+    let conv: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("conversation.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(conv["turns"].as_array().unwrap().len(), 1, "{conv}");
+    assert_eq!(conv["current_prompt"], prompt.as_str());
 
     // Every pipeline topic decodes with the Python MCAP tools, in order.
     let bag = read_with_python(&out.join("session.mcap"), false);
@@ -176,4 +183,25 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
         "old run kept"
     );
     assert!(out.join("run/latest").is_file(), "new run written");
+}
+
+#[test]
+fn a_learn_that_fails_after_the_refine_step_leaves_the_conversation_as_it_was() {
+    let tmp = tempfile::tempdir().unwrap();
+    let library = tmp.path().join("library");
+    let conversation = tmp.path().join("conversation.json");
+    let before = r#"{"current_prompt": "a person walks forward", "turns": []}"#;
+    std::fs::write(&conversation, before).unwrap();
+    // The output directory cannot be made (a file is in the way): the run fails after the
+    // command was refined.
+    let blocked = tmp.path().join("blocked");
+    std::fs::write(&blocked, "a file").unwrap();
+    let p = wia_in(
+        tmp.path(),
+        &library,
+        &["learn", "slow down", "--out", blocked.to_str().unwrap()],
+    );
+    let (ok, lines) = p.finish(T);
+    assert!(!ok, "the run should fail: {lines:?}");
+    assert_eq!(std::fs::read_to_string(&conversation).unwrap(), before);
 }

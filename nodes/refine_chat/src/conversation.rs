@@ -1,7 +1,9 @@
 //! The conversation on disk: the current prompt and the turns so far, as JSON at
 //! `$WIA_CONVERSATION` or `~/.local/share/wia/conversation.json`, written atomically
 //! (temporary file, fsync, rename). A file that exists but does not parse is an error
-//! naming it; it is never overwritten silently.
+//! naming it; it is never overwritten silently. Whoever changes it (the refine_chat node,
+//! `wia refine`, `wia learn`) holds its advisory lock ([`Conversation::lock`]) from load to
+//! save, so two writers never lose each other's turns.
 
 use std::path::{Path, PathBuf};
 
@@ -74,7 +76,51 @@ pub struct Conversation {
     pub turns: Vec<Turn>,
 }
 
+/// The exclusive advisory lock on a conversation file, released when dropped. It is taken
+/// on `<file>.lock` beside the file, which is never removed: the conversation itself is
+/// replaced by a rename at every save, so a lock on it would lock the replaced file.
+#[derive(Debug)]
+pub struct ConversationLock {
+    _file: std::fs::File,
+}
+
+/// The lock file of the conversation at `path`.
+pub fn lock_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".lock");
+    path.with_file_name(name)
+}
+
 impl Conversation {
+    /// Takes the conversation's lock, waiting while another writer holds it.
+    pub fn lock(path: &Path) -> Result<ConversationLock, RefineError> {
+        let lock = lock_path(path);
+        let io = |source| RefineError::Io {
+            path: lock.clone(),
+            source,
+        };
+        if let Some(dir) = lock.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock)
+            .map_err(io)?;
+        file.lock().map_err(io)?;
+        Ok(ConversationLock { _file: file })
+    }
+
+    /// Appends a turn under the lock: the file is loaded again (another writer may have
+    /// added turns since it was read), the turn pushed and the file saved.
+    pub fn record(path: &Path, turn: Turn) -> Result<(), RefineError> {
+        let _lock = Self::lock(path)?;
+        let mut c = Self::load(path)?;
+        c.push(turn);
+        c.save(path)
+    }
+
     /// Loads `path`; a missing file is an empty conversation, a corrupt one an error.
     pub fn load(path: &Path) -> Result<Conversation, RefineError> {
         let text = match std::fs::read_to_string(path) {
@@ -158,5 +204,39 @@ mod tests {
             "{msg}"
         );
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "{ not json");
+    }
+
+    #[test]
+    fn two_writers_lose_no_turns() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("conversation.json");
+        let writer = |who: &'static str| {
+            let path = path.clone();
+            std::thread::spawn(move || {
+                for k in 0..40 {
+                    let r = Refinement {
+                        prompt: format!("{who} {k}"),
+                        closest_prompt_in_history: None,
+                        motion_history: Vec::new(),
+                        backend: "embedded".into(),
+                    };
+                    Conversation::record(&path, Turn::new(who, None, &r, None)).unwrap();
+                }
+            })
+        };
+        let (a, b) = (writer("a"), writer("b"));
+        a.join().unwrap();
+        b.join().unwrap();
+        let c = Conversation::load(&path).unwrap();
+        assert_eq!(c.turns.len(), 80, "every turn of both writers is kept");
+        for who in ["a", "b"] {
+            let mine: Vec<_> = c.turns.iter().filter(|t| t.command == who).collect();
+            assert_eq!(mine.len(), 40);
+            assert!(mine.windows(2).all(|w| {
+                let n = |t: &Turn| t.prompt.rsplit(' ').next().unwrap().parse::<u32>().unwrap();
+                n(w[0]) < n(w[1])
+            }));
+        }
+        assert!(lock_path(&path).ends_with("conversation.json.lock"));
     }
 }

@@ -17,11 +17,14 @@ pub struct Outcome {
     pub refinement: Refinement,
     /// The closest skill, if it maps to one.
     pub closest: Option<HistoryEntry>,
+    /// The prompt the command refined (the conversation's current one then).
+    pub previous_prompt: Option<String>,
 }
 
 /// Refines one command against the conversation at `conversation` and the skill library
-/// under `roots`; with `record`, appends the turn and saves the conversation (the node
-/// and `wia refine` do; `wia refine --dry-run` does not).
+/// under `roots`; with `record`, appends the turn and saves the conversation, holding its
+/// lock from load to save (the node and `wia refine` do; `wia refine --dry-run` does not,
+/// and `wia learn` records with [`record`] once the skill is learned).
 pub fn turn(
     refiner: &mut dyn Refiner,
     command: &str,
@@ -30,6 +33,9 @@ pub fn turn(
     record: bool,
 ) -> Result<Outcome, RefineError> {
     let command = check_command(command)?;
+    let _lock = record
+        .then(|| Conversation::lock(conversation))
+        .transpose()?;
     let mut conv = Conversation::load(conversation)?;
     let entries = library::load(roots);
     let history = library::prompts(&entries);
@@ -53,5 +59,21 @@ pub fn turn(
         command: command.to_string(),
         refinement: r,
         closest,
+        previous_prompt: current,
     })
+}
+
+/// Records the turn of an outcome that [`turn`] did not record (under the lock).
+pub fn record(conversation: &Path, o: &Outcome) -> Result<(), RefineError> {
+    Conversation::record(
+        conversation,
+        Turn::new(
+            &o.command,
+            o.previous_prompt.as_deref(),
+            &o.refinement,
+            o.closest
+                .as_ref()
+                .map(|e| e.checkpoint.display().to_string()),
+        ),
+    )
 }

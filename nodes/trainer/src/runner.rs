@@ -288,6 +288,7 @@ impl Trainer {
         init: Option<&Path>,
         name: &str,
     ) -> Result<Self> {
+        retain_freed_memory();
         let resume = checkpoint::resolve(run_dir).ok();
         let loaded = match &resume {
             Some(dir) => Some(checkpoint::load(dir)?),
@@ -563,6 +564,24 @@ impl Trainer {
             stopped,
         })
     }
+}
+
+/// Tells glibc's allocator to keep freed blocks of up to 32 MB in the process (once per
+/// process). By default it maps every block above 128 kB anew and unmaps it when freed, and
+/// the learner frees tensors of 0.1–4 MB at every operation: the page faults, and the TLB
+/// shootdowns each unmap sends to the collector's core, cost the pipelined run 13–15 % of its
+/// throughput (4,407–4,485 against 5,057–5,195 steps/s, trainer README).
+pub fn retain_freed_memory() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        // SAFETY: mallopt only changes allocator parameters; it is called before the threads
+        // that allocate heavily start, and glibc serialises it against allocation anyway.
+        unsafe {
+            libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+            libc::mallopt(libc::M_TRIM_THRESHOLD, 128 << 20);
+        }
+    });
 }
 
 /// One rollout as collected, before the discriminator's rewards and the advantages.

@@ -232,7 +232,9 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
         .clone()
         .unwrap_or_else(refine_chat::conversation::default_path);
     let outcome = match &motion_file {
-        None => session::turn(refiner, &a.command, &conversation, &roots, true)?,
+        // The turn is recorded once the skill is learned (below): a run that fails or is
+        // killed leaves the conversation as it was, so running it again applies it once.
+        None => session::turn(refiner, &a.command, &conversation, &roots, false)?,
         Some(_) => user_motion_outcome(refiner, &a.command, &conversation, &roots)?,
     };
     let r = &outcome.refinement;
@@ -474,6 +476,9 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
             .context("no local skill root")?;
         Some(add_to_library(&checkpoint, &local, &name)?)
     };
+    if motion_file.is_none() && (learned || skill_dir.is_some()) {
+        session::record(&conversation, &outcome)?;
+    }
     bag.write(
         "/skill_ready",
         &SkillReady {
@@ -590,6 +595,7 @@ fn user_motion_outcome(
                 backend: refiner.name().to_string(),
             },
             closest: None,
+            previous_prompt: None,
         }
     });
     let r = &mut o.refinement;
