@@ -116,6 +116,12 @@ pub struct EvalResult {
     /// single-support phase, as a kick's must).
     #[serde(default)]
     pub swing_foot_lifted_frac: Option<f64>,
+    /// Over the steps where the reference has both feet off the ground (a hop's or a jump's
+    /// flight): the fraction with both of the robot's feet more than [`LIFTED_M`] above
+    /// their standing height (1: it leaves the ground whenever the reference does; `None`
+    /// when the reference never leaves the ground).
+    #[serde(default)]
+    pub flight_frac: Option<f64>,
     /// The settings evaluated with.
     #[serde(default)]
     pub options: Option<EvalOptions>,
@@ -147,7 +153,8 @@ pub fn evaluate(
 /// Height (m) above its standing height at which a foot counts as lifted.
 pub const LIFTED_M: f64 = 0.02;
 
-/// The swing foot's clearance over the reference's single-support phases.
+/// The swing foot's clearance over the reference's single-support phases, and the robot's
+/// flight over the reference's.
 #[derive(Clone, Debug)]
 struct SwingFoot {
     /// Key-body slots of the left and right foot.
@@ -157,6 +164,9 @@ struct SwingFoot {
     sum: f64,
     lifted: usize,
     count: usize,
+    /// Reference flight steps, and those with both of the robot's feet lifted.
+    flight: usize,
+    flying: usize,
 }
 
 impl SwingFoot {
@@ -174,18 +184,26 @@ impl SwingFoot {
             sum: 0.0,
             lifted: 0,
             count: 0,
+            flight: 0,
+            flying: 0,
         })
     }
 
     /// Adds a step whose reference frame has foot `contacts`, with the robot's key bodies
     /// `key` (relative to its root at height `root_z`).
     fn add(&mut self, contacts: [bool; 2], root_z: f64, key: &[Vector3<f64>]) {
+        let height = |foot: usize| root_z + key[self.slots[foot]].z - self.ground[foot];
         let swing = match contacts {
             [true, false] => 1,
             [false, true] => 0,
-            _ => return,
+            [false, false] => {
+                self.flight += 1;
+                self.flying += usize::from(height(0) > LIFTED_M && height(1) > LIFTED_M);
+                return;
+            }
+            [true, true] => return,
         };
-        let h = root_z + key[self.slots[swing]].z - self.ground[swing];
+        let h = height(swing);
         self.sum += h;
         self.lifted += usize::from(h > LIFTED_M);
         self.count += 1;
@@ -197,6 +215,10 @@ impl SwingFoot {
 
     fn lifted_frac(&self) -> Option<f64> {
         (self.count > 0).then(|| self.lifted as f64 / self.count as f64)
+    }
+
+    fn flight_frac(&self) -> Option<f64> {
+        (self.flight > 0).then(|| self.flying as f64 / self.flight as f64)
     }
 }
 
@@ -368,6 +390,7 @@ pub fn evaluate_with(
         task_reward: task_sum / n,
         swing_foot_clearance_m: swing.as_ref().and_then(SwingFoot::clearance),
         swing_foot_lifted_frac: swing.as_ref().and_then(SwingFoot::lifted_frac),
+        flight_frac: swing.as_ref().and_then(SwingFoot::flight_frac),
         options: Some(opts.clone()),
         animation,
     })

@@ -93,7 +93,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&r)?);
     } else {
         println!(
-            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3}{} ({} episodes of {} s){}",
+            "fall rate {:.2}, mean episode {:.2} s, root error {:.3} m, key-body error {:.3} m, distance {}, right-hand error {:.3} m, task reward {:.3}, style reward {:.3}{}{} ({} episodes of {} s){}",
             r.fall_rate,
             r.mean_episode_len_s,
             r.root_error_m,
@@ -112,6 +112,12 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
                 ),
                 _ => String::new(),
             },
+            r.flight_frac
+                .map(|f| format!(
+                    ", both feet off the ground in {:.0} % of the reference's flight steps",
+                    100.0 * f
+                ))
+                .unwrap_or_default(),
             r.episodes,
             r.seconds,
             r.animation
