@@ -95,6 +95,25 @@ pub const SERIES_COLORS: [RGBColor; 6] = [
     RGBColor(230, 140, 20),
 ];
 
+/// The inks of the project's drawings of bodies, one meaning each across every figure and
+/// animation (retargeting frames, skill animations).
+pub mod ink {
+    use plotters::style::RGBColor;
+
+    /// The simulated or retargeted Digit.
+    pub const ROBOT: RGBColor = RGBColor(200, 50, 40);
+    /// Digit's closed-loop rods.
+    pub const ROD: RGBColor = RGBColor(230, 140, 60);
+    /// The human motion.
+    pub const HUMAN: RGBColor = RGBColor(40, 90, 200);
+    /// The reference motion shown behind the robot.
+    pub const GHOST: RGBColor = RGBColor(165, 185, 225);
+    /// Hand and foot targets.
+    pub const TARGET: RGBColor = RGBColor(30, 160, 60);
+    /// The ground line.
+    pub const GROUND: RGBColor = RGBColor(140, 140, 140);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use figures::ink::{GROUND, HUMAN, ROBOT, ROD, TARGET};
 use figures::plotters::prelude::*;
 use figures::{Area, LegendEntry, Mark, RULER_PX, header, height_ruler, text};
 use human_motion::skeleton::{NUM_JOINTS, PARENTS};
@@ -19,11 +20,6 @@ const PANEL: (u32, u32) = (360, 300);
 const SCALE: f64 = 110.0;
 /// Floor line, pixels above a panel's bottom.
 const FLOOR_PX: f64 = 30.0;
-const HUMAN: RGBColor = RGBColor(40, 90, 200);
-const ROBOT: RGBColor = RGBColor(200, 50, 40);
-const ROD: RGBColor = RGBColor(230, 140, 60);
-const TARGET: RGBColor = RGBColor(30, 160, 60);
-const FLOOR: RGBColor = RGBColor(150, 150, 150);
 
 /// Three-quarter projection: x forward, y left, z up → screen (right, down).
 fn project(p: Vector3<f64>, origin: (f64, f64), centre: Vector3<f64>) -> (i32, i32) {
@@ -105,7 +101,7 @@ fn draw_panel(
             (x0 as i32 + 10, floor as i32),
             ((x0 + PANEL.0 as f64) as i32 - 10, floor as i32),
         ],
-        FLOOR.stroke_width(2),
+        GROUND.stroke_width(2),
     )?;
     // Human.
     let human = &out.targets.human_motion;

@@ -504,8 +504,12 @@ pub fn info(path: &Path) -> Result<BagInfo, BagError> {
 
 /// The summary section, read with mcap's seeking summary reader.
 fn read_summary(f: &mut File) -> mcap::McapResult<Option<mcap::Summary>> {
-    use mcap::sans_io::{SummaryReadEvent, SummaryReader};
-    let mut reader = SummaryReader::new();
+    use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    let mut options = SummaryReaderOptions::default().with_record_length_limit(MAX_RECORD_BYTES);
+    if let Ok(m) = f.metadata() {
+        options = options.with_file_size(m.len());
+    }
+    let mut reader = SummaryReader::new_with_options(options);
     while let Some(event) = reader.next_event() {
         match event? {
             SummaryReadEvent::ReadRequest(need) => {
@@ -548,12 +552,19 @@ pub struct BagMessages {
     schemas: HashMap<u16, Arc<str>>,
 }
 
+/// The largest MCAP record (a chunk compressed or not, or any other record) a bag may hold:
+/// a corrupt length field asks the reader to allocate that much before any check, so every
+/// read is capped (rosbag2 and this project write chunks of a few MB).
+pub const MAX_RECORD_BYTES: usize = 256 << 20;
+
 /// Streams a bag's messages (see [`BagMessages`]).
 pub fn messages(path: &Path, recover: bool) -> Result<BagMessages, BagError> {
     let (file, f) = open_mcap(path)?;
+    let options =
+        mcap::sans_io::LinearReaderOptions::default().with_record_length_limit(MAX_RECORD_BYTES);
     Ok(BagMessages {
         path: file.display().to_string(),
-        reader: mcap::io::MessageReader::new(BufReader::new(f)),
+        reader: mcap::io::MessageReader::new_with_options(BufReader::new(f), options),
         recover,
         read: 0,
         done: false,

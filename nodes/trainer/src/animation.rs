@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use figures::ink::{GHOST, GROUND, ROBOT, ROD};
 use figures::plotters::prelude::*;
 use figures::{Area, GifWriter, HPos, LegendEntry, VPos, header, height_ruler, text};
 use nalgebra::Vector3;
@@ -25,10 +26,6 @@ const FLOOR_PX: i32 = 36;
 /// Share of the way the camera moves towards the robot each frame (a steady view that
 /// follows a walk).
 const FOLLOW: f64 = 0.15;
-const ROBOT: RGBColor = RGBColor(200, 50, 40);
-const ROD: RGBColor = RGBColor(230, 140, 60);
-const GHOST: RGBColor = RGBColor(165, 185, 225);
-const GROUND: RGBColor = RGBColor(130, 130, 130);
 
 /// What an animation file holds (`wia run --json`, `wia eval --json`, `summary.json`).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

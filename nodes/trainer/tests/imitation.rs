@@ -264,4 +264,14 @@ fn the_shipped_kick_keeps_its_swing_foot_off_the_ground_and_its_evaluation_anima
     let raise =
         trainer::eval::evaluate_with(&skills.join("raise_right_hand"), None, &opts).unwrap();
     assert_eq!(raise.swing_foot_lifted_frac, None);
+    assert_eq!(
+        raise.flight_frac, None,
+        "the raise-hand reference never leaves the ground"
+    );
+    // The celebration hops: the robot leaves the ground in much of the reference's flight.
+    let celebrate = trainer::eval::evaluate_with(&skills.join("celebrate"), None, &opts).unwrap();
+    let flight = celebrate
+        .flight_frac
+        .expect("the celebration's reference hops");
+    assert!(flight > 0.25, "{celebrate:?}");
 }
