@@ -280,3 +280,104 @@ wia_runtime::dds_test!(
         assert!(c.turns.iter().all(|t| !t.command.trim().is_empty()));
     }
 );
+
+wia_runtime::dds_test!(
+    fn garbage_on_every_subscribed_topic_and_a_flood_of_commands_leave_the_node_answering() {
+        use rand::{Rng, SeedableRng};
+        let tmp = tempfile::tempdir().unwrap();
+        let args: Vec<String> = vec![
+            "refine_chat".into(),
+            "--ros-args".into(),
+            "-p".into(),
+            format!("conversation:={}", tmp.path().join("c.json").display()),
+            "-p".into(),
+            format!("local_skills_dir:={}", tmp.path().join("local").display()),
+        ];
+        let shutdown = Shutdown::manual();
+        let node_shutdown = shutdown.clone();
+        let node = std::thread::spawn(move || {
+            let (_, args) = RosArgs::split(args).unwrap();
+            refine_chat::node::run(&args, &node_shutdown)
+        });
+        let mut peer = Node::new("flooder", &RosArgs::default()).unwrap();
+        let status = peer
+            .subscription::<RefineResult>("refine_status", qos::reliable())
+            .unwrap();
+        let commands = peer
+            .publisher::<std_msgs::String>("command", qos::reliable())
+            .unwrap();
+        let raw = |topic: &str, ty: &str| {
+            let ty = msgs::TypeName::parse(ty).unwrap();
+            wia_runtime::raw::writer(peer.context(), topic, &ty, &qos::reliable()).unwrap()
+        };
+        let garbage_writers = [
+            raw("/command", "std_msgs/msg/String"),
+            raw("/reference_ready", "wia_msgs/msg/ReferenceReady"),
+            raw("/train_progress", "wia_msgs/msg/TrainProgress"),
+        ];
+        let say = |c: &str| {
+            commands
+                .publish(std_msgs::String { data: c.into() })
+                .unwrap()
+        };
+        let deadline = Instant::now() + Duration::from_secs(90);
+        let mut got: Vec<RefineResult> = Vec::new();
+        let answered = |got: &[RefineResult], c: &str| got.iter().any(|s| s.command == c);
+        // The node answers a first command (re-sent until discovery has matched).
+        let mut sent_at: Option<Instant> = None;
+        while !answered(&got, "walk forward") {
+            assert!(Instant::now() < deadline, "no answer; got {got:#?}");
+            if sent_at.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
+                say("walk forward");
+                sent_at = Some(Instant::now());
+            }
+            got.extend(wia_runtime::node::drain(&status, "refine_status"));
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        // Garbage CDR on each subscribed topic: the little-endian header (RustDDS writes no
+        // other), then random bytes of random length.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        for w in &garbage_writers {
+            for _ in 0..50 {
+                let mut bytes = msgs::dynamic::CDR_LE_HEADER.to_vec();
+                bytes.extend((0..rng.random_range(0..200)).map(|_| rng.random::<u8>()));
+                w.write(wia_runtime::raw::SerializedMessage(bytes), None)
+                    .unwrap();
+            }
+        }
+        // A flood: 1,000 new commands as fast as they go out.
+        let t0 = Instant::now();
+        for k in 0..1000 {
+            say(&format!("wave {k}"));
+        }
+        let flood_s = t0.elapsed().as_secs_f64();
+        // The node keeps answering: the flood's commands get statuses, most of them refused
+        // by the rate limit, and a command after it is answered too.
+        std::thread::sleep(Duration::from_secs(1));
+        let mut probe_at: Option<Instant> = None;
+        while !answered(&got, "raise your right hand") {
+            assert!(Instant::now() < deadline, "no answer after the flood");
+            assert!(!node.is_finished(), "the node stopped");
+            if probe_at.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
+                say("raise your right hand");
+                probe_at = Some(Instant::now());
+            }
+            got.extend(wia_runtime::node::drain(&status, "refine_status"));
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        shutdown.request();
+        node.join().unwrap().unwrap();
+        let flood: Vec<_> = got
+            .iter()
+            .filter(|s| s.command.starts_with("wave "))
+            .collect();
+        let limited = flood.iter().filter(|s| s.status == "rate_limited").count();
+        let refined = flood.iter().filter(|s| s.status == "refined").count();
+        eprintln!(
+            "flood of 1000 in {flood_s:.2} s: {} statuses, {refined} refined, {limited} rate limited",
+            flood.len()
+        );
+        assert!(refined <= 30, "the rate limit let {refined} through");
+        assert!(limited > 0, "nothing was rate limited: {}", flood.len());
+    }
+);
