@@ -5,6 +5,9 @@
 //! 2. Over DDS, inside a private network namespace: digit_sim and policy_runner as two
 //!    participants for `WIA_BENCH_SECONDS` (default 60) s at 50 Hz — time from the newest
 //!    state (taken from DDS) to the targets' publication, and missed periods.
+//! 3. The same under load: a third participant republishes the simulated Digit's newest
+//!    `/joint_states` at 10 kHz (a misbehaving second driver) and floods `/command` at
+//!    1 kHz, for the same time.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -49,7 +52,45 @@ fn in_process() {
     );
 }
 
+/// A third participant that floods until `stop`: the newest `/joint_states` it has seen
+/// again at `joint_hz`, and `/command` at `command_hz`. Returns what it sent.
+fn flood(stop: Shutdown, joint_hz: f64, command_hz: f64) -> (u64, u64) {
+    use wia_runtime::{Node, topics};
+    let mut node = Node::new("flooder", &RosArgs::default()).unwrap();
+    let states = node.subscribe_to(&topics::JOINT_STATES).unwrap();
+    let joints = node.publish_on(&topics::JOINT_STATES).unwrap();
+    let commands = node.publish_on(&topics::COMMAND).unwrap();
+    let (mut latest, mut sent_joints, mut sent_commands) = (None, 0u64, 0u64);
+    let t0 = std::time::Instant::now();
+    while !stop.is_requested() {
+        for m in wia_runtime::node::drain(&states, topics::JOINT_STATES.name) {
+            latest = Some(m);
+        }
+        // Catch up to the rate: as many messages as the elapsed time asks for.
+        let t = t0.elapsed().as_secs_f64();
+        if let Some(m) = &latest {
+            while (sent_joints as f64) < t * joint_hz {
+                let _ = joints.publish(m.clone());
+                sent_joints += 1;
+            }
+        }
+        while (sent_commands as f64) < t * command_hz {
+            let _ = commands.publish(msgs::std_msgs::String {
+                data: format!("wave {sent_commands}"),
+            });
+            sent_commands += 1;
+        }
+        std::thread::sleep(Duration::from_micros(100));
+    }
+    (sent_joints, sent_commands)
+}
+
 fn over_dds() {
+    run_over_dds(false);
+    run_over_dds(true);
+}
+
+fn run_over_dds(flooded: bool) {
     let s = seconds();
     let shutdown = Shutdown::manual();
     let args = |v: &[&str]| RosArgs::split(v.iter().map(|s| s.to_string())).unwrap().1;
@@ -70,12 +111,25 @@ fn over_dds() {
     ]);
     let s1 = shutdown.clone();
     let sim = std::thread::spawn(move || digit_sim::node::run(&sim_args, &s1));
+    let flooder = flooded.then(|| {
+        let stop = shutdown.clone();
+        std::thread::spawn(move || flood(stop, 10_000.0, 1_000.0))
+    });
     std::thread::sleep(Duration::from_millis(200));
     let stats = policy_runner::node::run(&runner_args, &shutdown).unwrap();
     shutdown.request();
     sim.join().unwrap().unwrap();
+    if let Some(f) = flooder {
+        let (joints, commands) = f.join().unwrap();
+        println!(
+            "flooded: {:.0} /joint_states/s and {:.0} /command/s from a third participant",
+            joints as f64 / s,
+            commands as f64 / s
+        );
+    }
     println!(
-        "over DDS, {s:.0} s at 50 Hz: {} periods, {} missed, {} target sets; state → published p50 {:.0} µs, p99 {:.0} µs; final mode {}",
+        "over DDS{}, {s:.0} s at 50 Hz: {} periods, {} missed, {} target sets; state → published p50 {:.0} µs, p99 {:.0} µs; final mode {}",
+        if flooded { ", flooded" } else { "" },
         stats.periods,
         stats.missed_periods,
         stats.targets_published,

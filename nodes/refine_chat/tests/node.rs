@@ -283,7 +283,6 @@ wia_runtime::dds_test!(
 
 wia_runtime::dds_test!(
     fn garbage_on_every_subscribed_topic_and_a_flood_of_commands_leave_the_node_answering() {
-        use rand::{Rng, SeedableRng};
         let tmp = tempfile::tempdir().unwrap();
         let args: Vec<String> = vec![
             "refine_chat".into(),
@@ -306,15 +305,6 @@ wia_runtime::dds_test!(
         let commands = peer
             .publisher::<std_msgs::String>("command", qos::reliable())
             .unwrap();
-        let raw = |topic: &str, ty: &str| {
-            let ty = msgs::TypeName::parse(ty).unwrap();
-            wia_runtime::raw::writer(peer.context(), topic, &ty, &qos::reliable()).unwrap()
-        };
-        let garbage_writers = [
-            raw("/command", "std_msgs/msg/String"),
-            raw("/reference_ready", "wia_msgs/msg/ReferenceReady"),
-            raw("/train_progress", "wia_msgs/msg/TrainProgress"),
-        ];
         let say = |c: &str| {
             commands
                 .publish(std_msgs::String { data: c.into() })
@@ -334,16 +324,17 @@ wia_runtime::dds_test!(
             got.extend(wia_runtime::node::drain(&status, "refine_status"));
             std::thread::sleep(Duration::from_millis(20));
         }
-        // Garbage CDR on each subscribed topic: the little-endian header (RustDDS writes no
-        // other), then random bytes of random length.
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
-        for w in &garbage_writers {
-            for _ in 0..50 {
-                let mut bytes = msgs::dynamic::CDR_LE_HEADER.to_vec();
-                bytes.extend((0..rng.random_range(0..200)).map(|_| rng.random::<u8>()));
-                w.write(wia_runtime::raw::SerializedMessage(bytes), None)
-                    .unwrap();
-            }
+        // Garbage CDR on each subscribed topic.
+        for (k, (topic, ty)) in [
+            ("/command", "std_msgs/msg/String"),
+            ("/reference_ready", "wia_msgs/msg/ReferenceReady"),
+            ("/train_progress", "wia_msgs/msg/TrainProgress"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            wia_runtime::raw::publish_garbage(peer.context(), topic, ty, 17 + k as u64, 50)
+                .unwrap();
         }
         // A flood: 1,000 new commands as fast as they go out.
         let t0 = Instant::now();

@@ -144,6 +144,15 @@ wia_runtime::dds_test!(
             std::thread::sleep(Duration::from_millis(20));
         }
         assert!(!answers.is_empty(), "the node never answered");
+        // Garbage on the one subscribed topic, then the flood.
+        wia_runtime::raw::publish_garbage(
+            node.context(),
+            "/human_motion",
+            "wia_msgs/msg/HumanMotion",
+            5,
+            50,
+        )
+        .unwrap();
         const FLOOD: usize = 30;
         for k in 0..FLOOD {
             motions.publish(clip(&format!("flood-{k}"))).unwrap();

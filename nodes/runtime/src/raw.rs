@@ -244,3 +244,43 @@ pub fn wait_for_subscribers(
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
 }
+
+/// `count` samples of garbage for fault tests: the little-endian CDR header (the only one
+/// RustDDS writes), then 0–199 pseudo-random bytes (xorshift from `seed`, so a failing run
+/// reproduces).
+pub fn garbage_samples(seed: u64, count: usize) -> Vec<SerializedMessage> {
+    let mut x = seed | 1;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    (0..count)
+        .map(|_| {
+            let mut bytes = msgs::dynamic::CDR_LE_HEADER.to_vec();
+            let len = (next() % 200) as usize;
+            bytes.extend((0..len).map(|_| next() as u8));
+            SerializedMessage(bytes)
+        })
+        .collect()
+}
+
+/// Publishes [`garbage_samples`] on `topic`, declared as `type_name`, from `context` (a
+/// peer sending bytes that do not decode as the type).
+pub fn publish_garbage(
+    context: &Context,
+    topic: &str,
+    type_name: &str,
+    seed: u64,
+    count: usize,
+) -> Result<(), RuntimeError> {
+    let ty = msgs::TypeName::parse(type_name)
+        .map_err(|e| RuntimeError::Topic(topic.to_string(), e.to_string()))?;
+    let w = writer(context, topic, &ty, &crate::qos::reliable())?;
+    for s in garbage_samples(seed, count) {
+        w.write(s, None)
+            .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
+    }
+    Ok(())
+}

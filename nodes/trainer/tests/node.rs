@@ -441,3 +441,77 @@ wia_runtime::dds_test!(
         );
     }
 );
+
+wia_runtime::dds_test!(
+    fn a_flood_of_train_requests_is_refused_beyond_the_queue_and_the_node_keeps_answering() {
+        let skills = tempfile::tempdir().unwrap();
+        let refs = tempfile::tempdir().unwrap();
+        let (shutdown, node) = start(skills.path(), refs.path());
+        let mut peer = Peer::new();
+        // A long job runs while the flood arrives.
+        let long = request("long", "long_job", REFERENCE, SKILL, 200 * ITER);
+        let ok = peer.wait(
+            &node,
+            "long",
+            &mut |p: &Peer| p.requests.publish(long.clone()).unwrap(),
+            60,
+            &|p: &Peer| p.of("long").iter().any(|m| m.state == "running"),
+        );
+        assert!(ok, "the long job did not start");
+        // Garbage on the subscribed topics, then the flood.
+        for (k, (topic, ty)) in [
+            ("/train_request", "wia_msgs/msg/TrainRequest"),
+            ("/train_cancel", "std_msgs/msg/String"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            wia_runtime::raw::publish_garbage(peer._node.context(), topic, ty, 9 + k as u64, 50)
+                .unwrap();
+        }
+        const FLOOD: usize = 200;
+        for k in 0..FLOOD {
+            let r = request(
+                &format!("flood-{k}"),
+                &format!("flood_{k}"),
+                REFERENCE,
+                SKILL,
+                ITER,
+            );
+            peer.requests.publish(r).unwrap();
+        }
+        // Every flood request that arrived is queued or refused at once; a request after
+        // the flood is answered.
+        let after = request("after", "after_job", REFERENCE, SKILL, ITER);
+        let answered = peer.wait(
+            &node,
+            "after",
+            &mut |p: &Peer| p.requests.publish(after.clone()).unwrap(),
+            60,
+            &|p: &Peer| !p.of("after").is_empty(),
+        );
+        assert!(answered, "no answer to a request after the flood");
+        peer.pump();
+        let first = |id: &str| {
+            peer.of(id)
+                .first()
+                .map(|m| (m.state.clone(), m.message.clone()))
+        };
+        let answers: Vec<_> = (0..FLOOD)
+            .filter_map(|k| first(&format!("flood-{k}")))
+            .collect();
+        let queued = answers.iter().filter(|(s, _)| s == "queued").count();
+        let refused = answers
+            .iter()
+            .filter(|(s, m)| s == "failed" && m.contains("queue is full"))
+            .count();
+        eprintln!(
+            "flood of {FLOOD}: {} answered, {queued} queued, {refused} refused",
+            answers.len()
+        );
+        assert_eq!(queued + refused, answers.len(), "{answers:?}");
+        assert!(queued <= 8, "{queued} queued beyond max_queued 8");
+        assert!(refused > 0, "nothing refused");
+        stop(shutdown, node);
+    }
+);
