@@ -946,6 +946,36 @@ dds_test!(
         let diagnostics = observer
             .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
             .unwrap();
+        // Garbage on every topic the two nodes subscribe; what follows shows they go on.
+        for (k, (topic, ty, qos)) in [
+            (
+                "/joint_states",
+                "sensor_msgs/msg/JointState",
+                qos::reliable(),
+            ),
+            ("/odom", "nav_msgs/msg/Odometry", qos::reliable()),
+            ("/policy_command", "std_msgs/msg/String", qos::reliable()),
+            ("/skill_ready", "wia_msgs/msg/SkillReady", qos::latched()),
+            (
+                "/joint_targets",
+                "trajectory_msgs/msg/JointTrajectory",
+                qos::reliable(),
+            ),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let matched = wia_runtime::raw::publish_garbage(
+                observer.context(),
+                topic,
+                ty,
+                &qos,
+                40 + k as u64,
+                50,
+            )
+            .unwrap();
+            assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
+        }
         // Waits until a /diagnostics status has `key` satisfying `pred`; returns its value.
         let wait_status = |key: &str, pred: &dyn Fn(&str) -> bool| -> Option<String> {
             let end = Instant::now() + T;

@@ -333,8 +333,16 @@ wia_runtime::dds_test!(
         .into_iter()
         .enumerate()
         {
-            wia_runtime::raw::publish_garbage(peer.context(), topic, ty, 17 + k as u64, 50)
-                .unwrap();
+            let matched = wia_runtime::raw::publish_garbage(
+                peer.context(),
+                topic,
+                ty,
+                &qos::reliable(),
+                17 + k as u64,
+                50,
+            )
+            .unwrap();
+            assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
         }
         // A flood: 1,000 new commands as fast as they go out.
         let t0 = Instant::now();

@@ -266,21 +266,32 @@ pub fn garbage_samples(seed: u64, count: usize) -> Vec<SerializedMessage> {
         .collect()
 }
 
-/// Publishes [`garbage_samples`] on `topic`, declared as `type_name`, from `context` (a
-/// peer sending bytes that do not decode as the type).
+/// Publishes [`garbage_samples`] on `topic`, declared as `type_name` with `qos` (the topic's
+/// own, so that its subscribers match), from `context` (a
+/// peer sending bytes that do not decode as the type), once a subscriber has matched (a
+/// sample written before matching is not delivered); returns how many subscribers matched
+/// within 10 s (0: nothing was delivered).
 pub fn publish_garbage(
     context: &Context,
     topic: &str,
     type_name: &str,
+    qos: &QosProfile,
     seed: u64,
     count: usize,
-) -> Result<(), RuntimeError> {
+) -> Result<i32, RuntimeError> {
     let ty = msgs::TypeName::parse(type_name)
         .map_err(|e| RuntimeError::Topic(topic.to_string(), e.to_string()))?;
-    let w = writer(context, topic, &ty, &crate::qos::reliable())?;
+    let w = writer(context, topic, &ty, qos)?;
+    let never = crate::shutdown::Shutdown::manual();
+    let matched = wait_for_subscribers(&w, 1, std::time::Duration::from_secs(10), &never);
+    // The subscriber may not have matched this writer yet: a reliable reader drops samples
+    // from writers it does not know.
+    std::thread::sleep(std::time::Duration::from_millis(300));
     for s in garbage_samples(seed, count) {
         w.write(s, None)
             .map_err(|e| RuntimeError::Dds(format!("{e:?}")))?;
     }
-    Ok(())
+    // Let the samples go out before the writer is dropped.
+    wait_for_delivery(&w);
+    Ok(matched)
 }

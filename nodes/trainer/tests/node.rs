@@ -466,8 +466,16 @@ wia_runtime::dds_test!(
         .into_iter()
         .enumerate()
         {
-            wia_runtime::raw::publish_garbage(peer._node.context(), topic, ty, 9 + k as u64, 50)
-                .unwrap();
+            let matched = wia_runtime::raw::publish_garbage(
+                peer._node.context(),
+                topic,
+                ty,
+                &qos::reliable(),
+                9 + k as u64,
+                50,
+            )
+            .unwrap();
+            assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
         }
         const FLOOD: usize = 200;
         for k in 0..FLOOD {
