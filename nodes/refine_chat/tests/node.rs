@@ -344,7 +344,18 @@ wia_runtime::dds_test!(
             .unwrap();
             assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
         }
-        // A flood: 1,000 new commands as fast as they go out.
+        // A flood: 1,000 new commands as fast as they go out. The node runs in this process,
+        // so the process's resident memory bounds what the flood made it keep.
+        let rss_mb = || {
+            let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+            let pages: f64 = statm
+                .split(' ')
+                .nth(1)
+                .and_then(|p| p.parse().ok())
+                .unwrap_or(0.0);
+            pages * 4096.0 / 1e6
+        };
+        let rss_before = rss_mb();
         let t0 = Instant::now();
         for k in 0..1000 {
             say(&format!("wave {k}"));
@@ -364,8 +375,15 @@ wia_runtime::dds_test!(
             got.extend(wia_runtime::node::drain(&status, "refine_status"));
             std::thread::sleep(Duration::from_millis(20));
         }
+        let rss_after = rss_mb();
         shutdown.request();
         node.join().unwrap().unwrap();
+        eprintln!("resident memory {rss_before:.0} MB before the flood, {rss_after:.0} MB after");
+        assert!(
+            rss_after - rss_before < 64.0,
+            "the flood grew memory by {:.0} MB",
+            rss_after - rss_before
+        );
         let flood: Vec<_> = got
             .iter()
             .filter(|s| s.command.starts_with("wave "))
