@@ -46,34 +46,34 @@ pub fn turn(
         .as_deref()
         .and_then(|p| library::checkpoint_for(&entries, p))
         .cloned();
-    if record {
-        conv.push(Turn::new(
-            command,
-            current.as_deref(),
-            &r,
-            closest.as_ref().map(|e| e.checkpoint.display().to_string()),
-        ));
-        conv.save(conversation)?;
-    }
-    Ok(Outcome {
+    let outcome = Outcome {
         command: command.to_string(),
         refinement: r,
         closest,
         previous_prompt: current,
-    })
+    };
+    if record {
+        conv.push(outcome.turn());
+        conv.save(conversation)?;
+    }
+    Ok(outcome)
 }
 
 /// Records the turn of an outcome that [`turn`] did not record (under the lock).
 pub fn record(conversation: &Path, o: &Outcome) -> Result<(), RefineError> {
-    Conversation::record(
-        conversation,
+    Conversation::record(conversation, o.turn())
+}
+
+impl Outcome {
+    /// The conversation turn this outcome makes.
+    fn turn(&self) -> Turn {
         Turn::new(
-            &o.command,
-            o.previous_prompt.as_deref(),
-            &o.refinement,
-            o.closest
+            &self.command,
+            self.previous_prompt.as_deref(),
+            &self.refinement,
+            self.closest
                 .as_ref()
                 .map(|e| e.checkpoint.display().to_string()),
-        ),
-    )
+        )
+    }
 }
