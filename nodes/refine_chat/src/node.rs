@@ -386,7 +386,7 @@ fn spawn_worker(
             (id, r)
         },
     )
-    .map_err(|e| wia_runtime::RuntimeError::Dds(format!("starting the worker: {e}")).into())
+    .map_err(Into::into)
 }
 
 /// Runs the node until `shutdown`.

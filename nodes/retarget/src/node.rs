@@ -197,6 +197,17 @@ pub fn handle_clip(
     })
 }
 
+/// The `/reference_ready` of a clip that gave no reference: an empty path and the reason.
+fn not_ready(request_id: &str, prompt: &str, message: String, stamp: Time) -> ReferenceReady {
+    ReferenceReady {
+        header: header(stamp),
+        request_id: request_id.into(),
+        prompt: prompt.into(),
+        message,
+        ..Default::default()
+    }
+}
+
 fn header(stamp: Time) -> msgs::std_msgs::Header {
     msgs::std_msgs::Header {
         stamp,
@@ -225,19 +236,21 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     // is solved; clips queue in order, at most `max_queued` of them.
     let world_frame = params.world_frame.clone();
     let worker_dir = output_dir.clone();
-    let worker = Worker::spawn("retarget solver", params.max_queued as usize, move |msg: HumanMotion| {
-        handle_clip(&retargeter, &msg, &worker_dir, &world_frame, worker_clock.now()).map_err(|e| {
+    let worker = Worker::spawn(
+        "retarget solver",
+        params.max_queued as usize,
+        move |msg: HumanMotion| {
+            handle_clip(&retargeter, &msg, &worker_dir, &world_frame, worker_clock.now()).map_err(|e| {
             tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
-            Box::new(ReferenceReady {
-                header: header(worker_clock.now()),
-                request_id: msg.request_id.clone(),
-                prompt: msg.prompt.clone(),
-                message: format!("cannot retarget this human motion: {e}"),
-                ..Default::default()
-            })
+            Box::new(not_ready(
+                &msg.request_id,
+                &msg.prompt,
+                format!("cannot retarget this human motion: {e}"),
+                worker_clock.now(),
+            ))
         })
-    })
-    .map_err(|e| NodeError::Runtime(RuntimeError::Dds(format!("starting the solver: {e}"))))?;
+        },
+    )?;
 
     while !shutdown.is_requested() {
         for msg in drain(&sub, HUMAN_MOTION_TOPIC) {
@@ -245,13 +258,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             let (id, prompt) = (msg.request_id.clone(), msg.prompt.clone());
             if let Err(e) = worker.submit(msg) {
                 tracing::error!(request = %id, "human motion refused: {e}");
-                let refused = ReferenceReady {
-                    header: header(clock.now()),
-                    request_id: id,
-                    prompt,
-                    message: format!("human motion refused: {e}"),
-                    ..Default::default()
-                };
+                let refused = not_ready(
+                    &id,
+                    &prompt,
+                    format!("human motion refused: {e}"),
+                    clock.now(),
+                );
                 ready_pub.publish(refused).map_err(|e| NodeError::Publish {
                     topic: topics::REFERENCE_READY.name.into(),
                     why: format!("{e:?}"),

@@ -27,6 +27,9 @@ pub enum RuntimeError {
     Args(#[from] crate::ros_args::RosArgsError),
     #[error(transparent)]
     Network(#[from] crate::network::NetworkError),
+    /// A node's worker thread could not be started.
+    #[error("starting the thread '{0}': {1}")]
+    Thread(String, String),
 }
 
 /// The DDS domain from `ROS_DOMAIN_ID` (0 when unset), as every ROS 2 node does.

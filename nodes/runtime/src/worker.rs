@@ -32,7 +32,7 @@ impl<J: Send + 'static, R: Send + 'static> Worker<J, R> {
         name: &str,
         capacity: usize,
         mut work: impl FnMut(J) -> R + Send + 'static,
-    ) -> std::io::Result<Self> {
+    ) -> Result<Self, crate::RuntimeError> {
         // A rendezvous channel (capacity 0) would refuse every job the worker is not already
         // waiting for, so at least one job may wait.
         let (jobs, job_rx) = mpsc::sync_channel::<J>(capacity.max(1));
@@ -45,7 +45,8 @@ impl<J: Send + 'static, R: Send + 'static> Worker<J, R> {
                         break;
                     }
                 }
-            })?;
+            })
+            .map_err(|e| crate::RuntimeError::Thread(name.into(), e.to_string()))?;
         Ok(Self {
             jobs: Some(jobs),
             results,

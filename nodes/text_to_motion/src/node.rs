@@ -111,14 +111,14 @@ pub const MAX_PROMPT_CHARS: usize = 2000;
 /// Rejects empty and over-long prompts; returns the trimmed prompt.
 pub fn check_prompt(prompt: &str) -> Result<&str, crate::Error> {
     let p = prompt.trim();
+    let chars = p.chars().count();
     if p.is_empty() {
         Err(crate::Error::InvalidPrompt(
             "empty or whitespace-only prompt on motion_prompt; send a description such as \"a person waves with the right hand\"".into(),
         ))
-    } else if p.chars().count() > MAX_PROMPT_CHARS {
+    } else if chars > MAX_PROMPT_CHARS {
         Err(crate::Error::InvalidPrompt(format!(
-            "prompt of {} characters on motion_prompt; at most {MAX_PROMPT_CHARS}",
-            p.chars().count()
+            "prompt of {chars} characters on motion_prompt; at most {MAX_PROMPT_CHARS}"
         )))
     } else {
         Ok(p)
@@ -189,8 +189,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let worker = Worker::spawn("t2m worker", p.max_queued as usize, move |job: Job| {
         let id = job.request_id.clone();
         (id, generate(&t2m, &params, &out_dir, job))
-    })
-    .map_err(|e| wia_runtime::RuntimeError::Dds(format!("starting the worker: {e}")))?;
+    })?;
     tracing::info!(node = node.fully_qualified_name(), model = %model_dir.display(), "text_to_motion running");
     let mut index = 0usize;
     while !shutdown.is_requested() {
