@@ -947,34 +947,14 @@ dds_test!(
             .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
             .unwrap();
         // Garbage on every topic the two nodes subscribe; what follows shows they go on.
-        for (k, (topic, ty, qos)) in [
-            (
-                "/joint_states",
-                "sensor_msgs/msg/JointState",
-                qos::reliable(),
-            ),
-            ("/odom", "nav_msgs/msg/Odometry", qos::reliable()),
-            ("/policy_command", "std_msgs/msg/String", qos::reliable()),
-            ("/skill_ready", "wia_msgs/msg/SkillReady", qos::latched()),
-            (
-                "/joint_targets",
-                "trajectory_msgs/msg/JointTrajectory",
-                qos::reliable(),
-            ),
-        ]
-        .into_iter()
-        .enumerate()
         {
-            let matched = wia_runtime::raw::publish_garbage(
-                observer.context(),
-                topic,
-                ty,
-                &qos,
-                40 + k as u64,
-                50,
-            )
-            .unwrap();
-            assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
+            use wia_runtime::{raw::publish_garbage, topics};
+            let ctx = observer.context();
+            publish_garbage(ctx, &topics::JOINT_STATES, 40, 50).unwrap();
+            publish_garbage(ctx, &topics::ODOM, 41, 50).unwrap();
+            publish_garbage(ctx, &topics::POLICY_COMMAND, 42, 50).unwrap();
+            publish_garbage(ctx, &topics::SKILL_READY, 43, 50).unwrap();
+            publish_garbage(ctx, &topics::JOINT_TARGETS, 44, 50).unwrap();
         }
         // Waits until a /diagnostics status has `key` satisfying `pred`; returns its value.
         let wait_status = |key: &str, pred: &dyn Fn(&str) -> bool| -> Option<String> {

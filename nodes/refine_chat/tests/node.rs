@@ -325,25 +325,10 @@ wia_runtime::dds_test!(
             std::thread::sleep(Duration::from_millis(20));
         }
         // Garbage CDR on each subscribed topic.
-        for (k, (topic, ty)) in [
-            ("/command", "std_msgs/msg/String"),
-            ("/reference_ready", "wia_msgs/msg/ReferenceReady"),
-            ("/train_progress", "wia_msgs/msg/TrainProgress"),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let matched = wia_runtime::raw::publish_garbage(
-                peer.context(),
-                topic,
-                ty,
-                &qos::reliable(),
-                17 + k as u64,
-                50,
-            )
-            .unwrap();
-            assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
-        }
+        use wia_runtime::{raw::publish_garbage, topics};
+        publish_garbage(peer.context(), &topics::COMMAND, 17, 50).unwrap();
+        publish_garbage(peer.context(), &topics::REFERENCE_READY, 18, 50).unwrap();
+        publish_garbage(peer.context(), &topics::TRAIN_PROGRESS, 19, 50).unwrap();
         // A flood: 1,000 new commands as fast as they go out. The node runs in this process,
         // so the process's resident memory bounds what the flood made it keep.
         let rss_mb = || {

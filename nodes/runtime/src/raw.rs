@@ -266,24 +266,27 @@ pub fn garbage_samples(seed: u64, count: usize) -> Vec<SerializedMessage> {
         .collect()
 }
 
-/// Publishes [`garbage_samples`] on `topic`, declared as `type_name` with `qos` (the topic's
-/// own, so that its subscribers match), from `context` (a
-/// peer sending bytes that do not decode as the type), once a subscriber has matched (a
-/// sample written before matching is not delivered); returns how many subscribers matched
-/// within 10 s (0: nothing was delivered).
-pub fn publish_garbage(
+/// Publishes [`garbage_samples`] on `topic` (with the table's type and QoS, so that its
+/// subscribers match) from `context`: a peer sending bytes that do not decode as the type.
+/// The samples go out once a subscriber has matched (one written before is not delivered);
+/// no subscriber within 10 s is an error.
+pub fn publish_garbage<M: msgs::Message>(
     context: &Context,
-    topic: &str,
-    type_name: &str,
-    qos: &QosProfile,
+    topic: &crate::topics::Topic<M>,
     seed: u64,
     count: usize,
-) -> Result<i32, RuntimeError> {
-    let ty = msgs::TypeName::parse(type_name)
-        .map_err(|e| RuntimeError::Topic(topic.to_string(), e.to_string()))?;
-    let w = writer(context, topic, &ty, qos)?;
+) -> Result<(), RuntimeError> {
+    let name = topic.absolute();
+    let ty = msgs::TypeName::parse(topic.type_name())
+        .map_err(|e| RuntimeError::Topic(name.clone(), e.to_string()))?;
+    let w = writer(context, &name, &ty, &topic.qos())?;
     let never = crate::shutdown::Shutdown::manual();
-    let matched = wait_for_subscribers(&w, 1, std::time::Duration::from_secs(10), &never);
+    if wait_for_subscribers(&w, 1, std::time::Duration::from_secs(10), &never) < 1 {
+        return Err(RuntimeError::Topic(
+            name,
+            "no subscriber matched within 10 s; the garbage would reach nobody".into(),
+        ));
+    }
     // The subscriber may not have matched this writer yet: a reliable reader drops samples
     // from writers it does not know.
     std::thread::sleep(std::time::Duration::from_millis(300));
@@ -293,5 +296,5 @@ pub fn publish_garbage(
     }
     // Let the samples go out before the writer is dropped.
     wait_for_delivery(&w);
-    Ok(matched)
+    Ok(())
 }

@@ -35,16 +35,13 @@ wia_runtime::dds_test!(
             .publisher::<MotionPrompt>("motion_prompt", qos::reliable())
             .unwrap();
         // Garbage first: the node skips what does not decode and then answers the prompt.
-        let matched = wia_runtime::raw::publish_garbage(
+        wia_runtime::raw::publish_garbage(
             peer.context(),
-            "/motion_prompt",
-            "wia_msgs/msg/MotionPrompt",
-            &qos::reliable(),
+            &wia_runtime::topics::MOTION_PROMPT,
             3,
             50,
         )
         .unwrap();
-        assert!(matched >= 1, "the garbage reached no subscriber");
         let deadline = Instant::now() + Duration::from_secs(60);
         let mut got: Option<HumanMotion> = None;
         let mut sent_at: Option<Instant> = None;

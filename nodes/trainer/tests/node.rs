@@ -459,24 +459,9 @@ wia_runtime::dds_test!(
         );
         assert!(ok, "the long job did not start");
         // Garbage on the subscribed topics, then the flood.
-        for (k, (topic, ty)) in [
-            ("/train_request", "wia_msgs/msg/TrainRequest"),
-            ("/train_cancel", "std_msgs/msg/String"),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let matched = wia_runtime::raw::publish_garbage(
-                peer._node.context(),
-                topic,
-                ty,
-                &qos::reliable(),
-                9 + k as u64,
-                50,
-            )
-            .unwrap();
-            assert!(matched >= 1, "no subscriber of {topic} matched the garbage");
-        }
+        use wia_runtime::{raw::publish_garbage, topics};
+        publish_garbage(peer._node.context(), &topics::TRAIN_REQUEST, 9, 50).unwrap();
+        publish_garbage(peer._node.context(), &topics::TRAIN_CANCEL, 10, 50).unwrap();
         const FLOOD: usize = 200;
         for k in 0..FLOOD {
             let r = request(
