@@ -19,6 +19,11 @@
 //! in it makes the observation independent of where the robot stands and which way it
 //! faces, while keeping roll and pitch (which gravity makes matter) visible.
 //!
+//! "World" here is the gravity-level frame, z against gravity, as an IMU's attitude
+//! estimate is: where a simulation tilts gravity (domain randomisation) the robot senses
+//! its tilt against that gravity, not against the ground ([`gravity_level`]). The root
+//! height stays the height above the ground.
+//!
 //! Digit observes its 20 motors plus the two tarsus joints: the achilles rods tie the
 //! tarsus to the knee only through the stiff shin and heel springs, so the tarsus angle
 //! carries the spring deflection, while the toe pitch and roll follow from the toe motors
@@ -109,6 +114,16 @@ pub fn heading_rotation(root: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), x.y.atan2(x.x))
 }
 
+/// The rotation that takes world vectors into the gravity-level frame: the shortest turn of
+/// the gravity direction `gravity` onto −z. Exactly the identity for gravity along −z.
+pub fn gravity_level(gravity: &Vector3<f64>) -> UnitQuaternion<f64> {
+    if gravity.x == 0.0 && gravity.y == 0.0 {
+        return UnitQuaternion::identity();
+    }
+    UnitQuaternion::rotation_between(gravity, &-Vector3::z())
+        .unwrap_or_else(UnitQuaternion::identity)
+}
+
 /// The observation vector of `state` (see the module docs for the layout).
 pub fn observe(model: &RobotModel, state: &KinematicState) -> Vec<f64> {
     let mut out = vec![0.0; observation_dim(model)];
@@ -122,14 +137,16 @@ pub fn observe(model: &RobotModel, state: &KinematicState) -> Vec<f64> {
 /// If `out` has the wrong length or the state the wrong number of joints.
 pub fn observe_into(model: &RobotModel, state: &KinematicState, out: &mut [f64]) {
     let poses = model.forward_kinematics(state);
-    observe_from_poses(model, state, &poses, out);
+    observe_from_poses(model, state, &poses, &UnitQuaternion::identity(), out);
 }
 
-/// As [`observe_into`], reusing link poses already computed for `state`.
+/// As [`observe_into`], reusing link poses already computed for `state`, with world vectors
+/// turned by `level` ([`gravity_level`] of the gravity the robot feels) before the heading.
 pub fn observe_from_poses(
     model: &RobotModel,
     state: &KinematicState,
     poses: &[Isometry3<f64>],
+    level: &UnitQuaternion<f64>,
     out: &mut [f64],
 ) {
     assert_eq!(
@@ -138,7 +155,8 @@ pub fn observe_from_poses(
         "observation buffer has the wrong length"
     );
     let root = &state.root_pose;
-    let heading_inv = heading_rotation(&root.rotation).inverse();
+    let sensed = level * root.rotation;
+    let heading_inv = heading_rotation(&sensed).inverse() * level;
     let local = heading_inv * root.rotation;
     let tangent = local * Vector3::x();
     let normal = local * Vector3::z();

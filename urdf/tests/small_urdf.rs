@@ -174,6 +174,37 @@ fn observation_of_a_plain_urdf() {
     assert!(close(o[17], 0.9, 1e-12) && close(o[19], 0.1, 1e-12));
 }
 
+/// Under a tilted gravity the robot senses its tilt against gravity, as an IMU does: an
+/// upright root under gravity turned 3° about x observes its normal turned −3° about x,
+/// and the same state tilted with gravity observes level; nominal gravity changes nothing.
+#[test]
+fn the_observation_is_level_with_the_gravity_the_robot_feels() {
+    use robot_model::observation::{gravity_level, observe_from_poses};
+    let m = arm().with_end_effectors(&["tool"]).unwrap();
+    let mut s = m.zero_state();
+    s.root_linear_velocity = Vector3::new(0.3, 0.0, 0.0);
+    let tilt = 3f64.to_radians();
+    let turn = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt);
+    let level = gravity_level(&(turn * Vector3::new(0.0, 0.0, -9.81)));
+    let sensed = |s: &robot_model::KinematicState, level: &UnitQuaternion<f64>| {
+        let mut o = vec![0.0; observe(&m, s).len()];
+        observe_from_poses(&m, s, &m.forward_kinematics(s), level, &mut o);
+        o
+    };
+    let o = sensed(&s, &level);
+    assert!(close(o[5], tilt.sin(), 1e-12) && close(o[6], tilt.cos(), 1e-12));
+    assert!(
+        close(o[0], s.root_pose.translation.z, 1e-15),
+        "the height stays above the ground"
+    );
+    s.root_pose.rotation = turn;
+    let o = sensed(&s, &level);
+    assert!(close(o[4], 0.0, 1e-12) && close(o[5], 0.0, 1e-12));
+    let nominal = gravity_level(&Vector3::new(0.0, 0.0, -9.81));
+    assert_eq!(nominal, UnitQuaternion::identity());
+    assert_eq!(sensed(&s, &nominal), observe(&m, &s));
+}
+
 #[test]
 fn errors_name_the_problem() {
     let m = arm();

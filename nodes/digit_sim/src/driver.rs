@@ -264,10 +264,13 @@ impl SimDriver {
         }
     }
 
-    /// An IMU at the base: orientation, angular velocity and specific force in the base frame.
+    /// An IMU at the base: orientation against the gravity the robot feels (an attitude
+    /// estimate's level; the ground's when gravity is not randomised), angular velocity and
+    /// specific force in the base frame.
     pub fn imu(&self, stamp: Time) -> Imu {
         let s = self.env.state();
         let r = s.root_pose.rotation;
+        let level = self.env.gravity_level();
         let g = self.env.episode_physics().gravity;
         let specific_force = self.linear_acceleration - Vector3::new(g[0], g[1], g[2]);
         Imu {
@@ -275,7 +278,7 @@ impl SimDriver {
                 stamp,
                 frame_id: self.root_name(),
             },
-            orientation: quat(&r),
+            orientation: quat(&(level * r)),
             orientation_covariance: [0.0; 9],
             angular_velocity: vec3(&(r.inverse() * s.root_angular_velocity)),
             angular_velocity_covariance: [0.0; 9],

@@ -3,11 +3,11 @@
 
 use std::sync::Arc;
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rapier3d::prelude::Vector;
-use robot_model::observation::observe_from_poses;
+use robot_model::observation::{gravity_level, observe_from_poses};
 use robot_model::{KinematicState, RobotModel, observation_dim};
 
 use crate::config::{RodModel, SimConfig, SpringModel};
@@ -392,8 +392,16 @@ impl DigitEnv {
     /// The observation of the current state (`robot_model`'s function), with observation
     /// noise when configured.
     pub fn observe_into(&mut self, out: &mut [f64]) {
-        observe_from_poses(&self.shared.model, &self.state, &self.poses, out);
+        let level = self.gravity_level();
+        observe_from_poses(&self.shared.model, &self.state, &self.poses, &level, out);
         add_noise(out, self.randomization.observation_noise, &mut self.obs_rng);
+    }
+
+    /// The rotation from the world into the frame of this episode's gravity (identity unless
+    /// gravity is randomised): what the robot's IMU senses as level.
+    pub fn gravity_level(&self) -> UnitQuaternion<f64> {
+        let g = self.physics.gravity;
+        gravity_level(&Vector3::new(g[0], g[1], g[2]))
     }
 
     /// Pelvis (root) height (m).

@@ -290,7 +290,18 @@ fn facing_yaws_humanml3d(pos: &[[Vector3<f64>; NUM_JOINTS]]) -> Vec<f64> {
 
 /// scipy's `gaussian_filter1d(x, sigma, mode='nearest')` (truncate 4).
 pub(crate) fn gaussian_filter_nearest(x: &[Vector3<f64>], sigma: f64) -> Vec<Vector3<f64>> {
-    let radius = (4.0 * sigma + 0.5) as isize;
+    gaussian_filter(x, sigma, (4.0 * sigma + 0.5) as isize)
+}
+
+/// Gaussian smoothing (σ in samples) with the kernel cut at `radius` samples, edges held
+/// ("nearest"), for scalars and vectors alike.
+pub(crate) fn gaussian_filter<T>(x: &[T], sigma: f64, radius: isize) -> Vec<T>
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Mul<f64, Output = T>
+        + std::ops::Div<f64, Output = T>,
+{
     let w: Vec<f64> = (-radius..=radius)
         .map(|i| (-0.5 * (i as f64 / sigma).powi(2)).exp())
         .collect();
@@ -298,12 +309,8 @@ pub(crate) fn gaussian_filter_nearest(x: &[Vector3<f64>], sigma: f64) -> Vec<Vec
     let n = x.len() as isize;
     (0..n)
         .map(|t| {
-            let mut acc = Vector3::zeros();
-            for (k, wk) in w.iter().enumerate() {
-                let i = (t + k as isize - radius).clamp(0, n - 1);
-                acc += x[i as usize] * *wk;
-            }
-            acc / sum
+            let at = |k: usize| x[(t + k as isize - radius).clamp(0, n - 1) as usize] * w[k];
+            (1..w.len()).fold(at(0), |acc, k| acc + at(k)) / sum
         })
         .collect()
 }

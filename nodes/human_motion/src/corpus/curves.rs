@@ -102,26 +102,13 @@ impl Track {
     }
 }
 
-/// Gaussian smoothing of a sampled scalar (σ in samples), edges held ("nearest").
+/// Gaussian smoothing of a sampled scalar (σ in samples, kernel cut at 3σ), edges held
+/// ("nearest").
 pub(crate) fn smooth(x: &[f64], sigma: f64) -> Vec<f64> {
     if sigma <= 0.0 || x.is_empty() {
         return x.to_vec();
     }
-    let r = (3.0 * sigma).ceil() as isize;
-    let w: Vec<f64> = (-r..=r)
-        .map(|i| (-0.5 * (i as f64 / sigma).powi(2)).exp())
-        .collect();
-    let sum: f64 = w.iter().sum();
-    let n = x.len() as isize;
-    (0..n)
-        .map(|t| {
-            w.iter()
-                .enumerate()
-                .map(|(k, wk)| wk * x[(t + k as isize - r).clamp(0, n - 1) as usize])
-                .sum::<f64>()
-                / sum
-        })
-        .collect()
+    crate::features::gaussian_filter(x, sigma, (3.0 * sigma).ceil() as isize)
 }
 
 /// A smooth minimum never above the true minimum (log-sum-exp with scale `k`).
