@@ -18,7 +18,8 @@ use crate::amp::Amp;
 use crate::error::{Result, TrainError, io_err};
 use crate::normalizer::Normalizer;
 use crate::ppo::Ppo;
-use crate::runner::{IterationMetrics, TrainConfig};
+use crate::config::TrainConfig;
+use crate::metrics::IterationMetrics;
 
 /// Files of a checkpoint.
 pub const POLICY: &str = "policy.bpk";

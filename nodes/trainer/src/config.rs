@@ -1,9 +1,13 @@
-//! The settings of the imitation task (a leaf module: the environment, the action map, the
-//! checkpoint format and the deployed policy all read it).
+//! The settings of a training run and of its imitation task (read by the environment, the
+//! action map, the checkpoint format, the runner and the deployed policy; it imports none of
+//! them).
 
+use digit_sim::SimConfig;
 use serde::{Deserialize, Serialize};
 
+use crate::amp::AmpConfig;
 use crate::assist::AssistConfig;
+use crate::ppo::PpoConfig;
 use crate::observation::ObservationConfig;
 use crate::tracking::TaskReward;
 
@@ -122,5 +126,154 @@ impl ImitationConfig {
             joint_sigma2: self.joint_sigma2,
             hand_sigma2: self.hand_sigma2,
         })
+    }
+}
+
+/// Everything that defines a training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrainConfig {
+    /// Parallel environments.
+    pub envs: usize,
+    /// Rollout length per environment and iteration.
+    pub rollout: usize,
+    /// Environment-step budget.
+    pub total_steps: u64,
+    /// Seed of networks, sampling and environments.
+    pub seed: u64,
+    /// Simulation worker threads.
+    pub threads: usize,
+    /// Seconds between checkpoints.
+    pub checkpoint_every_s: f64,
+    /// Imitation task.
+    pub imitation: ImitationConfig,
+    /// Learner.
+    pub ppo: PpoConfig,
+    /// Discriminator.
+    pub amp: AmpConfig,
+    /// The simulation trained on (time step, solver, gains; the episode length comes from
+    /// the imitation settings). Runs stored before it was recorded trained on the fine model.
+    #[serde(default = "SimConfig::default")]
+    pub sim: SimConfig,
+    /// On a warm start, keep the parent's hidden layers, critic and normalisers but give the
+    /// actor a fresh (near-zero) output layer, so the first actions are ≈ 0 — with residual
+    /// actions, plain tracking of the new reference — instead of the parent skill's
+    /// corrections for another motion.
+    pub warm_start_reset_actor_head: bool,
+    /// On a warm start, keep the parent's task too (reward, episode structure, curriculum;
+    /// the episode length stays this run's). Off, the task is this run's, e.g. to give a
+    /// skill trained before the clip's hold existed the hold (`wia train --config`).
+    #[serde(default = "yes")]
+    pub warm_start_keeps_task: bool,
+    /// Collect the next rollout on another thread while the learner updates on this one.
+    #[serde(default)]
+    pub pipeline: bool,
+    /// Environment steps over which the domain randomisation (`sim.randomization`) ramps in
+    /// linearly from none, as in the paper (0: at full strength from the start).
+    #[serde(default)]
+    pub randomization_ramp_steps: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            // 4,096 samples per update (the anchors use 4k–130k; 1,024 was too noisy for the
+            // leg skills).
+            envs: 64,
+            rollout: 64,
+            total_steps: 1_000_000,
+            seed: 1,
+            threads: 2,
+            checkpoint_every_s: 60.0,
+            imitation: ImitationConfig::default(),
+            ppo: PpoConfig::default(),
+            amp: AmpConfig::default(),
+            // No domain randomisation by default: trained under the paper's from the start, a
+            // raise-hand policy fell as often under it (85 % vs 95 % of episodes) after
+            // 650,000 steps (trainer README); `wia train --randomize` turns it on.
+            sim: SimConfig::training(),
+            warm_start_reset_actor_head: false,
+            // Measured: a left-hand skill warm-started from the shipped raise hand on today's
+            // task for 20k steps fell on the simulated Digit; on its parent's task it stands
+            // (`tests/pipeline.rs`).
+            warm_start_keeps_task: true,
+            pipeline: true,
+            // Measured on the kick (trainer README): a balancing policy fine-tuned under the
+            // paper's randomisation at full strength first falls in most episodes.
+            randomization_ramp_steps: 1_000_000,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The simulation settings of this run for episodes of at most `episode_s`.
+    pub fn sim_config(&self, episode_s: f64) -> SimConfig {
+        with_episode_limit(self.sim.clone(), episode_s)
+    }
+}
+
+/// The fine simulation (the driver's) for an episode length.
+pub fn sim_config(episode_s: f64) -> SimConfig {
+    with_episode_limit(SimConfig::default(), episode_s)
+}
+
+/// `c` with its episode limit set to `episode_s`.
+pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
+    c.termination.max_episode_steps =
+        (episode_s / (c.dt * c.control_decimation as f64)).round() as usize;
+    c
+}
+
+/// A warm start keeps what the parent's weights were trained against: its observation, its
+/// action map and actuation, and its physics (a parent trained on the fine model without the
+/// velocity feed-forward, warm-started on the training model with it, fell on the driver);
+/// and its task unless [`TrainConfig::warm_start_keeps_task`] is off. The episode length, the
+/// learner's settings and the domain randomisation stay the new run's.
+pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
+    let (new, old) = (&mut cfg.imitation, &parent.imitation);
+    if cfg.warm_start_keeps_task {
+        if *new != *old {
+            tracing::info!("warm start: the parent's task settings are kept");
+            let episode_s = new.episode_s;
+            *new = old.clone();
+            new.episode_s = episode_s;
+        }
+    } else if new.observation != old.observation
+        || new.action_mode != old.action_mode
+        || new.leg_scale != old.leg_scale
+        || new.arm_scale != old.arm_scale
+        || new.action_clip != old.action_clip
+        || new.feedforward_velocity != old.feedforward_velocity
+    {
+        tracing::info!("warm start: the parent's observation and action map are kept");
+        new.observation = old.observation.clone();
+        new.action_mode = old.action_mode;
+        new.leg_scale = old.leg_scale;
+        new.arm_scale = old.arm_scale;
+        new.action_clip = old.action_clip;
+        new.feedforward_velocity = old.feedforward_velocity;
+    }
+    let randomization = cfg.sim.randomization.clone();
+    if cfg.sim != parent.sim {
+        tracing::info!("warm start: the parent's simulation settings are kept");
+        cfg.sim = parent.sim.clone();
+    }
+    cfg.sim.randomization = randomization;
+}
+
+/// `true` (a serde default).
+fn yes() -> bool {
+    true
+}
+
+/// Strength of the run's domain randomisation after `steps` environment steps: 0 without
+/// any, ramping linearly to 1 over [`TrainConfig::randomization_ramp_steps`].
+pub fn randomization_strength(cfg: &TrainConfig, steps: u64) -> f64 {
+    if cfg.sim.randomization == digit_sim::DomainRandomization::off() {
+        0.0
+    } else if cfg.randomization_ramp_steps == 0 {
+        1.0
+    } else {
+        (steps as f64 / cfg.randomization_ramp_steps as f64).min(1.0)
     }
 }

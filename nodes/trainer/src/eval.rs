@@ -19,7 +19,7 @@ use crate::error::Result;
 use crate::networks::{tensor2, to_vec};
 use crate::ppo::Ppo;
 use crate::reference::PreparedReference;
-use crate::runner::sim_config;
+use crate::config::sim_config;
 use crate::tracking;
 
 /// Which simulation an evaluation runs on.

@@ -19,6 +19,7 @@ pub mod env;
 pub mod error;
 pub mod eval;
 pub mod log;
+pub mod metrics;
 pub mod networks;
 #[cfg(feature = "node")]
 pub mod node;
@@ -33,4 +34,5 @@ pub mod storage;
 pub mod tracking;
 
 pub use error::{Result, TrainError};
-pub use runner::{TrainConfig, Trainer};
+pub use config::TrainConfig;
+pub use runner::Trainer;

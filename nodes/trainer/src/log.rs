@@ -9,7 +9,7 @@ use figures::{Curve, LineChart};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::error::{Result, TrainError, io_err};
-use crate::runner::IterationMetrics;
+use crate::metrics::IterationMetrics;
 
 /// CSV columns, in order.
 pub const CSV_HEADER: &str = "iteration,steps,wall_s,collect_steps_per_s,learn_samples_per_s,collect_s,learn_s,disc_s,episodes,mean_episode_len_s,fall_frac,style_reward,task_reward,d_ref,d_pol,disc_loss,grad_penalty,value_loss,surrogate,kl,lr,action_std,steps_per_s,assist_scale,fail_frac";

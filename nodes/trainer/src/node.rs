@@ -40,7 +40,9 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
 use crate::reference::PreparedReference;
-use crate::runner::{IterationMetrics, TrainConfig, Trainer};
+use crate::config::TrainConfig;
+use crate::metrics::IterationMetrics;
+use crate::runner::Trainer;
 
 /// Request topic.
 pub const REQUEST_TOPIC: &str = topics::TRAIN_REQUEST.name;

@@ -8,163 +8,22 @@ use std::time::Instant;
 
 use burn::module::Module;
 use burn::tensor::Device;
-use digit_sim::{SimConfig, SimShared};
+use digit_sim::SimShared;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::RobotModel;
-use serde::{Deserialize, Serialize};
 
-use crate::amp::{Amp, AmpConfig};
+use crate::amp::Amp;
+use crate::config::{TrainConfig, inherit_policy_interface, randomization_strength};
 use crate::checkpoint::{self, Manifest, RngState, TrainState};
-use crate::env::{EpisodeStats, ImitationConfig, ImitationEnv};
+use crate::env::{EpisodeStats, ImitationEnv};
+use crate::metrics::IterationMetrics;
 use crate::error::{Result, TrainError};
 use crate::networks::{ActorCritic, tensor2, to_vec};
 use crate::normalizer::Normalizer;
-use crate::ppo::{Ppo, PpoConfig};
+use crate::ppo::Ppo;
 use crate::reference::PreparedReference;
 use crate::storage::RolloutStorage;
-
-/// Everything that defines a training run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct TrainConfig {
-    /// Parallel environments.
-    pub envs: usize,
-    /// Rollout length per environment and iteration.
-    pub rollout: usize,
-    /// Environment-step budget.
-    pub total_steps: u64,
-    /// Seed of networks, sampling and environments.
-    pub seed: u64,
-    /// Simulation worker threads.
-    pub threads: usize,
-    /// Seconds between checkpoints.
-    pub checkpoint_every_s: f64,
-    /// Imitation task.
-    pub imitation: ImitationConfig,
-    /// Learner.
-    pub ppo: PpoConfig,
-    /// Discriminator.
-    pub amp: AmpConfig,
-    /// The simulation trained on (time step, solver, gains; the episode length comes from
-    /// the imitation settings). Runs stored before it was recorded trained on the fine model.
-    #[serde(default = "SimConfig::default")]
-    pub sim: SimConfig,
-    /// On a warm start, keep the parent's hidden layers, critic and normalisers but give the
-    /// actor a fresh (near-zero) output layer, so the first actions are ≈ 0 — with residual
-    /// actions, plain tracking of the new reference — instead of the parent skill's
-    /// corrections for another motion.
-    pub warm_start_reset_actor_head: bool,
-    /// On a warm start, keep the parent's task too (reward, episode structure, curriculum;
-    /// the episode length stays this run's). Off, the task is this run's, e.g. to give a
-    /// skill trained before the clip's hold existed the hold (`wia train --config`).
-    #[serde(default = "yes")]
-    pub warm_start_keeps_task: bool,
-    /// Collect the next rollout on another thread while the learner updates on this one.
-    #[serde(default)]
-    pub pipeline: bool,
-    /// Environment steps over which the domain randomisation (`sim.randomization`) ramps in
-    /// linearly from none, as in the paper (0: at full strength from the start).
-    #[serde(default)]
-    pub randomization_ramp_steps: u64,
-}
-
-impl Default for TrainConfig {
-    fn default() -> Self {
-        Self {
-            // 4,096 samples per update (the anchors use 4k–130k; 1,024 was too noisy for the
-            // leg skills).
-            envs: 64,
-            rollout: 64,
-            total_steps: 1_000_000,
-            seed: 1,
-            threads: 2,
-            checkpoint_every_s: 60.0,
-            imitation: ImitationConfig::default(),
-            ppo: PpoConfig::default(),
-            amp: AmpConfig::default(),
-            // No domain randomisation by default: trained under the paper's from the start, a
-            // raise-hand policy fell as often under it (85 % vs 95 % of episodes) after
-            // 650,000 steps (trainer README); `wia train --randomize` turns it on.
-            sim: SimConfig::training(),
-            warm_start_reset_actor_head: false,
-            // Measured: a left-hand skill warm-started from the shipped raise hand on today's
-            // task for 20k steps fell on the simulated Digit; on its parent's task it stands
-            // (`tests/pipeline.rs`).
-            warm_start_keeps_task: true,
-            pipeline: true,
-            // Measured on the kick (trainer README): a balancing policy fine-tuned under the
-            // paper's randomisation at full strength first falls in most episodes.
-            randomization_ramp_steps: 1_000_000,
-        }
-    }
-}
-
-impl TrainConfig {
-    /// The simulation settings of this run for episodes of at most `episode_s`.
-    pub fn sim_config(&self, episode_s: f64) -> SimConfig {
-        with_episode_limit(self.sim.clone(), episode_s)
-    }
-}
-
-/// Metrics of one iteration (one CSV row).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct IterationMetrics {
-    /// Iteration number (1-based).
-    pub iteration: u64,
-    /// Environment steps so far.
-    pub steps: u64,
-    /// Wall time so far (s).
-    pub wall_s: f64,
-    /// Collection speed (env steps per second of rollout time).
-    pub collect_steps_per_s: f64,
-    /// Learner speed (samples × epochs per second of PPO time).
-    pub learn_samples_per_s: f64,
-    /// Rollout time (s).
-    pub collect_s: f64,
-    /// PPO time (s).
-    pub learn_s: f64,
-    /// Discriminator time (s), style rewards included.
-    pub disc_s: f64,
-    /// Episodes finished in this iteration.
-    pub episodes: usize,
-    /// Mean length of those episodes (s).
-    pub mean_episode_len_s: f64,
-    /// Fraction of those that fell.
-    pub fall_frac: f64,
-    /// Mean style reward per step.
-    pub style_reward: f64,
-    /// Mean task reward per step.
-    pub task_reward: f64,
-    /// Mean D on reference transitions.
-    pub d_ref: f64,
-    /// Mean D on policy transitions.
-    pub d_pol: f64,
-    /// Discriminator LSQ loss.
-    pub disc_loss: f64,
-    /// Gradient penalty.
-    pub grad_penalty: f64,
-    /// Value loss.
-    pub value_loss: f64,
-    /// Surrogate loss.
-    pub surrogate: f64,
-    /// Approximate KL.
-    pub kl: f64,
-    /// Learning rate.
-    pub lr: f64,
-    /// Mean action std.
-    pub action_std: f64,
-    /// Environment steps per second of this iteration's wall time (collection, rewards and
-    /// learning together).
-    pub steps_per_s: f64,
-    /// Scale of the assistive wrench during this iteration (0: none).
-    pub assist_scale: f64,
-    /// Fraction of the finished episodes that fell or drifted off the reference.
-    pub fail_frac: f64,
-    /// Strength of the domain randomisation during this iteration (0: none, 1: as set).
-    pub randomization_strength: f64,
-}
 
 /// How [`Trainer::train_with`] ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -173,72 +32,6 @@ pub struct TrainOutcome {
     pub checkpoint: PathBuf,
     /// True when the hook stopped training before the step budget was reached.
     pub stopped: bool,
-}
-
-/// The fine simulation (the driver's) for an episode length.
-pub fn sim_config(episode_s: f64) -> SimConfig {
-    with_episode_limit(SimConfig::default(), episode_s)
-}
-
-/// `c` with its episode limit set to `episode_s`.
-pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
-    c.termination.max_episode_steps =
-        (episode_s / (c.dt * c.control_decimation as f64)).round() as usize;
-    c
-}
-
-/// A warm start keeps what the parent's weights were trained against: its observation, its
-/// action map and actuation, and its physics (a parent trained on the fine model without the
-/// velocity feed-forward, warm-started on the training model with it, fell on the driver);
-/// and its task unless [`TrainConfig::warm_start_keeps_task`] is off. The episode length, the
-/// learner's settings and the domain randomisation stay the new run's.
-pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
-    let (new, old) = (&mut cfg.imitation, &parent.imitation);
-    if cfg.warm_start_keeps_task {
-        if *new != *old {
-            tracing::info!("warm start: the parent's task settings are kept");
-            let episode_s = new.episode_s;
-            *new = old.clone();
-            new.episode_s = episode_s;
-        }
-    } else if new.observation != old.observation
-        || new.action_mode != old.action_mode
-        || new.leg_scale != old.leg_scale
-        || new.arm_scale != old.arm_scale
-        || new.action_clip != old.action_clip
-        || new.feedforward_velocity != old.feedforward_velocity
-    {
-        tracing::info!("warm start: the parent's observation and action map are kept");
-        new.observation = old.observation.clone();
-        new.action_mode = old.action_mode;
-        new.leg_scale = old.leg_scale;
-        new.arm_scale = old.arm_scale;
-        new.action_clip = old.action_clip;
-        new.feedforward_velocity = old.feedforward_velocity;
-    }
-    let randomization = cfg.sim.randomization.clone();
-    if cfg.sim != parent.sim {
-        tracing::info!("warm start: the parent's simulation settings are kept");
-        cfg.sim = parent.sim.clone();
-    }
-    cfg.sim.randomization = randomization;
-}
-
-/// `true` (a serde default).
-fn yes() -> bool {
-    true
-}
-
-/// Strength of the run's domain randomisation after `steps` environment steps: 0 without
-/// any, ramping linearly to 1 over [`TrainConfig::randomization_ramp_steps`].
-pub fn randomization_strength(cfg: &TrainConfig, steps: u64) -> f64 {
-    if cfg.sim.randomization == digit_sim::DomainRandomization::off() {
-        0.0
-    } else if cfg.randomization_ramp_steps == 0 {
-        1.0
-    } else {
-        (steps as f64 / cfg.randomization_ramp_steps as f64).min(1.0)
-    }
 }
 
 /// Standard normal draw as `f32` (`digit_sim`'s sampler).

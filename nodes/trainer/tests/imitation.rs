@@ -10,7 +10,8 @@ use digit_sim::SimShared;
 use robot_model::RobotModel;
 use trainer::env::{ImitationConfig, ImitationEnv};
 use trainer::reference::PreparedReference;
-use trainer::runner::{TrainConfig, Trainer, with_episode_limit};
+use trainer::config::with_episode_limit;
+use trainer::{TrainConfig, Trainer};
 
 fn reference_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -11,7 +11,8 @@ use trainer::checkpoint::{self, Manifest, RngState, TrainState};
 use trainer::networks::{tensor2, to_vec};
 use trainer::normalizer::Normalizer;
 use trainer::ppo::{Ppo, PpoConfig};
-use trainer::runner::{TrainConfig, normal};
+use trainer::TrainConfig;
+use trainer::runner::normal;
 use trainer::storage::RolloutStorage;
 
 const OBS: usize = 3;
@@ -372,7 +373,7 @@ fn a_warm_start_keeps_the_parents_interface_and_task_unless_told_and_takes_the_n
     assert_eq!(m.randomization_strength, 0.0);
     let ramp = t.cfg.randomization_ramp_steps;
     assert!(ramp > 0);
-    let s = |steps| trainer::runner::randomization_strength(&t.cfg, steps);
+    let s = |steps| trainer::config::randomization_strength(&t.cfg, steps);
     assert!((s(ramp / 2) - 0.5).abs() < 1e-9);
     assert_eq!(s(2 * ramp), 1.0);
     t.iterate().unwrap();
