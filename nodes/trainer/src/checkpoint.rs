@@ -15,11 +15,11 @@ use burn::optim::ModuleOptimizer;
 use serde::{Deserialize, Serialize};
 
 use crate::amp::Amp;
+use crate::config::TrainConfig;
 use crate::error::{Result, TrainError, io_err};
+use crate::metrics::IterationMetrics;
 use crate::normalizer::Normalizer;
 use crate::ppo::Ppo;
-use crate::config::TrainConfig;
-use crate::metrics::IterationMetrics;
 
 /// Files of a checkpoint.
 pub const POLICY: &str = "policy.bpk";

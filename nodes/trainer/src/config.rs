@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::amp::AmpConfig;
 use crate::assist::AssistConfig;
-use crate::ppo::PpoConfig;
 use crate::observation::ObservationConfig;
+use crate::ppo::PpoConfig;
 use crate::tracking::TaskReward;
 
 /// How a policy action becomes the 20 motor position targets.

@@ -14,12 +14,12 @@ use serde::{Deserialize, Serialize};
 use crate::amp::Amp;
 use crate::animation::{AnimationReport, SkillAnimation};
 use crate::checkpoint;
+use crate::config::sim_config;
 use crate::env::ImitationEnv;
 use crate::error::Result;
 use crate::networks::{tensor2, to_vec};
 use crate::ppo::Ppo;
 use crate::reference::PreparedReference;
-use crate::config::sim_config;
 use crate::tracking;
 
 /// Which simulation an evaluation runs on.
@@ -125,9 +125,25 @@ pub struct EvalResult {
     /// The settings evaluated with.
     #[serde(default)]
     pub options: Option<EvalOptions>,
+    /// Each episode: where it started, the gravity it ran under and how it ended.
+    #[serde(default)]
+    pub episode_results: Vec<EpisodeResult>,
     /// The animation of the first episode, when one was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub animation: Option<AnimationReport>,
+}
+
+/// One evaluation episode.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct EpisodeResult {
+    /// Reference frame it started at.
+    pub start_frame: usize,
+    /// Gravity (m/s², world frame) of its physics, randomised or not.
+    pub gravity: [f64; 3],
+    /// Its length (s).
+    pub length_s: f64,
+    /// Whether it ended in a fall (or blow-up).
+    pub fell: bool,
 }
 
 /// Runs `episodes` deterministic episodes of at most `seconds` from frame 0, without domain
@@ -228,8 +244,59 @@ struct EpisodeTrack {
     alive: bool,
     steps: usize,
     fell: bool,
+    start_frame: usize,
+    gravity: [f64; 3],
     start: Option<(Vector3<f64>, Vector3<f64>)>,
     end: Option<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// Per-step sums over all episodes of an evaluation.
+#[derive(Clone, Debug, Default)]
+struct StepSums {
+    style: f64,
+    hand: f64,
+    root: f64,
+    key: f64,
+    task: f64,
+    count: usize,
+}
+
+/// The trained networks an evaluation acts with: the actor's mean (no exploration), the
+/// discriminator for the style reward and the observation normaliser.
+struct EvalPolicy {
+    actor: crate::networks::ActorCritic,
+    amp: Amp,
+    obs_norm: crate::normalizer::Normalizer,
+    device: Device,
+}
+
+impl EvalPolicy {
+    /// The networks of a loaded checkpoint for an environment of its dimensions.
+    fn load(l: &checkpoint::Loaded, env: &ImitationEnv) -> Result<Self> {
+        let cfg = &l.manifest.config;
+        let device = Device::flex().autodiff();
+        let (od, ad, sd) = (env.policy_obs_dim(), env.action_dim(), env.state_dim());
+        let mut ppo = Ppo::new(od, ad, cfg.ppo.clone(), &device);
+        let mut amp = Amp::new(sd, cfg.amp.clone(), &device);
+        checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, false)?;
+        amp.norm = l.state.disc_norm.clone();
+        Ok(Self {
+            actor: ppo.model.valid(),
+            amp,
+            obs_norm: l.state.obs_norm.clone(),
+            device: device.inner(),
+        })
+    }
+
+    /// One deterministic step of every episode.
+    fn step(&self, env: &mut ImitationEnv, raw: &mut Vec<f64>, norm: &mut Vec<f32>) -> Result<()> {
+        env.policy_obs(raw);
+        self.obs_norm.normalize(raw, norm);
+        let (n, od) = (env.batch.len(), env.policy_obs_dim());
+        let mu = to_vec(self.actor.mean(tensor2(norm, n, od, &self.device)));
+        env.step(&mu)?;
+        Ok(())
+    }
 }
 
 /// Runs deterministic episodes of the checkpoint at `ckpt` (a checkpoint, run or skill
@@ -242,132 +309,59 @@ pub fn evaluate_with(
     opts: &EvalOptions,
 ) -> Result<EvalResult> {
     let l = checkpoint::load(ckpt)?;
-    let cfg = l.manifest.config.clone();
-    let mut sim = match opts.physics {
-        EvalPhysics::Trained => cfg.sim_config(opts.seconds),
-        EvalPhysics::Fine => sim_config(opts.seconds),
-    };
-    sim.randomization = opts.randomization.clone();
-    let shared = digit_sim::SimShared::new(robot_model::RobotModel::digit(), sim)?;
-    let ref_path = match reference {
-        Some(p) => p.to_path_buf(),
-        None => {
-            let p = Path::new(&l.manifest.reference).to_path_buf();
-            if p.is_file() {
-                p
-            } else {
-                l.dir.join("reference.ref.json")
-            }
-        }
-    };
+    let shared = eval_simulation(&l.manifest.config, opts)?;
+    let ref_path = reference_path(&l, reference);
     let prepared = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
-    let mut icfg = cfg.imitation.clone();
-    icfg.rsi = opts.random_phases;
-    icfg.frame0_share = 0.0;
-    icfg.max_deviation_m = None;
-    icfg.assist = crate::assist::AssistConfig::off();
-    let episodes = opts.episodes;
-    let device = Device::flex().autodiff();
+    let task = eval_task(&l.manifest.config.imitation, opts);
     let mut env = ImitationEnv::new(
         shared.clone(),
         prepared,
-        icfg,
-        episodes,
+        task,
+        opts.episodes,
         opts.seed,
         opts.threads,
     )?;
-    let (od, ad, sd) = (env.policy_obs_dim(), env.action_dim(), env.state_dim());
-    let mut ppo = Ppo::new(od, ad, cfg.ppo.clone(), &device);
-    let mut amp = Amp::new(sd, cfg.amp.clone(), &device);
-    checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, false)?;
-    amp.norm = l.state.disc_norm.clone();
-    let norm_obs = l.state.obs_norm.clone();
-    let infer = ppo.model.valid();
-    let dev = device.inner();
-    let max_steps = shared.config.termination.max_episode_steps;
-    let hand = env.hand_slot();
-    let mut eps = vec![
-        EpisodeTrack {
-            alive: true,
-            ..Default::default()
-        };
-        episodes
-    ];
+    let policy = EvalPolicy::load(&l, &env)?;
     let ctrl_dt = shared.config.dt * shared.config.control_decimation as f64;
-    let mut animation = opts.gif.as_ref().map(|_| {
-        SkillAnimation::new(format!(
-            "{}: evaluation, episode 1 of {episodes}{}",
-            l.manifest.name,
-            match opts.physics {
-                EvalPhysics::Trained => "",
-                EvalPhysics::Fine => ", fine simulation",
-            }
-        ))
-    });
-    for (e, (sim_env, f)) in eps.iter_mut().zip(env.batch.envs().zip(env.frames())) {
-        let p = sim_env.state().root_pose.translation.vector;
-        let r = env.reference.states[f].root_pose.translation.vector;
-        e.start = Some((p, r));
-    }
+    let mut animation = animation_for(&l.manifest.name, opts);
+    let mut eps = start_tracks(&env);
     if let (Some(a), Some((sim_env, f))) =
         (&mut animation, env.batch.envs().zip(env.frames()).next())
     {
         a.offer(0.0, sim_env.state(), Some(&env.reference.states[f]));
     }
-    let (mut style_sum, mut track_sum, mut count) = (0.0, 0.0, 0usize);
-    let (mut root_sum, mut key_sum, mut task_sum) = (0.0, 0.0, 0.0);
-    let (mut raw, mut norm) = (Vec::new(), Vec::new());
+    let mut sums = StepSums::default();
     let mut swing = SwingFoot::new(&shared.model, &env.reference);
-    for _ in 0..max_steps {
+    let (mut raw, mut norm) = (Vec::new(), Vec::new());
+    for _ in 0..shared.config.termination.max_episode_steps {
         if !eps.iter().any(|e| e.alive) {
             break;
         }
-        env.policy_obs(&mut raw);
-        norm_obs.normalize(&raw, &mut norm);
-        let mu = to_vec(infer.mean(tensor2(&norm, episodes, od, &dev)));
-        env.step(&mu)?;
+        policy.step(&mut env, &mut raw, &mut norm)?;
         let step = env.batch.last().clone();
-        let (style, _) = amp.style_rewards(&env.prev_obs, &step.terminal_observations);
-        for (e, ep) in eps.iter_mut().enumerate() {
-            if !ep.alive {
-                continue;
-            }
+        let (style, _) = policy
+            .amp
+            .style_rewards(&env.prev_obs, &step.terminal_observations);
+        for (e, ep) in eps.iter_mut().enumerate().filter(|(_, ep)| ep.alive) {
             ep.steps += 1;
             let f = env.terminal_frames[e];
-            let sim = &step.terminal_observations[e * sd + hand..e * sd + hand + 3];
-            let rf = &env.reference.observations[f][hand..hand + 3];
-            track_sum += sim
-                .iter()
-                .zip(rf)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
             let state = &step.states[e];
             if let Some(a) = animation.as_mut().filter(|_| e == 0) {
-                a.offer(
-                    ep.steps as f64 * ctrl_dt,
-                    state,
-                    Some(&env.reference.states[f]),
-                );
+                let t = ep.steps as f64 * ctrl_dt;
+                a.offer(t, state, Some(&env.reference.states[f]));
             }
             let key = crate::reference::key_positions(&shared.model, state);
             if let Some(sw) = &mut swing {
                 let contacts = env.reference.motion.frames[f].foot_contacts;
                 sw.add(contacts, state.root_pose.translation.z, &key);
             }
-            let te = tracking::errors(&env.reference, f, state, &shared.motors.state_index, &key);
-            root_sum += te.root_position;
-            key_sum += te.key_mean;
-            task_sum += step.rewards[e];
-            style_sum += style[e] as f64;
-            count += 1;
+            sums.add(&env, &step, e, &key);
+            sums.style += style[e] as f64;
             if step.done[e] {
                 ep.alive = false;
                 ep.fell = step.fell[e] || step.blew_up[e];
-                ep.end = Some((
-                    state.root_pose.translation.vector,
-                    env.reference.states[f].root_pose.translation.vector,
-                ));
+                let reference = env.reference.states[f].root_pose.translation.vector;
+                ep.end = Some((state.root_pose.translation.vector, reference));
             }
         }
     }
@@ -375,25 +369,161 @@ pub fn evaluate_with(
         (Some(a), Some(path)) => Some(a.write(&shared.model, path)?),
         _ => None,
     };
-    let n = count.max(1) as f64;
-    Ok(EvalResult {
+    Ok(summarize(
+        &eps,
+        &sums,
+        swing.as_ref(),
+        &env,
+        ctrl_dt,
+        opts,
+        animation,
+    ))
+}
+
+/// The result of an evaluation from its episodes and step sums.
+fn summarize(
+    eps: &[EpisodeTrack],
+    sums: &StepSums,
+    swing: Option<&SwingFoot>,
+    env: &ImitationEnv,
+    ctrl_dt: f64,
+    opts: &EvalOptions,
+    animation: Option<AnimationReport>,
+) -> EvalResult {
+    let episodes = opts.episodes;
+    let n = sums.count.max(1) as f64;
+    EvalResult {
         fall_rate: eps.iter().filter(|e| e.fell).count() as f64 / episodes as f64,
         mean_episode_len_s: eps.iter().map(|e| e.steps).sum::<usize>() as f64 * ctrl_dt
             / episodes as f64,
-        style_reward: style_sum / n,
-        tracking_error_m: track_sum / n,
+        style_reward: sums.style / n,
+        tracking_error_m: sums.hand / n,
         episodes,
         seconds: opts.seconds,
-        root_error_m: root_sum / n,
-        key_body_error_m: key_sum / n,
-        distance_ratio: distance_ratio(&eps, &env),
-        task_reward: task_sum / n,
-        swing_foot_clearance_m: swing.as_ref().and_then(SwingFoot::clearance),
-        swing_foot_lifted_frac: swing.as_ref().and_then(SwingFoot::lifted_frac),
-        flight_frac: swing.as_ref().and_then(SwingFoot::flight_frac),
+        root_error_m: sums.root / n,
+        key_body_error_m: sums.key / n,
+        distance_ratio: distance_ratio(eps, env),
+        task_reward: sums.task / n,
+        swing_foot_clearance_m: swing.and_then(SwingFoot::clearance),
+        swing_foot_lifted_frac: swing.and_then(SwingFoot::lifted_frac),
+        flight_frac: swing.and_then(SwingFoot::flight_frac),
         options: Some(opts.clone()),
+        episode_results: eps
+            .iter()
+            .map(|e| EpisodeResult {
+                start_frame: e.start_frame,
+                gravity: e.gravity,
+                length_s: e.steps as f64 * ctrl_dt,
+                fell: e.fell,
+            })
+            .collect(),
         animation,
-    })
+    }
+}
+
+impl StepSums {
+    /// Adds episode `e`'s tracking after `step` (its key bodies `key`); the style reward is
+    /// added by the caller, which has the discriminator.
+    fn add(
+        &mut self,
+        env: &ImitationEnv,
+        step: &digit_sim::BatchStep,
+        e: usize,
+        key: &[Vector3<f64>],
+    ) {
+        let (sd, hand) = (env.state_dim(), env.hand_slot());
+        let f = env.terminal_frames[e];
+        let sim = &step.terminal_observations[e * sd + hand..e * sd + hand + 3];
+        let rf = &env.reference.observations[f][hand..hand + 3];
+        self.hand += sim
+            .iter()
+            .zip(rf)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let motors = &env.shared.motors.state_index;
+        let te = tracking::errors(&env.reference, f, &step.states[e], motors, key);
+        self.root += te.root_position;
+        self.key += te.key_mean;
+        self.task += step.rewards[e];
+        self.count += 1;
+    }
+}
+
+/// The simulation an evaluation runs on: the trained or the fine one, with `opts`'
+/// randomisation.
+fn eval_simulation(
+    cfg: &crate::config::TrainConfig,
+    opts: &EvalOptions,
+) -> Result<std::sync::Arc<digit_sim::SimShared>> {
+    let mut sim = match opts.physics {
+        EvalPhysics::Trained => cfg.sim_config(opts.seconds),
+        EvalPhysics::Fine => sim_config(opts.seconds),
+    };
+    sim.randomization = opts.randomization.clone();
+    Ok(digit_sim::SimShared::new(
+        robot_model::RobotModel::digit(),
+        sim,
+    )?)
+}
+
+/// The reference to evaluate on: the one given, else the manifest's path when it exists
+/// (it may be relative to where the run started), else the copy stored with the checkpoint.
+fn reference_path(l: &checkpoint::Loaded, given: Option<&Path>) -> std::path::PathBuf {
+    if let Some(p) = given {
+        return p.to_path_buf();
+    }
+    let p = Path::new(&l.manifest.reference).to_path_buf();
+    if p.is_file() {
+        p
+    } else {
+        l.dir.join("reference.ref.json")
+    }
+}
+
+/// The trained task without its training aids: no assist, no termination on deviation,
+/// starts at frame 0 or (`random_phases`) anywhere.
+fn eval_task(
+    trained: &crate::config::ImitationConfig,
+    opts: &EvalOptions,
+) -> crate::config::ImitationConfig {
+    let mut task = trained.clone();
+    task.rsi = opts.random_phases;
+    task.frame0_share = 0.0;
+    task.max_deviation_m = None;
+    task.assist = crate::assist::AssistConfig::off();
+    task
+}
+
+/// The animation of the first episode when `opts` asks for a GIF.
+fn animation_for(name: &str, opts: &EvalOptions) -> Option<SkillAnimation> {
+    opts.gif.as_ref()?;
+    let sim = match opts.physics {
+        EvalPhysics::Fine => ", fine simulation",
+        EvalPhysics::Trained => "",
+    };
+    let n = opts.episodes;
+    Some(SkillAnimation::new(format!(
+        "{name}: evaluation, episode 1 of {n}{sim}"
+    )))
+}
+
+/// Every episode alive, with where its root and its reference's start.
+fn start_tracks(env: &ImitationEnv) -> Vec<EpisodeTrack> {
+    env.batch
+        .envs()
+        .zip(env.frames())
+        .map(|(sim_env, f)| EpisodeTrack {
+            alive: true,
+            start_frame: f,
+            gravity: sim_env.episode_physics().gravity,
+            start: Some((
+                sim_env.state().root_pose.translation.vector,
+                env.reference.states[f].root_pose.translation.vector,
+            )),
+            ..Default::default()
+        })
+        .collect()
 }
 
 /// Robot over reference horizontal travel, summed over the episodes whose reference moves

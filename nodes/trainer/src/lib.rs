@@ -33,6 +33,6 @@ pub mod skills;
 pub mod storage;
 pub mod tracking;
 
-pub use error::{Result, TrainError};
 pub use config::TrainConfig;
+pub use error::{Result, TrainError};
 pub use runner::Trainer;

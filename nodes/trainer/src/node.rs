@@ -35,13 +35,14 @@ use msgs::wia_msgs::{
 };
 use serde::{Deserialize, Serialize};
 use wia_runtime::action::{ActionRequest, ActionServer, GoalEnd, RpcMapping};
-use wia_runtime::node::Publisher;
+use wia_runtime::node::{Publisher, drain};
 use wia_runtime::shutdown::Shutdown;
+use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
-use crate::reference::PreparedReference;
 use crate::config::TrainConfig;
 use crate::metrics::IterationMetrics;
+use crate::reference::PreparedReference;
 use crate::runner::Trainer;
 
 /// Request topic.
@@ -57,22 +58,64 @@ pub const ACTION_NAME: &str = "train_skill";
 /// The training action's type.
 pub const ACTION_TYPE: &str = "wia_msgs/action/TrainSkill";
 
-/// Progress states (`TrainProgress::state`).
-pub mod state {
+/// The state of a training job, as `TrainProgress::state` carries it on the wire.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrainState {
     /// Accepted, waiting for the worker.
-    pub const QUEUED: &str = "queued";
+    Queued,
     /// Training (one message per iteration).
-    pub const RUNNING: &str = "running";
+    Running,
     /// Trained, evaluated, announced on `skill_ready`.
-    pub const DONE: &str = "done";
+    Done,
     /// Stopped by `train_cancel` (or shutdown); a checkpoint was written if training had begun.
-    pub const CANCELLED: &str = "cancelled";
+    Cancelled,
     /// Could not run or failed while running; `message` says why.
-    pub const FAILED: &str = "failed";
+    Failed,
+}
+
+impl std::fmt::Display for TrainState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl TrainState {
+    /// Every state, in the order a job passes through them.
+    pub const ALL: [TrainState; 5] = [
+        TrainState::Queued,
+        TrainState::Running,
+        TrainState::Done,
+        TrainState::Cancelled,
+        TrainState::Failed,
+    ];
+
+    /// The word on the wire (`queued`, `running`, `done`, `cancelled`, `failed`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TrainState::Queued => "queued",
+            TrainState::Running => "running",
+            TrainState::Done => "done",
+            TrainState::Cancelled => "cancelled",
+            TrainState::Failed => "failed",
+        }
+    }
+
+    /// The state a wire word names, if any.
+    pub fn from_wire(word: &str) -> Option<TrainState> {
+        TrainState::ALL.into_iter().find(|s| s.as_str() == word)
+    }
 
     /// Whether a job in this state is over.
-    pub fn is_terminal(s: &str) -> bool {
-        matches!(s, DONE | CANCELLED | FAILED)
+    pub fn is_terminal(self) -> bool {
+        matches!(
+            self,
+            TrainState::Done | TrainState::Cancelled | TrainState::Failed
+        )
+    }
+
+    /// Whether a wire word names a state in which a job is over.
+    pub fn is_terminal_word(word: &str) -> bool {
+        TrainState::from_wire(word).is_some_and(TrainState::is_terminal)
     }
 }
 
@@ -362,12 +405,12 @@ fn header(job: &Job) -> std_msgs::Header {
     job.clock.header("")
 }
 
-fn progress(job: &Job, state: &str, steps: u64, message: impl Into<String>) -> TrainProgress {
+fn progress(job: &Job, state: TrainState, steps: u64, message: impl Into<String>) -> TrainProgress {
     TrainProgress {
         header: header(job),
         request_id: job.request_id.clone(),
         skill_name: job.skill_name.clone(),
-        state: state.into(),
+        state: state.as_str().into(),
         steps,
         budget_steps: job.budget_steps,
         mean_reward: f64::NAN,
@@ -391,43 +434,8 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let mapping = RpcMapping::parse(&p.action_rpc_mapping).expect("checked with the parameters");
     let mut action: TrainSkillServer = node.action_server(ACTION_NAME, ACTION_TYPE, mapping)?;
     let clock = node.clock();
-
-    let (job_tx, job_rx) = mpsc::channel::<Job>();
-    let (ev_tx, ev_rx) = mpsc::channel::<Event>();
-    let worker_params = p.clone();
-    let worker_dir = skills_dir.clone();
-    let worker = std::thread::Builder::new()
-        .name("trainer worker".into())
-        .spawn(move || {
-            for job in job_rx {
-                let tx = ev_tx.clone();
-                let j = job.clone();
-                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    execute(&j, &worker_params, &worker_dir, &tx)
-                }));
-                let last = match r {
-                    Ok(Ok(report)) => report,
-                    Ok(Err(why)) => {
-                        tracing::error!(request = %job.request_id, "training request failed: {why}");
-                        progress(&job, state::FAILED, 0, why).into()
-                    }
-                    Err(panic) => {
-                        let why = panic
-                            .downcast_ref::<String>()
-                            .cloned()
-                            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                            .unwrap_or_else(|| "unknown panic".into());
-                        tracing::error!(request = %job.request_id, "training panicked: {why}");
-                        progress(&job, state::FAILED, 0, format!("training panicked: {why}"))
-                            .into()
-                    }
-                };
-                if ev_tx.send(Event::Progress(last)).is_err() {
-                    break;
-                }
-            }
-        })
-        .map_err(|e| NodeError::Worker(e.to_string()))?;
+    let (events_tx, events) = mpsc::channel::<Event>();
+    let worker = spawn_worker(&p, &skills_dir, events_tx)?;
     tracing::info!(
         node = node.fully_qualified_name(),
         skills_dir = %skills_dir.display(),
@@ -436,7 +444,6 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         action_rpc_mapping = %p.action_rpc_mapping,
         "trainer ready"
     );
-
     let publish = |m: TrainProgress| {
         tracing::debug!(request = %m.request_id, state = %m.state, steps = m.steps, "{}", m.message);
         progress_pub
@@ -446,59 +453,24 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let mut jobs = Jobs::default();
     let mut goals = Goals::default();
     while !shutdown.is_requested() {
-        loop {
-            match requests.take() {
-                Ok(Some((msg, _))) => match jobs.admit(msg, &p, &clock) {
-                    Ok((job, ahead)) => publish(queued(&job, ahead))?,
-                    Err(Refusal::Duplicate(_)) => {}
-                    Err(Refusal::Invalid(job, why)) => {
-                        tracing::error!(request = %job.request_id, "rejected training request: {why}");
-                        publish(progress(&job, state::FAILED, 0, why))?;
-                    }
-                },
-                Ok(None) => break,
-                Err(e) => {
-                    tracing::error!("cannot read a /{REQUEST_TOPIC} sample: {e:?}");
-                    break;
-                }
-            }
+        for msg in drain(&requests, REQUEST_TOPIC) {
+            admit_request(msg, &mut jobs, &p, &clock, &publish)?;
         }
-        loop {
-            match cancels.take() {
-                Ok(Some((msg, _))) => {
-                    let id = msg.data.trim();
-                    let c = jobs.cancel(id);
-                    if matches!(c, Cancel::Nothing) {
-                        tracing::warn!(
-                            request = id,
-                            "cancel for no queued or running request; ignored"
-                        );
-                    }
-                    report_cancel(c, &jobs, &publish, &mut action, &mut goals)?;
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    tracing::error!("cannot read a /{CANCEL_TOPIC} sample: {e:?}");
-                    break;
-                }
+        for msg in drain(&cancels, CANCEL_TOPIC) {
+            let c = jobs.cancel(msg.data.trim());
+            if matches!(c, Cancel::Nothing) {
+                tracing::warn!(
+                    request = msg.data.trim(),
+                    "cancel for no queued or running request; ignored"
+                );
             }
+            report_cancel(c, &jobs, &publish, &mut action, &mut goals)?;
         }
         serve_action(&mut action, &mut goals, &mut jobs, &p, &clock, &publish)?;
-        while let Ok(ev) = ev_rx.try_recv() {
+        for ev in worker_events(worker.finished(), &events) {
             handle_event(ev, &mut jobs, &publish, &ready_pub, &mut action, &mut goals)?;
         }
-        if jobs.running.is_none()
-            && let Some(job) = jobs.queue.pop_front()
-        {
-            jobs.last_steps = 0;
-            if job_tx.send(job.clone()).is_err() {
-                return Err(NodeError::Worker("the training worker stopped".into()));
-            }
-            if let Some(id) = goals.of(&job.request_id) {
-                log_action_error(action.execute(&id));
-            }
-            jobs.running = Some(job);
-        }
+        start_next(&mut jobs, &worker, &mut goals, &mut action)?;
         shutdown.sleep(Duration::from_millis(10));
     }
     // Shutdown: stop the running job at its next iteration boundary (it checkpoints), report
@@ -508,29 +480,104 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         tracing::info!(request = %job.request_id, "shutting down: stopping the running job");
     }
     for job in std::mem::take(&mut jobs.queue) {
-        let m = progress(
-            &job,
-            state::CANCELLED,
-            0,
-            "the trainer node shut down before it started",
-        );
+        let why = "the trainer node shut down before it started";
+        let m = progress(&job, TrainState::Cancelled, 0, why);
         goals.report(&mut action, &m.clone().into());
         publish(m)?;
     }
-    drop(job_tx);
-    while jobs.running.is_some() {
-        match ev_rx.recv() {
-            Ok(ev) => handle_event(ev, &mut jobs, &publish, &ready_pub, &mut action, &mut goals)?,
-            Err(_) => break,
+    for ev in worker_events(worker.finish(), &events) {
+        handle_event(ev, &mut jobs, &publish, &ready_pub, &mut action, &mut goals)?;
+    }
+    Ok(())
+}
+
+/// The training worker: one job at a time (the node keeps the queue), each run by
+/// [`execute`] with its progress sent on `events`; a failure or panic becomes the job's
+/// `failed` report.
+fn spawn_worker(
+    p: &TrainerParams,
+    skills_dir: &Path,
+    events: mpsc::Sender<Event>,
+) -> Result<Worker<Job, Report>, NodeError> {
+    let (p, skills_dir) = (p.clone(), skills_dir.to_path_buf());
+    let work = move |job: Job| {
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            execute(&job, &p, &skills_dir, &events)
+        }));
+        match r {
+            Ok(Ok(report)) => report,
+            Ok(Err(why)) => {
+                tracing::error!(request = %job.request_id, "training request failed: {why}");
+                progress(&job, TrainState::Failed, 0, why).into()
+            }
+            Err(panic) => {
+                let why = panic
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_else(|| "unknown panic".into());
+                tracing::error!(request = %job.request_id, "training panicked: {why}");
+                let m = format!("training panicked: {why}");
+                progress(&job, TrainState::Failed, 0, m).into()
+            }
+        }
+    };
+    Ok(Worker::spawn("trainer worker", 1, work)?)
+}
+
+/// What the worker said, in order: the progress it sent while running, then the final
+/// reports of the jobs it `finished` (taken before the progress, which it sent earlier).
+fn worker_events(finished: Vec<Report>, events: &mpsc::Receiver<Event>) -> Vec<Event> {
+    let mut out: Vec<Event> = events.try_iter().collect();
+    out.extend(finished.into_iter().map(Event::Progress));
+    out
+}
+
+/// Queues a `train_request` (or refuses it with a `failed` report).
+fn admit_request(
+    msg: TrainRequest,
+    jobs: &mut Jobs,
+    p: &TrainerParams,
+    clock: &wia_runtime::clock::Clock,
+    publish: &dyn Fn(TrainProgress) -> Result<(), NodeError>,
+) -> Result<(), NodeError> {
+    match jobs.admit(msg, p, clock) {
+        Ok((job, ahead)) => publish(queued(&job, ahead)),
+        Err(Refusal::Duplicate(_)) => Ok(()),
+        Err(Refusal::Invalid(job, why)) => {
+            tracing::error!(request = %job.request_id, "rejected training request: {why}");
+            publish(progress(&job, TrainState::Failed, 0, why))
         }
     }
-    let _ = worker.join();
+}
+
+/// Hands the next queued job to the worker when none is running.
+fn start_next(
+    jobs: &mut Jobs,
+    worker: &Worker<Job, Report>,
+    goals: &mut Goals,
+    action: &mut TrainSkillServer,
+) -> Result<(), NodeError> {
+    if jobs.running.is_some() {
+        return Ok(());
+    }
+    let Some(job) = jobs.queue.pop_front() else {
+        return Ok(());
+    };
+    jobs.last_steps = 0;
+    worker
+        .submit(job.clone())
+        .map_err(|e| NodeError::Worker(format!("the training worker: {e}")))?;
+    if let Some(id) = goals.of(&job.request_id) {
+        log_action_error(action.execute(&id));
+    }
+    jobs.running = Some(job);
     Ok(())
 }
 
 fn queued(job: &Job, ahead: usize) -> TrainProgress {
     tracing::info!(request = %job.request_id, skill = %job.skill_name, budget = job.budget_steps, ahead, "training request queued");
-    progress(job, state::QUEUED, 0, format!("{ahead} job(s) ahead"))
+    progress(job, TrainState::Queued, 0, format!("{ahead} job(s) ahead"))
 }
 
 /// The node's one job queue, which the topics and the action share.
@@ -629,7 +676,7 @@ fn report_cancel(
             tracing::info!(request = %job.request_id, "cancel requested");
             let m = progress(
                 job,
-                state::RUNNING,
+                TrainState::Running,
                 jobs.last_steps,
                 "cancel requested; stopping after this iteration",
             );
@@ -638,7 +685,12 @@ fn report_cancel(
         }
         Cancel::Queued(job) => {
             tracing::info!(request = %job.request_id, "queued request cancelled");
-            let m = progress(&job, state::CANCELLED, 0, "cancelled before it started");
+            let m = progress(
+                &job,
+                TrainState::Cancelled,
+                0,
+                "cancelled before it started",
+            );
             goals.report(action, &m.clone().into());
             publish(m)
         }
@@ -669,7 +721,7 @@ impl Goals {
         let Some(id) = self.of(&r.progress.request_id) else {
             return;
         };
-        if state::is_terminal(&r.progress.state) {
+        if TrainState::is_terminal_word(&r.progress.state) {
             self.by_request.remove(&r.progress.request_id);
             let (end, result) = goal_result(r);
             log_action_error(action.finish(&id, end, result));
@@ -728,7 +780,7 @@ fn serve_action(
                     Err(Refusal::Invalid(job, why)) => {
                         tracing::error!(request = %job.request_id, "goal rejected: {why}");
                         log_action_error(action.reject(goal));
-                        publish(progress(&job, state::FAILED, 0, why))?;
+                        publish(progress(&job, TrainState::Failed, 0, why))?;
                     }
                 }
             }
@@ -775,7 +827,7 @@ fn handle_event(
         Event::Progress(r) => {
             let m = &r.progress;
             jobs.last_steps = m.steps;
-            if state::is_terminal(&m.state)
+            if TrainState::is_terminal_word(&m.state)
                 && jobs
                     .running
                     .as_ref()
@@ -899,9 +951,9 @@ fn goal_feedback(r: &Report) -> TrainSkillFeedback {
 /// canceled, failed → aborted.
 fn goal_result(r: &Report) -> (GoalEnd, TrainSkillResult) {
     let m = &r.progress;
-    let end = match m.state.as_str() {
-        state::DONE => GoalEnd::Succeeded,
-        state::CANCELLED => GoalEnd::Canceled,
+    let end = match TrainState::from_wire(&m.state) {
+        Some(TrainState::Done) => GoalEnd::Succeeded,
+        Some(TrainState::Cancelled) => GoalEnd::Canceled,
         _ => GoalEnd::Aborted,
     };
     let result = TrainSkillResult {
@@ -936,7 +988,48 @@ fn execute(
     let send = |e: Event| {
         let _ = tx.send(e);
     };
-    // Inputs: reference (given, or the retarget node's for the prompt), init checkpoint.
+    let ref_path = resolve_reference(job, p)?;
+    let init = resolve_init(job, skills_dir)?;
+    let run_dir = skills_dir.join(&job.skill_name);
+    let (mut t, start_msg) = start_trainer(job, p, &ref_path, init.as_deref(), &run_dir)?;
+    let reports = Reports {
+        job,
+        budget: t.cfg.total_steps,
+        weights: (t.cfg.imitation.style_weight, t.cfg.imitation.task_weight),
+    };
+    tracing::info!(request = %job.request_id, run_dir = %run_dir.display(), budget = reports.budget, "{start_msg}");
+    send(Event::Progress(
+        reports
+            .message(TrainState::Running, t.steps(), start_msg)
+            .into(),
+    ));
+    if job.cancel.load(Ordering::SeqCst) {
+        let m = "cancelled before the first iteration";
+        return Ok(reports.message(TrainState::Cancelled, t.steps(), m).into());
+    }
+    let mut hook = |m: &IterationMetrics| {
+        send(Event::Progress(reports.iteration(m)));
+        if job.cancel.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let outcome = t.train_with(true, &mut hook).map_err(|e| e.to_string())?;
+    let checkpoint = absolute(&outcome.checkpoint);
+    let last = t.manifest.history.last().cloned().unwrap_or_default();
+    let steps = t.steps();
+    drop(t);
+    if outcome.stopped {
+        return Ok(reports.cancelled(steps, &checkpoint, &last));
+    }
+    let eval = evaluate_trained(&checkpoint, &ref_path, p)?;
+    send(Event::Ready(skill_ready(job, &checkpoint, steps, &eval)));
+    Ok(reports.done(steps, &checkpoint, &last, &eval))
+}
+
+/// The job's reference motion: the one it names, or the retarget node's for its prompt.
+fn resolve_reference(job: &Job, p: &TrainerParams) -> Result<PathBuf, String> {
     let ref_path = if job.reference_path.is_empty() {
         find_reference(Path::new(&p.reference_dir), &job.prompt)?
     } else {
@@ -948,43 +1041,56 @@ fn execute(
             ref_path.display()
         ));
     }
-    let ref_path = absolute(&ref_path);
-    let init = if job.init_checkpoint.is_empty() {
-        None
+    Ok(absolute(&ref_path))
+}
+
+/// The job's warm-start checkpoint (a path, or a skill of the library), checked loadable.
+fn resolve_init(job: &Job, skills_dir: &Path) -> Result<Option<PathBuf>, String> {
+    if job.init_checkpoint.is_empty() {
+        return Ok(None);
+    }
+    let given = PathBuf::from(&job.init_checkpoint);
+    let by_name = skills_dir.join(&job.init_checkpoint);
+    let found = if given.exists() {
+        given
+    } else if check_skill_name(&job.init_checkpoint).is_ok() && by_name.exists() {
+        by_name
     } else {
-        let given = PathBuf::from(&job.init_checkpoint);
-        let by_name = skills_dir.join(&job.init_checkpoint);
-        let found = if given.exists() {
-            given
-        } else if check_skill_name(&job.init_checkpoint).is_ok() && by_name.exists() {
-            by_name
-        } else {
-            return Err(format!(
-                "init checkpoint {} does not exist (nor as a skill in {})",
-                job.init_checkpoint,
-                skills_dir.display()
-            ));
-        };
-        crate::checkpoint::load(&found)
-            .map_err(|e| format!("init checkpoint {}: {e}", found.display()))?;
-        Some(absolute(&found))
+        return Err(format!(
+            "init checkpoint {} does not exist (nor as a skill in {})",
+            job.init_checkpoint,
+            skills_dir.display()
+        ));
     };
+    crate::checkpoint::load(&found)
+        .map_err(|e| format!("init checkpoint {}: {e}", found.display()))?;
+    Ok(Some(absolute(&found)))
+}
+
+/// A trainer for the job in `run_dir` (resumed when it holds a run) and the line that says
+/// how it starts.
+fn start_trainer(
+    job: &Job,
+    p: &TrainerParams,
+    ref_path: &Path,
+    init: Option<&Path>,
+    run_dir: &Path,
+) -> Result<(Trainer, String), String> {
     let shared = digit_sim::SimShared::new(
         robot_model::RobotModel::digit(),
         digit_sim::SimConfig::default(),
     )
     .map_err(|e| e.to_string())?;
-    let reference = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)
+    let reference = PreparedReference::load(ref_path, &shared.model, &shared.motors.state_index)
         .map_err(|e| format!("reference motion {}: {e}", ref_path.display()))?;
     drop(shared);
-    let run_dir = skills_dir.join(&job.skill_name);
-    let resuming = crate::checkpoint::resolve(&run_dir).is_ok();
+    let resuming = crate::checkpoint::resolve(run_dir).is_ok();
     let mut t = Trainer::new(
         p.train_config(job.budget_steps),
         reference,
         &ref_path.display().to_string(),
-        &run_dir,
-        init.as_deref(),
+        run_dir,
+        init,
         &job.skill_name,
     )
     .map_err(|e| e.to_string())?;
@@ -995,97 +1101,24 @@ fn execute(
     // larger of the two, as `wia train` wants).
     t.cfg.total_steps = job.budget_steps;
     t.manifest.config.total_steps = job.budget_steps;
-    let budget = t.cfg.total_steps;
-    let (ws, wt) = (t.cfg.imitation.style_weight, t.cfg.imitation.task_weight);
-    let start_msg = match (resuming, &init) {
+    let start_msg = match (resuming, init) {
         (true, _) => format!("resuming {} at {} steps", run_dir.display(), t.steps()),
         (false, Some(i)) => format!("warm start from {}", i.display()),
         (false, None) => "training from scratch".to_string(),
     };
-    tracing::info!(request = %job.request_id, run_dir = %run_dir.display(), budget, "{start_msg}");
-    let mut first = progress(job, state::RUNNING, t.steps(), start_msg);
-    first.budget_steps = budget;
-    send(Event::Progress(first.into()));
-    if job.cancel.load(Ordering::SeqCst) {
-        let mut m = progress(
-            job,
-            state::CANCELLED,
-            t.steps(),
-            "cancelled before the first iteration",
-        );
-        m.budget_steps = budget;
-        return Ok(m.into());
-    }
-    let mut hook = |m: &IterationMetrics| {
-        let mut msg = progress(
-            job,
-            state::RUNNING,
-            m.steps,
-            format!(
-                "iteration {}: {}, style {:.3}, task {:.3}, {:.0} steps/s",
-                m.iteration,
-                if m.episodes == 0 {
-                    "no episode ended".to_string()
-                } else {
-                    format!(
-                        "{} episodes ended (mean {:.2} s, {:.0} % fell)",
-                        m.episodes,
-                        m.mean_episode_len_s,
-                        100.0 * m.fall_frac
-                    )
-                },
-                m.style_reward,
-                m.task_reward,
-                m.collect_steps_per_s
-            ),
-        );
-        msg.budget_steps = budget;
-        msg.mean_reward = ws * m.style_reward + wt * m.task_reward;
-        if m.episodes > 0 {
-            msg.fall_fraction = m.fall_frac;
-        }
-        send(Event::Progress(Report {
-            progress: msg,
-            iteration: u32::try_from(m.iteration).unwrap_or(u32::MAX),
-            steps_per_s: m.collect_steps_per_s,
-            checkpoint: String::new(),
-        }));
-        if job.cancel.load(Ordering::SeqCst) {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    };
-    let outcome = t.train_with(true, &mut hook).map_err(|e| e.to_string())?;
-    let checkpoint = absolute(&outcome.checkpoint);
-    let last = t.manifest.history.last().cloned().unwrap_or_default();
-    if outcome.stopped {
-        let mut m = progress(
-            job,
-            state::CANCELLED,
-            t.steps(),
-            format!(
-                "cancelled at {} steps; checkpoint {} (a request with skill_name '{}' resumes it)",
-                t.steps(),
-                checkpoint.display(),
-                job.skill_name
-            ),
-        );
-        m.budget_steps = budget;
-        m.mean_reward = ws * last.style_reward + wt * last.task_reward;
-        if last.episodes > 0 {
-            m.fall_fraction = last.fall_frac;
-        }
-        return Ok(Report {
-            checkpoint: checkpoint.display().to_string(),
-            ..m.into()
-        });
-    }
-    let steps = t.steps();
-    drop(t);
+    Ok((t, start_msg))
+}
+
+/// Evaluates a trained checkpoint with the node's evaluation settings and stores the result
+/// in its manifest.
+fn evaluate_trained(
+    checkpoint: &Path,
+    ref_path: &Path,
+    p: &TrainerParams,
+) -> Result<crate::eval::EvalResult, String> {
     let eval = crate::eval::evaluate(
-        &checkpoint,
-        Some(&ref_path),
+        checkpoint,
+        Some(ref_path),
         p.eval_episodes as usize,
         p.eval_seconds,
         p.threads as usize,
@@ -1097,14 +1130,24 @@ fn execute(
             checkpoint.display()
         )
     })?;
-    if let Err(e) = save_eval(&checkpoint, &eval) {
+    if let Err(e) = save_eval(checkpoint, &eval) {
         tracing::warn!("could not store the evaluation in the manifest: {e}");
     }
-    let prompt = crate::checkpoint::load(&checkpoint)
+    Ok(eval)
+}
+
+/// The `skill_ready` announcement of a trained and evaluated job.
+fn skill_ready(
+    job: &Job,
+    checkpoint: &Path,
+    steps: u64,
+    eval: &crate::eval::EvalResult,
+) -> SkillReady {
+    let prompt = crate::checkpoint::load(checkpoint)
         .ok()
         .and_then(|l| l.manifest.prompt)
         .unwrap_or_else(|| job.prompt.clone());
-    send(Event::Ready(SkillReady {
+    SkillReady {
         header: header(job),
         request_id: job.request_id.clone(),
         skill_name: job.skill_name.clone(),
@@ -1113,28 +1156,98 @@ fn execute(
         steps,
         fall_rate: eval.fall_rate,
         tracking_error_m: eval.tracking_error_m,
-    }));
-    let mut m = progress(
-        job,
-        state::DONE,
-        steps,
-        format!(
+    }
+}
+
+/// The progress reports of one running job: its budget and reward weights fill every one.
+struct Reports<'a> {
+    job: &'a Job,
+    budget: u64,
+    /// Style and task reward weights (the mean reward is their weighted sum).
+    weights: (f64, f64),
+}
+
+impl Reports<'_> {
+    /// A progress message of this job with its budget.
+    fn message(&self, state: TrainState, steps: u64, text: impl Into<String>) -> TrainProgress {
+        let mut m = progress(self.job, state, steps, text);
+        m.budget_steps = self.budget;
+        m
+    }
+
+    /// The message's mean reward and fall fraction from an iteration's metrics.
+    fn with_metrics(&self, mut m: TrainProgress, it: &IterationMetrics) -> TrainProgress {
+        m.mean_reward = self.weights.0 * it.style_reward + self.weights.1 * it.task_reward;
+        if it.episodes > 0 {
+            m.fall_fraction = it.fall_frac;
+        }
+        m
+    }
+
+    /// The report of one finished iteration.
+    fn iteration(&self, m: &IterationMetrics) -> Report {
+        let episodes = if m.episodes == 0 {
+            "no episode ended".to_string()
+        } else {
+            format!(
+                "{} episodes ended (mean {:.2} s, {:.0} % fell)",
+                m.episodes,
+                m.mean_episode_len_s,
+                100.0 * m.fall_frac
+            )
+        };
+        let text = format!(
+            "iteration {}: {episodes}, style {:.3}, task {:.3}, {:.0} steps/s",
+            m.iteration, m.style_reward, m.task_reward, m.collect_steps_per_s
+        );
+        let msg = self.with_metrics(self.message(TrainState::Running, m.steps, text), m);
+        Report {
+            progress: msg,
+            iteration: u32::try_from(m.iteration).unwrap_or(u32::MAX),
+            steps_per_s: m.collect_steps_per_s,
+            checkpoint: String::new(),
+        }
+    }
+
+    /// The final report of a job cancelled while training.
+    fn cancelled(&self, steps: u64, checkpoint: &Path, last: &IterationMetrics) -> Report {
+        let text = format!(
+            "cancelled at {steps} steps; checkpoint {} (a request with skill_name '{}' resumes it)",
+            checkpoint.display(),
+            self.job.skill_name
+        );
+        let m = self.with_metrics(self.message(TrainState::Cancelled, steps, text), last);
+        Report {
+            checkpoint: checkpoint.display().to_string(),
+            ..m.into()
+        }
+    }
+
+    /// The final report of a trained and evaluated job.
+    fn done(
+        &self,
+        steps: u64,
+        checkpoint: &Path,
+        last: &IterationMetrics,
+        eval: &crate::eval::EvalResult,
+    ) -> Report {
+        let text = format!(
             "checkpoint {}; evaluation: fall rate {:.2}, right-hand error {:.3} m ({} episodes of {} s)",
             checkpoint.display(),
             eval.fall_rate,
             eval.tracking_error_m,
             eval.episodes,
             eval.seconds
-        ),
-    );
-    m.budget_steps = budget;
-    m.mean_reward = ws * last.style_reward + wt * last.task_reward;
-    m.tracking_error_m = eval.tracking_error_m;
-    m.fall_fraction = eval.fall_rate;
-    Ok(Report {
-        checkpoint: checkpoint.display().to_string(),
-        ..m.into()
-    })
+        );
+        let mut m = self.message(TrainState::Done, steps, text);
+        m.mean_reward = self.weights.0 * last.style_reward + self.weights.1 * last.task_reward;
+        m.tracking_error_m = eval.tracking_error_m;
+        m.fall_fraction = eval.fall_rate;
+        Report {
+            checkpoint: checkpoint.display().to_string(),
+            ..m.into()
+        }
+    }
 }
 
 /// Stores an evaluation in a checkpoint's manifest (`eval`), as `wia eval --save` does.
@@ -1309,11 +1422,11 @@ mod tests {
     fn a_goal_ends_as_its_job_did_and_its_feedback_is_the_progress() {
         let job = accept(request("r", "s", ""), &params(), 1, &Clock::wall());
         for (s, end) in [
-            (state::DONE, GoalEnd::Succeeded),
-            (state::CANCELLED, GoalEnd::Canceled),
-            (state::FAILED, GoalEnd::Aborted),
+            (TrainState::Done, GoalEnd::Succeeded),
+            (TrainState::Cancelled, GoalEnd::Canceled),
+            (TrainState::Failed, GoalEnd::Aborted),
         ] {
-            let mut m = progress(&job, s, 256, format!("{s} message"));
+            let mut m = progress(&job, s, 256, format!("{} message", s.as_str()));
             m.fall_fraction = 0.25;
             let r = Report {
                 checkpoint: "/skills/s".into(),
@@ -1321,14 +1434,14 @@ mod tests {
             };
             let (e, result) = goal_result(&r);
             assert_eq!(e, end, "{s}");
-            assert_eq!(result.state, s);
+            assert_eq!(result.state, s.as_str());
             assert_eq!(result.checkpoint, "/skills/s");
             assert_eq!((result.steps, result.budget_steps), (256, 128));
             assert_eq!(result.fall_fraction, 0.25);
-            assert_eq!(result.message, format!("{s} message"));
+            assert_eq!(result.message, format!("{} message", s.as_str()));
         }
         let r = Report {
-            progress: progress(&job, state::RUNNING, 128, "iteration 1: …"),
+            progress: progress(&job, TrainState::Running, 128, "iteration 1: …"),
             iteration: 1,
             steps_per_s: 3000.0,
             checkpoint: String::new(),

@@ -164,16 +164,7 @@ impl Ppo {
                 let s2 = ratio.clamp(1.0 - self.cfg.clip, 1.0 + self.cfg.clip) * a;
                 let surrogate = -s1.min_pair(s2).mean();
                 let v = self.model.value(obs);
-                let value_loss = match self.cfg.value_clip {
-                    Some(c) => {
-                        let old_v = tensor1(&gather(&st.values, 1), dev);
-                        let clipped = old_v.clone() + (v.clone() - old_v).clamp(-c, c);
-                        let l1 = (v - ret.clone()).square();
-                        let l2 = (clipped - ret).square();
-                        l1.max_pair(l2).mean()
-                    }
-                    None => (v - ret).square().mean(),
-                };
+                let value_loss = self.value_loss(v, ret, || tensor1(&gather(&st.values, 1), dev));
                 let entropy = self.model.entropy();
                 let loss = surrogate.clone() + value_loss.clone().mul_scalar(self.cfg.value_coef)
                     - entropy.mul_scalar(self.cfg.entropy_coef);
@@ -184,24 +175,10 @@ impl Ppo {
                 stats.surrogate += scalar(surrogate.detach());
                 stats.value_loss += scalar(value_loss.detach());
                 count += 1.0;
-                if let Some(target) = self.cfg.desired_kl {
-                    let kl = kl as f64;
-                    if kl > 2.0 * target {
-                        self.lr = (self.lr / 1.5).max(self.cfg.min_lr);
-                    } else if kl < 0.5 * target && kl > 0.0 {
-                        self.lr = (self.lr * 1.5).min(self.cfg.max_lr);
-                    }
-                }
+                self.adapt_learning_rate(kl as f64);
                 let grads = GradientsParams::from_grads(loss.backward(), &self.model);
                 self.model = self.optim.step(self.lr, self.model.clone(), grads);
-                if self.cfg.min_std > 0.0 {
-                    let floor = self.cfg.min_std.ln();
-                    self.model.log_std = self
-                        .model
-                        .log_std
-                        .clone()
-                        .map(|t| t.clamp_min(floor).detach().require_grad());
-                }
+                self.floor_std();
             }
         }
         stats.surrogate /= count;
@@ -211,6 +188,52 @@ impl Ppo {
         let s = self.model.std();
         stats.action_std = s.iter().sum::<f32>() / s.len() as f32;
         stats
+    }
+}
+
+impl Ppo {
+    /// The value loss of predictions `v` against returns `ret`, clipped around the rollout's
+    /// values (`old_values`) when [`PpoConfig::value_clip`] is set.
+    fn value_loss(
+        &self,
+        v: Tensor<1>,
+        ret: Tensor<1>,
+        old_values: impl FnOnce() -> Tensor<1>,
+    ) -> Tensor<1> {
+        match self.cfg.value_clip {
+            Some(c) => {
+                let old_v = old_values();
+                let clipped = old_v.clone() + (v.clone() - old_v).clamp(-c, c);
+                let l1 = (v - ret.clone()).square();
+                let l2 = (clipped - ret).square();
+                l1.max_pair(l2).mean()
+            }
+            None => (v - ret).square().mean(),
+        }
+    }
+
+    /// rsl_rl's adaptive schedule: the learning rate falls when a minibatch's KL exceeds
+    /// twice [`PpoConfig::desired_kl`] and rises when it is under half of it.
+    fn adapt_learning_rate(&mut self, kl: f64) {
+        if let Some(target) = self.cfg.desired_kl {
+            if kl > 2.0 * target {
+                self.lr = (self.lr / 1.5).max(self.cfg.min_lr);
+            } else if kl < 0.5 * target && kl > 0.0 {
+                self.lr = (self.lr * 1.5).min(self.cfg.max_lr);
+            }
+        }
+    }
+
+    /// Keeps the action standard deviation at or above [`PpoConfig::min_std`].
+    fn floor_std(&mut self) {
+        if self.cfg.min_std > 0.0 {
+            let floor = self.cfg.min_std.ln();
+            self.model.log_std = self
+                .model
+                .log_std
+                .clone()
+                .map(|t| t.clamp_min(floor).detach().require_grad());
+        }
     }
 }
 

@@ -14,11 +14,11 @@ use rand_chacha::ChaCha8Rng;
 use robot_model::RobotModel;
 
 use crate::amp::Amp;
-use crate::config::{TrainConfig, inherit_policy_interface, randomization_strength};
 use crate::checkpoint::{self, Manifest, RngState, TrainState};
+use crate::config::{TrainConfig, inherit_policy_interface, randomization_strength};
 use crate::env::{EpisodeStats, ImitationEnv};
-use crate::metrics::IterationMetrics;
 use crate::error::{Result, TrainError};
+use crate::metrics::IterationMetrics;
 use crate::networks::{ActorCritic, tensor2, to_vec};
 use crate::normalizer::Normalizer;
 use crate::ppo::Ppo;
@@ -88,17 +88,7 @@ impl Trainer {
             None => None,
         };
         if let Some(l) = &loaded {
-            let budget = cfg.total_steps;
-            cfg = l.manifest.config.clone();
-            cfg.total_steps = budget.max(cfg.total_steps);
-            if l.manifest.reference_sha256 != reference.sha256 {
-                return Err(TrainError::Config(format!(
-                    "{} was trained on another reference motion (sha256 {}), not {}",
-                    run_dir.display(),
-                    l.manifest.reference_sha256,
-                    reference.sha256
-                )));
-            }
+            cfg = resumed_config(cfg.total_steps, l, run_dir, &reference)?;
         }
         let parent = match (&loaded, init) {
             (None, Some(init)) => Some(checkpoint::load(init)?),
@@ -128,55 +118,13 @@ impl Trainer {
         let mut amp = Amp::new(sd, cfg.amp.clone(), &device);
         let mut obs_norm = Normalizer::new(od);
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0xA11CE);
-        let mut manifest = Manifest {
-            name: name.to_owned(),
-            prompt: reference.motion.prompt.clone(),
-            robot: shared.model.name().to_owned(),
-            reference: reference_path.to_owned(),
-            reference_sha256: reference.sha256.clone(),
-            steps: 0,
-            iterations: 0,
-            wall_s: 0.0,
-            parent: None,
-            history: Vec::new(),
-            eval: None,
-            config: cfg.clone(),
-        };
+        let mut manifest = fresh_manifest(name, &reference, reference_path, &shared, &cfg);
         if let Some(l) = loaded {
-            checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, true)?;
-            restore_state(
-                &l.state,
-                &mut ppo,
-                &mut amp,
-                &mut obs_norm,
-                &mut rng,
-                &l.dir,
-            )?;
-            if let Some(a) = l.state.assist_scale {
-                env.set_assist_scale(a);
-            }
-            manifest = l.manifest;
-            manifest.config = cfg.clone();
-            tracing::info!(dir = %l.dir.display(), steps = manifest.steps, "resuming");
+            let learner = (&mut ppo, &mut amp, &mut obs_norm);
+            manifest = resume_from(l, &cfg, learner, &mut rng, &mut env)?;
         } else if let Some(l) = parent {
-            let fresh_head = ppo.model.actor.layers.last().cloned();
-            checkpoint::load_networks(&l.dir, &mut ppo, &mut amp, false)?;
-            if cfg.warm_start_reset_actor_head
-                && let (Some(head), Some(last)) = (fresh_head, ppo.model.actor.layers.last_mut())
-            {
-                *last = head;
-                tracing::info!("warm start with a fresh actor output layer");
-            }
-            obs_norm = l.state.obs_norm.clone();
-            amp.norm = l.state.disc_norm.clone();
-            check_dims(&obs_norm, od, &l.dir)?;
-            // A parent that needed no help no longer needs it; one that still did passes on
-            // what it had left.
-            if let Some(a) = l.state.assist_scale {
-                env.set_assist_scale(a.min(env.assist_scale()));
-            }
+            warm_start(&l, &cfg, (&mut ppo, &mut amp, &mut obs_norm), &mut env)?;
             manifest.parent = Some(l.dir.display().to_string());
-            tracing::info!(parent = %l.dir.display(), "warm start (weights and normalisers, fresh optimisers)");
         }
         std::fs::create_dir_all(run_dir).map_err(crate::error::io_err(run_dir))?;
         let storage = RolloutStorage::new(cfg.envs, od, ad);
@@ -500,6 +448,9 @@ impl Learner<'_> {
         let t_len = r.dones.len() / n.max(1);
         let od = r.obs.len() / r.dones.len().max(1);
         let dev = infer.log_std.val().device();
+        let td = Instant::now();
+        let rewards = self.rewards(&r, infer, od, &dev);
+        let style_s = td.elapsed().as_secs_f64();
         let st = &mut *self.storage;
         st.clear();
         st.obs = r.obs;
@@ -508,35 +459,14 @@ impl Learner<'_> {
         st.means = r.means;
         st.dones = r.dones;
         let last_values = to_vec(infer.value(tensor2(&r.last_obs, n, od, &dev)));
-        let values = to_vec(infer.value(tensor2(&st.obs, n * t_len, od, &dev)));
-        // Rewards: style (discriminator) and task, and the time-out bootstrap.
-        let td = Instant::now();
-        let im = &cfg.imitation;
-        let (style, dvals) = if im.style_weight > 0.0 {
-            self.amp.style_rewards(&r.pol_s, &r.pol_next)
-        } else {
-            (vec![0.0; n * t_len], vec![0.0; n * t_len])
-        };
-        let (ws, wt) = (im.style_weight as f32, im.task_weight as f32);
-        st.rewards = style
-            .iter()
-            .zip(&r.task)
-            .map(|(s, t)| ws * s + wt * t)
-            .collect();
-        if !r.trunc_rows.is_empty() {
-            let tv = to_vec(infer.value(tensor2(&r.trunc_obs, r.trunc_rows.len(), od, &dev)));
-            for (k, &i) in r.trunc_rows.iter().enumerate() {
-                st.rewards[i] += cfg.ppo.gamma * tv[k];
-            }
-        }
-        st.values = values;
-        let style_s = td.elapsed().as_secs_f64();
+        st.values = to_vec(infer.value(tensor2(&st.obs, n * t_len, od, &dev)));
+        st.rewards = rewards.total;
         st.compute_returns(&last_values, cfg.ppo.gamma, cfg.ppo.lambda);
         let tl = Instant::now();
         let ps = self.ppo.update(st, self.rng);
         let learn_s = tl.elapsed().as_secs_f64();
         let ta = Instant::now();
-        let amp_stats = if im.style_weight > 0.0 {
+        let amp_stats = if cfg.imitation.style_weight > 0.0 {
             self.amp
                 .update(&r.pol_s, &r.pol_next, self.reference_obs, self.rng)
         } else {
@@ -546,18 +476,11 @@ impl Learner<'_> {
         if !ps.value_loss.is_finite() || !ps.surrogate.is_finite() {
             return Err(TrainError::Diverged(format!("PPO losses {ps:?}")));
         }
-        let finished = &r.finished;
-        let fall_frac = (!finished.is_empty())
-            .then(|| finished.iter().filter(|e| e.fell).count() as f64 / finished.len() as f64);
-        // The curriculum reads failures: falls and early ends for drifting off the reference.
-        let fail_frac = (!finished.is_empty()).then(|| {
-            finished.iter().filter(|e| e.fell || e.deviated).count() as f64 / finished.len() as f64
-        });
-        let ctrl_dt = cfg.sim.dt * cfg.sim.control_decimation as f64;
+        let episodes =
+            EpisodeSummary::of(&r.finished, cfg.sim.dt * cfg.sim.control_decimation as f64);
         let samples = (n * t_len) as f64;
         self.manifest.steps += (n * t_len) as u64;
         self.manifest.iterations += 1;
-        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
         let m = IterationMetrics {
             iteration: self.manifest.iterations,
             steps: self.manifest.steps,
@@ -567,18 +490,13 @@ impl Learner<'_> {
             collect_s: r.collect_s,
             learn_s,
             disc_s,
-            episodes: finished.len(),
-            mean_episode_len_s: if finished.is_empty() {
-                0.0
-            } else {
-                finished.iter().map(|e| e.steps as f64).sum::<f64>() * ctrl_dt
-                    / finished.len() as f64
-            },
-            fall_frac: fall_frac.unwrap_or(0.0),
-            style_reward: mean(&style),
+            episodes: r.finished.len(),
+            mean_episode_len_s: episodes.mean_len_s,
+            fall_frac: episodes.fall_frac.unwrap_or(0.0),
+            style_reward: mean(&rewards.style),
             task_reward: mean(&r.task),
             d_ref: amp_stats.d_ref as f64,
-            d_pol: mean(&dvals),
+            d_pol: mean(&rewards.d_policy),
             disc_loss: amp_stats.loss as f64,
             grad_penalty: amp_stats.grad_penalty as f64,
             value_loss: ps.value_loss as f64,
@@ -588,12 +506,177 @@ impl Learner<'_> {
             action_std: ps.action_std as f64,
             steps_per_s: 0.0,
             assist_scale: r.assist_scale,
-            fail_frac: fail_frac.unwrap_or(0.0),
+            fail_frac: episodes.fail_frac.unwrap_or(0.0),
             // Set by `Trainer::iterate`, which sets the randomisation.
             randomization_strength: 0.0,
         };
-        Ok((m, fail_frac))
+        Ok((m, episodes.fail_frac))
     }
+
+    /// The rollout's rewards: style (discriminator) and task, weighted, with the value of
+    /// the state a time-out cut off added (bootstrap).
+    fn rewards(&self, r: &Rollout, infer: &ActorCritic, od: usize, dev: &Device) -> Rewards {
+        let im = &self.cfg.imitation;
+        let samples = r.dones.len();
+        let (style, d_policy) = if im.style_weight > 0.0 {
+            self.amp.style_rewards(&r.pol_s, &r.pol_next)
+        } else {
+            (vec![0.0; samples], vec![0.0; samples])
+        };
+        let (ws, wt) = (im.style_weight as f32, im.task_weight as f32);
+        let mut total: Vec<f32> = style
+            .iter()
+            .zip(&r.task)
+            .map(|(s, t)| ws * s + wt * t)
+            .collect();
+        if !r.trunc_rows.is_empty() {
+            let tv = to_vec(infer.value(tensor2(&r.trunc_obs, r.trunc_rows.len(), od, dev)));
+            for (k, &i) in r.trunc_rows.iter().enumerate() {
+                total[i] += self.cfg.ppo.gamma * tv[k];
+            }
+        }
+        Rewards {
+            total,
+            style,
+            d_policy,
+        }
+    }
+}
+
+/// One rollout's rewards per sample.
+struct Rewards {
+    /// What PPO learns from.
+    total: Vec<f32>,
+    /// The style reward alone.
+    style: Vec<f32>,
+    /// The discriminator's output on the policy's transitions.
+    d_policy: Vec<f32>,
+}
+
+/// The episodes that ended in one rollout, summarised (`None`: no episode ended).
+struct EpisodeSummary {
+    fall_frac: Option<f64>,
+    /// Falls and early ends for drifting off the reference: what the curriculum reads.
+    fail_frac: Option<f64>,
+    mean_len_s: f64,
+}
+
+impl EpisodeSummary {
+    fn of(finished: &[EpisodeStats], ctrl_dt: f64) -> Self {
+        let n = finished.len() as f64;
+        let share = |f: &dyn Fn(&EpisodeStats) -> bool| {
+            (!finished.is_empty()).then(|| finished.iter().filter(|e| f(e)).count() as f64 / n)
+        };
+        Self {
+            fall_frac: share(&|e| e.fell),
+            fail_frac: share(&|e| e.fell || e.deviated),
+            mean_len_s: if finished.is_empty() {
+                0.0
+            } else {
+                finished.iter().map(|e| e.steps as f64).sum::<f64>() * ctrl_dt / n
+            },
+        }
+    }
+}
+
+/// Mean of `f32` samples as `f64` (0 for none).
+fn mean(v: &[f32]) -> f64 {
+    v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The manifest of a run that has not trained yet.
+fn fresh_manifest(
+    name: &str,
+    reference: &PreparedReference,
+    reference_path: &str,
+    shared: &SimShared,
+    cfg: &TrainConfig,
+) -> Manifest {
+    Manifest {
+        name: name.to_owned(),
+        prompt: reference.motion.prompt.clone(),
+        robot: shared.model.name().to_owned(),
+        reference: reference_path.to_owned(),
+        reference_sha256: reference.sha256.clone(),
+        steps: 0,
+        iterations: 0,
+        wall_s: 0.0,
+        parent: None,
+        history: Vec::new(),
+        eval: None,
+        config: cfg.clone(),
+    }
+}
+
+/// The stored run's settings for a resume with a step budget of at least `budget`; refused
+/// when the run trained on another reference.
+fn resumed_config(
+    budget: u64,
+    l: &checkpoint::Loaded,
+    run_dir: &Path,
+    reference: &PreparedReference,
+) -> Result<TrainConfig> {
+    let mut cfg = l.manifest.config.clone();
+    cfg.total_steps = budget.max(cfg.total_steps);
+    if l.manifest.reference_sha256 != reference.sha256 {
+        return Err(TrainError::Config(format!(
+            "{} was trained on another reference motion (sha256 {}), not {}",
+            run_dir.display(),
+            l.manifest.reference_sha256,
+            reference.sha256
+        )));
+    }
+    Ok(cfg)
+}
+
+/// The learner's networks and observation normaliser, as a resume or warm start fills them.
+type LearnerParts<'a> = (&'a mut Ppo, &'a mut Amp, &'a mut Normalizer);
+
+/// Restores a stored run (networks, optimisers, normalisers, random state, assist) and
+/// returns its manifest with this run's settings.
+fn resume_from(
+    l: checkpoint::Loaded,
+    cfg: &TrainConfig,
+    (ppo, amp, obs_norm): LearnerParts<'_>,
+    rng: &mut ChaCha8Rng,
+    env: &mut ImitationEnv,
+) -> Result<Manifest> {
+    checkpoint::load_networks(&l.dir, ppo, amp, true)?;
+    restore_state(&l.state, ppo, amp, obs_norm, rng, &l.dir)?;
+    if let Some(a) = l.state.assist_scale {
+        env.set_assist_scale(a);
+    }
+    let mut manifest = l.manifest;
+    manifest.config = cfg.clone();
+    tracing::info!(dir = %l.dir.display(), steps = manifest.steps, "resuming");
+    Ok(manifest)
+}
+
+/// Starts from a parent checkpoint's weights and normalisers (fresh optimisers).
+fn warm_start(
+    l: &checkpoint::Loaded,
+    cfg: &TrainConfig,
+    (ppo, amp, obs_norm): LearnerParts<'_>,
+    env: &mut ImitationEnv,
+) -> Result<()> {
+    let fresh_head = ppo.model.actor.layers.last().cloned();
+    checkpoint::load_networks(&l.dir, ppo, amp, false)?;
+    if cfg.warm_start_reset_actor_head
+        && let (Some(head), Some(last)) = (fresh_head, ppo.model.actor.layers.last_mut())
+    {
+        *last = head;
+        tracing::info!("warm start with a fresh actor output layer");
+    }
+    *obs_norm = l.state.obs_norm.clone();
+    amp.norm = l.state.disc_norm.clone();
+    check_dims(obs_norm, env.policy_obs_dim(), &l.dir)?;
+    // A parent that needed no help no longer needs it; one that still did passes on what it
+    // had left.
+    if let Some(a) = l.state.assist_scale {
+        env.set_assist_scale(a.min(env.assist_scale()));
+    }
+    tracing::info!(parent = %l.dir.display(), "warm start (weights and normalisers, fresh optimisers)");
+    Ok(())
 }
 
 fn check_dims(norm: &Normalizer, od: usize, dir: &Path) -> Result<()> {

@@ -8,9 +8,9 @@ use std::sync::Arc;
 
 use digit_sim::SimShared;
 use robot_model::RobotModel;
+use trainer::config::with_episode_limit;
 use trainer::env::{ImitationConfig, ImitationEnv};
 use trainer::reference::PreparedReference;
-use trainer::config::with_episode_limit;
 use trainer::{TrainConfig, Trainer};
 
 fn reference_path(name: &str) -> PathBuf {

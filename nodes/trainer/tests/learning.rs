@@ -6,12 +6,12 @@ use burn::module::Module;
 use burn::tensor::Device;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use trainer::TrainConfig;
 use trainer::amp::{Amp, AmpConfig};
 use trainer::checkpoint::{self, Manifest, RngState, TrainState};
 use trainer::networks::{tensor2, to_vec};
 use trainer::normalizer::Normalizer;
 use trainer::ppo::{Ppo, PpoConfig};
-use trainer::TrainConfig;
 use trainer::runner::normal;
 use trainer::storage::RolloutStorage;
 
