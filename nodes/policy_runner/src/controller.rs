@@ -12,6 +12,7 @@ use trainer::policy::Policy;
 
 use crate::safety::SafetyFilter;
 use crate::state::StateError;
+use crate::timing::push_sample;
 
 /// What the runner is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -211,88 +212,22 @@ impl Controller {
         self.active.as_ref()?;
         let state = match state {
             Ok(s) => s,
-            Err(e @ (StateError::Stale { .. } | StateError::Missing(_))) => {
-                // Hold what was last published; before anything was, there is nothing safe
-                // to hold and the driver's own hold applies.
-                if self.hold_since.is_none() {
-                    tracing::warn!("holding: {e}");
-                    self.hold_since = Some(now_s);
-                }
-                self.mode = Mode::Holding;
-                self.detail = e.to_string();
-                return self.filter.last().map(<[f64]>::to_vec);
-            }
-            Err(e) => {
-                tracing::error!("refusing to act: {e}");
-                self.mode = Mode::Fault;
-                self.detail = e.to_string();
-                return None;
-            }
+            Err(e) => return self.without_state(now_s, e),
         };
         if let Some(since) = self.hold_since.take() {
-            // Fresh state again: the skill's clock skips the held time and the targets
-            // blend back from the held pose.
-            let held = now_s - since;
-            if let Some(a) = self.active.as_mut() {
-                a.start_s += held;
-            }
-            let from = match self.filter.last() {
-                Some(l) => BlendFrom::Pose(l.to_vec()),
-                None => BlendFrom::MeasuredPose,
-            };
-            self.blend = Some((from, now_s));
-            tracing::info!("state fresh again after {held:.2} s; resuming");
+            self.resume(now_s, since);
         }
         let measured = self.shared.motor_positions(&state);
         if self.filter.last().is_none() {
             self.filter.reset(&measured);
         }
         let t0 = Instant::now();
-        let active = self.active.as_mut().expect("checked above");
-        let frame = active.frame(now_s);
-        let mut targets = active.policy.act(&state, frame);
-        self.velocities.clear();
-        if active.policy.feedforward_velocity() {
-            self.velocities
-                .extend_from_slice(active.policy.reference_velocities(frame + 1));
-        } else {
-            self.velocities.resize(targets.len(), 0.0);
-        }
-        self.last_frame = frame;
-        let mut blending = false;
-        if let Some((from, t_start)) = &mut self.blend {
-            let alpha = if self.cfg.blend_s > 0.0 {
-                ((now_s - *t_start) / self.cfg.blend_s).clamp(0.0, 1.0)
-            } else {
-                1.0
-            };
-            if alpha < 1.0 {
-                let source = match from {
-                    BlendFrom::MeasuredPose => {
-                        *from = BlendFrom::Pose(measured.clone());
-                        measured.clone()
-                    }
-                    BlendFrom::Pose(p) => p.clone(),
-                    BlendFrom::Skill(prev) => {
-                        let f = prev.frame(now_s);
-                        prev.policy.act(&state, f)
-                    }
-                };
-                // Smoothstep: zero velocity at both ends of the blend.
-                let w = alpha * alpha * (3.0 - 2.0 * alpha);
-                for (t, s) in targets.iter_mut().zip(&source) {
-                    *t = (1.0 - w) * s + w * *t;
-                }
-                for v in &mut self.velocities {
-                    *v *= w;
-                }
-                blending = true;
-            }
-        }
+        let mut targets = self.act(now_s, &state);
+        let blending = self.blend_in(now_s, &state, &measured, &mut targets);
         if !blending {
             self.blend = None;
         }
-        crate::local::push_sample(&mut self.inference_us, t0.elapsed().as_secs_f64() * 1e6);
+        push_sample(&mut self.inference_us, t0.elapsed().as_secs_f64() * 1e6);
         let report = self.filter.apply(&mut targets)?;
         self.mode = if blending {
             Mode::Blending
@@ -308,6 +243,104 @@ impl Controller {
             String::new()
         };
         Some(targets)
+    }
+
+    /// No usable state: hold on a stale or missing one, refuse to act on a bad one.
+    fn without_state(&mut self, now_s: f64, e: StateError) -> Option<Vec<f64>> {
+        match e {
+            StateError::Stale { .. } | StateError::Missing(_) => {
+                // Hold what was last published; before anything was, there is nothing safe
+                // to hold and the driver's own hold applies.
+                if self.hold_since.is_none() {
+                    tracing::warn!("holding: {e}");
+                    self.hold_since = Some(now_s);
+                }
+                self.mode = Mode::Holding;
+                self.detail = e.to_string();
+                self.filter.last().map(<[f64]>::to_vec)
+            }
+            e => {
+                tracing::error!("refusing to act: {e}");
+                self.mode = Mode::Fault;
+                self.detail = e.to_string();
+                None
+            }
+        }
+    }
+
+    /// Fresh state again after holding since `since`: the skill's clock skips the held time
+    /// and the targets blend back from the held pose.
+    fn resume(&mut self, now_s: f64, since: f64) {
+        let held = now_s - since;
+        if let Some(a) = self.active.as_mut() {
+            a.start_s += held;
+        }
+        let from = match self.filter.last() {
+            Some(l) => BlendFrom::Pose(l.to_vec()),
+            None => BlendFrom::MeasuredPose,
+        };
+        self.blend = Some((from, now_s));
+        tracing::info!("state fresh again after {held:.2} s; resuming");
+    }
+
+    /// The running skill's targets at `now_s`, and their target velocities into
+    /// `self.velocities`.
+    fn act(&mut self, now_s: f64, state: &KinematicState) -> Vec<f64> {
+        let active = self.active.as_mut().expect("checked by step");
+        let frame = active.frame(now_s);
+        let targets = active.policy.act(state, frame);
+        self.velocities.clear();
+        if active.policy.feedforward_velocity() {
+            self.velocities
+                .extend_from_slice(active.policy.reference_velocities(frame + 1));
+        } else {
+            self.velocities.resize(targets.len(), 0.0);
+        }
+        self.last_frame = frame;
+        targets
+    }
+
+    /// Blends `targets` from the blend's source while the blend lasts; whether it does.
+    fn blend_in(
+        &mut self,
+        now_s: f64,
+        state: &KinematicState,
+        measured: &[f64],
+        targets: &mut [f64],
+    ) -> bool {
+        let Some((from, t_start)) = &mut self.blend else {
+            return false;
+        };
+        let alpha = if self.cfg.blend_s > 0.0 {
+            ((now_s - *t_start) / self.cfg.blend_s).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        // NaN (a clock gone wrong) ends the blend, as reaching 1 does.
+        if alpha < 1.0 {
+            let source = match from {
+                BlendFrom::MeasuredPose => {
+                    *from = BlendFrom::Pose(measured.to_vec());
+                    measured.to_vec()
+                }
+                BlendFrom::Pose(p) => p.clone(),
+                BlendFrom::Skill(prev) => {
+                    let f = prev.frame(now_s);
+                    prev.policy.act(state, f)
+                }
+            };
+            // Smoothstep: zero velocity at both ends of the blend.
+            let w = alpha * alpha * (3.0 - 2.0 * alpha);
+            for (t, s) in targets.iter_mut().zip(&source) {
+                *t = (1.0 - w) * s + w * *t;
+            }
+            for v in &mut self.velocities {
+                *v *= w;
+            }
+            true
+        } else {
+            false
+        }
     }
 
     /// The status as `diagnostic_msgs/DiagnosticStatus` (level OK / WARN / ERROR / STALE).

@@ -214,15 +214,82 @@ fn policy_tensors(policy: &Policy, shared: &SimShared) -> BTreeMap<String, Tenso
 
 /// The JSON description: observation layout, network, action map, rates, joint order.
 fn describe(policy: &Policy, shared: &SimShared, controller: &ControllerConfig) -> Value {
-    let model = &shared.model;
+    let control_dt = shared.config.dt * shared.config.control_decimation as f64;
+    let r = &policy.reference;
+    json!({
+        "format": "wia-policy",
+        "version": 1,
+        "skill": policy.name,
+        "prompt": policy.prompt,
+        "checkpoint": policy.checkpoint.display().to_string(),
+        "control_rate_hz": 1.0 / control_dt,
+        "motors": &shared.mechanism.motor_names,
+        "observation": observation(policy, shared),
+        "network": network(policy),
+        "action": action(policy),
+        "feedforward_velocity": {
+            "enabled": policy.feedforward_velocity(),
+            "formula": "when enabled, each motor's target velocity is reference.motor_qd[min(frame + 1, F - 1)] (rad/s), else 0",
+        },
+        "safety": {
+            "lower": "motor.lower",
+            "upper": "motor.upper",
+            "max_step_rad": controller.max_step_rad,
+            "blend_s": controller.blend_s,
+            "formula": "each period, after the action map: clamp to [lower, upper], then to ±max_step_rad of the previous target; \
+                        the first blend_s seconds blend from the measured motor positions with smoothstep weights",
+        },
+        "reference": {
+            "frames": r.len(),
+            "fps": r.motion.fps,
+            "frame_of_time": "frame = round((t − t_start) · fps), clamped to frames − 1 (the skill holds its last frame)",
+            "anchor": "at the first step: planar(robot root) ∘ planar(reference root at that frame)⁻¹, planar = ground position (x, y, 0) and heading (yaw); then fixed",
+            "tensors": ["reference.motor_q", "reference.motor_qd", "reference.root_position", "reference.root_quaternion_xyzw"],
+        },
+    })
+}
+
+/// The observation: every slot named, the parts' ranges, units and frames, the normaliser.
+fn observation(policy: &Policy, shared: &SimShared) -> Value {
     let motors = &shared.mechanism.motor_names;
-    let robot = robot_model::observation::ObservationLayout::new(model);
+    let robot = robot_model::observation::ObservationLayout::new(&shared.model);
     let cfg = policy.observation_config();
     let names = trainer::observation::slot_names(cfg, &robot.names, motors);
-    let norm = policy.observation_normalizer();
+    let parts = observation_parts(policy, shared, &robot);
+    debug_assert_eq!(
+        parts
+            .last()
+            .and_then(|p| p["range"][1].as_u64())
+            .unwrap_or(0) as usize,
+        names.len()
+    );
+    json!({
+        "dim": names.len(),
+        "dtype": "float64 assembled, float32 after normalising",
+        "names": names,
+        "parts": parts,
+        "normalizer": {
+            "mean": "obs_norm.mean",
+            "var": "obs_norm.var",
+            "var_floor": VAR_FLOOR,
+            "clip": policy.observation_normalizer().clip,
+            "formula": "float32(clip((x − mean) / sqrt(max(var, var_floor)), −clip, clip)), in float64",
+        },
+    })
+}
+
+/// The observation's parts in order: the robot's state, the phase, the reference frames
+/// ahead and (when the policy sees it) the previous action.
+fn observation_parts(
+    policy: &Policy,
+    shared: &SimShared,
+    robot: &robot_model::observation::ObservationLayout,
+) -> Vec<Value> {
+    let model = &shared.model;
+    let cfg = policy.observation_config();
     let range = |r: &std::ops::Range<usize>| json!([r.start, r.end]);
     let state_dim = robot.dim();
-    let m = motors.len();
+    let m = shared.mechanism.motor_names.len();
     let mut parts = vec![
         json!({"name": "root_height", "range": range(&robot.root_height), "units": "m", "frame": "world (height above the ground)"}),
         json!({"name": "root_orientation", "range": range(&robot.root_orientation), "units": "1", "frame": "heading: the root's x axis (tangent) then z axis (normal), R_h⁻¹·R columns 0 and 2"}),
@@ -247,9 +314,12 @@ fn describe(policy: &Policy, shared: &SimShared, controller: &ControllerConfig) 
     }
     if cfg.previous_action {
         parts.push(json!({"name": "previous_action", "range": [at, at + m], "units": "policy units", "formula": "the previous step's action (zeros at the start)"}));
-        at += m;
     }
-    debug_assert_eq!(at, names.len());
+    parts
+}
+
+/// The actor's layers, by the names of their tensors.
+fn network(policy: &Policy) -> Value {
     let layers: Vec<Value> = policy
         .actor_layers()
         .iter()
@@ -259,8 +329,20 @@ fn describe(policy: &Policy, shared: &SimShared, controller: &ControllerConfig) 
         })
         .collect();
     let n_layers = layers.len();
+    json!({
+        "input": "the normalised observation, float32",
+        "layers": layers,
+        "activation": "relu after every layer but the last",
+        "layout": "weight [out, in] (PyTorch nn.Linear): y = x·Wᵀ + b",
+        "output": format!("the action mean, {} policy units, used as the action (deterministic)", layers_out(policy)),
+        "hidden_layers": n_layers - 1,
+    })
+}
+
+/// The action map: how an action becomes a motor target.
+fn action(policy: &Policy) -> Value {
     let actions = policy.action_map();
-    let action = match actions.mode() {
+    match actions.mode() {
         ActionMode::Residual => json!({
             "mode": "residual",
             "clip": actions.clip(),
@@ -272,59 +354,7 @@ fn describe(policy: &Policy, shared: &SimShared, controller: &ControllerConfig) 
             "clip": 1.0,
             "formula": "target[m] = action.centre[m] + action.half_range[m] · clip(a[m], −1, 1)",
         }),
-    };
-    let control_dt = shared.config.dt * shared.config.control_decimation as f64;
-    let r = &policy.reference;
-    json!({
-        "format": "wia-policy",
-        "version": 1,
-        "skill": policy.name,
-        "prompt": policy.prompt,
-        "checkpoint": policy.checkpoint.display().to_string(),
-        "control_rate_hz": 1.0 / control_dt,
-        "motors": motors,
-        "observation": {
-            "dim": names.len(),
-            "dtype": "float64 assembled, float32 after normalising",
-            "names": names,
-            "parts": parts,
-            "normalizer": {
-                "mean": "obs_norm.mean",
-                "var": "obs_norm.var",
-                "var_floor": VAR_FLOOR,
-                "clip": norm.clip,
-                "formula": "float32(clip((x − mean) / sqrt(max(var, var_floor)), −clip, clip)), in float64",
-            },
-        },
-        "network": {
-            "input": "the normalised observation, float32",
-            "layers": layers,
-            "activation": "relu after every layer but the last",
-            "layout": "weight [out, in] (PyTorch nn.Linear): y = x·Wᵀ + b",
-            "output": format!("the action mean, {} policy units, used as the action (deterministic)", layers_out(policy)),
-            "hidden_layers": n_layers - 1,
-        },
-        "action": action,
-        "feedforward_velocity": {
-            "enabled": policy.feedforward_velocity(),
-            "formula": "when enabled, each motor's target velocity is reference.motor_qd[min(frame + 1, F - 1)] (rad/s), else 0",
-        },
-        "safety": {
-            "lower": "motor.lower",
-            "upper": "motor.upper",
-            "max_step_rad": controller.max_step_rad,
-            "blend_s": controller.blend_s,
-            "formula": "each period, after the action map: clamp to [lower, upper], then to ±max_step_rad of the previous target; \
-                        the first blend_s seconds blend from the measured motor positions with smoothstep weights",
-        },
-        "reference": {
-            "frames": r.len(),
-            "fps": r.motion.fps,
-            "frame_of_time": "frame = round((t − t_start) · fps), clamped to frames − 1 (the skill holds its last frame)",
-            "anchor": "at the first step: planar(robot root) ∘ planar(reference root at that frame)⁻¹, planar = ground position (x, y, 0) and heading (yaw); then fixed",
-            "tensors": ["reference.motor_q", "reference.motor_qd", "reference.root_position", "reference.root_quaternion_xyzw"],
-        },
-    })
+    }
 }
 
 fn layers_out(policy: &Policy) -> usize {

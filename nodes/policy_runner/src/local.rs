@@ -22,6 +22,7 @@ use wia_runtime::raw::SerializedMessage;
 use crate::controller::{Controller, ControllerConfig, joint_targets};
 use crate::error::{Result, RunnerError};
 use crate::state::StateAssembler;
+use crate::timing::percentile;
 use crate::topics;
 
 /// What `wia run --json` prints.
@@ -64,26 +65,6 @@ pub struct RunFiles<'a> {
     /// An animated GIF of the simulated Digit and the skill's reference
     /// ([`trainer::animation`]).
     pub gif: Option<&'a Path>,
-}
-
-/// Percentile `p` (0..100) of `v` (sorted copy; NaN when empty).
-pub fn percentile(v: &[f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let k = ((p / 100.0) * (s.len() - 1) as f64).round() as usize;
-    s[k]
-}
-
-/// Appends a timing sample, keeping at most the newest 100,000 (a node runs for hours; its
-/// percentiles describe the recent past).
-pub fn push_sample(samples: &mut Vec<f64>, value: f64) {
-    samples.push(value);
-    if samples.len() > 100_000 {
-        samples.drain(..50_000);
-    }
 }
 
 /// A topic name as bags record it: fully qualified in the root namespace (`/joint_states`),
@@ -147,116 +128,26 @@ pub fn run_local(
     files: RunFiles<'_>,
 ) -> Result<RunReport> {
     let wall = std::time::Instant::now();
-    let mut rec = files.bag.map(Recorder::new).transpose()?;
-    let mut animation = files.gif.map(|_| {
-        SkillAnimation::new(format!(
-            "{}: {seconds:.1} s through the policy runner, simulated Digit",
-            policy.name
-        ))
-    });
-    let reference_states = policy.reference.states.clone();
-    let mut driver = SimDriver::new(shared.clone(), DriverConfig::default())?;
-    driver.reset_to(&policy.reference.states[0])?;
-    let reference = policy.reference.observations.clone();
-    let fps = policy.reference.motion.fps;
     let skill = policy.name.clone();
-    let hand = trainer::reference::right_hand_obs_slot(&shared.model)?;
-    let sim_cfg = &shared.config;
-    let control_dt = sim_cfg.dt * sim_cfg.control_decimation as f64;
-    let mut assembler = StateAssembler::new(&shared.model, 3.0 * control_dt);
-    let mut controller = Controller::new(shared.clone(), cfg);
-    controller.start(policy, 0.0);
-    let names = controller.motor_names().to_vec();
+    let mut run = LocalRun::new(shared, policy, cfg, seconds, files)?;
+    let control_dt = run.shared.config.dt * run.shared.config.control_decimation as f64;
     let steps = (seconds / control_dt).round() as usize;
-    // The odometry frame of the simulated driver is the bag's world frame.
-    let world_frame = DriverConfig::default().odom_frame;
-    if let Some(r) = rec.as_mut() {
-        let description = crate::tf::robot_description(&shared.model);
-        r.write(
-            topics::ROBOT_DESCRIPTION,
-            &description,
-            driver.stamp().as_nanos(),
-        )?;
-    }
-    let (mut height_sum, mut track_sum, mut track_n) = (0.0, 0.0, 0usize);
-    let (mut falls_seen, mut start_s) = (0u64, 0.0);
     for step in 0..steps {
-        let now = driver.time_s();
-        let stamp = driver.stamp();
-        let js = driver.joint_state(stamp);
-        let od = driver.odometry(stamp);
-        if let Some(r) = rec.as_mut() {
-            r.write(topics::JOINT_STATES, &js, stamp.as_nanos())?;
-            r.write(topics::ODOM, &od, stamp.as_nanos())?;
-            r.write(topics::IMU, &driver.imu(stamp), stamp.as_nanos())?;
-            // Foxglove and RViz place transforms by their stamps on the playback clock,
-            // which is the bag's log time: /tf is stamped with it.
-            let log_stamp = Time::from_nanos(r.log_time(stamp.as_nanos()));
-            let state = driver.env().state();
-            let tf = crate::tf::robot_tf(&shared.model, state, log_stamp, &world_frame);
-            r.write(topics::TF, &tf, stamp.as_nanos())?;
-        }
-        if let Some(a) = animation.as_mut() {
-            let f = (((now - start_s) * fps).round() as usize).min(reference_states.len() - 1);
-            a.offer(now, driver.env().state(), Some(&reference_states[f]));
-        }
-        assembler.joint_states(js, now);
-        assembler.odometry(od, now);
-        let state = assembler.state(now);
-        if let Ok(s) = &state {
-            height_sum += s.root_pose.translation.vector.z;
-            let f = ((now - start_s) * fps).round() as usize;
-            if f < reference.len() {
-                let o = robot_model::observe(&shared.model, s);
-                track_sum += (0..3)
-                    .map(|k| (o[hand + k] - reference[f][hand + k]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                track_n += 1;
-            }
-        }
-        let tick = controller.tick(now, state);
-        if let Some(t) = &tick.targets {
-            let msg = joint_targets(&names, t, controller.velocities(), stamp);
-            if let Some(r) = rec.as_mut() {
-                r.write(topics::JOINT_TARGETS, &msg, stamp.as_nanos())?;
-            }
-            driver
-                .apply_targets(&msg)
-                .map_err(|e| RunnerError::Driver(e.to_string()))?;
-        }
-        // /diagnostics at 2 Hz, as the node's default.
-        if let Some(r) = rec.as_mut().filter(|_| step % 25 == 0) {
-            let status = DiagnosticArray {
-                header: msgs::std_msgs::Header {
-                    stamp,
-                    frame_id: String::new(),
-                },
-                status: vec![controller.status(assembler.age_s(now))],
-            };
-            r.write(topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
-        }
-        driver.step()?;
-        if driver.resets() > falls_seen {
-            // The driver put the robot back standing; the skill keeps running (the safety
-            // filter's rate bound moves the targets over), tracking restarts its clock.
-            falls_seen = driver.resets();
-            start_s = driver.time_s();
-            tracing::warn!(t = driver.time_s(), "the robot fell");
-        }
+        run.step(step)?;
     }
-    if let Some(r) = rec {
+    if let Some(r) = run.rec.take() {
         r.bag.finish()?;
     }
-    let animation = match (&animation, files.gif) {
-        (Some(a), Some(path)) => Some(a.write(&shared.model, path)?),
+    let animation = match (&run.animation, files.gif) {
+        (Some(a), Some(path)) => Some(a.write(&run.shared.model, path)?),
         _ => None,
     };
+    let (driver, controller, tracking) = (&run.driver, &run.controller, &run.tracking);
     let inf = controller.inference_us();
     Ok(RunReport {
         fell: driver.resets() > 0,
         falls: driver.resets(),
-        mean_pelvis_height_m: height_sum / steps.max(1) as f64,
+        mean_pelvis_height_m: tracking.height_sum / steps.max(1) as f64,
         control_rate_hz: 1.0 / control_dt,
         inference_us_p50: percentile(inf, 50.0),
         inference_us_p99: percentile(inf, 99.0),
@@ -264,9 +155,193 @@ pub fn run_local(
         seconds: steps as f64 * control_dt,
         skill,
         wall_s: wall.elapsed().as_secs_f64(),
-        tracking_error_m: track_sum / track_n.max(1) as f64,
+        tracking_error_m: tracking.error_sum / tracking.error_n.max(1) as f64,
         animation,
     })
+}
+
+/// What a local run measures: the pelvis height, and the right hand's distance from the
+/// reference relative to the pelvis in the heading frame (as `wia eval` measures it).
+struct Tracking {
+    /// The reference's observations, one per frame.
+    reference: Vec<Vec<f64>>,
+    /// Where the right hand's position starts in an observation.
+    hand: usize,
+    fps: f64,
+    /// When the reference's clock started (the start, or the last fall).
+    start_s: f64,
+    height_sum: f64,
+    error_sum: f64,
+    error_n: usize,
+}
+
+impl Tracking {
+    /// The reference frame being tracked at `now` (past the end once the clip is over).
+    fn frame(&self, now: f64) -> usize {
+        ((now - self.start_s) * self.fps).round() as usize
+    }
+
+    /// Adds the state `s` at `now` to the measures.
+    fn measure(
+        &mut self,
+        model: &robot_model::RobotModel,
+        s: &robot_model::KinematicState,
+        now: f64,
+    ) {
+        self.height_sum += s.root_pose.translation.vector.z;
+        let f = self.frame(now);
+        if f < self.reference.len() {
+            let o = robot_model::observe(model, s);
+            let (hand, reference) = (self.hand, &self.reference[f]);
+            self.error_sum += (0..3)
+                .map(|k| (o[hand + k] - reference[hand + k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            self.error_n += 1;
+        }
+    }
+}
+
+/// A local run in progress: the simulated driver, the node's path from its messages to its
+/// targets, and what is recorded and measured.
+struct LocalRun {
+    shared: Arc<SimShared>,
+    driver: SimDriver,
+    assembler: StateAssembler,
+    controller: Controller,
+    names: Vec<String>,
+    rec: Option<Recorder>,
+    animation: Option<SkillAnimation>,
+    /// The reference's states, for the animation's ghost.
+    reference_states: Vec<robot_model::KinematicState>,
+    tracking: Tracking,
+    /// The odometry frame of the simulated driver: the bag's world frame.
+    world_frame: String,
+    falls_seen: u64,
+}
+
+impl LocalRun {
+    /// The simulated robot in the reference's first frame and the skill started at t = 0;
+    /// `/robot_description` recorded.
+    fn new(
+        shared: Arc<SimShared>,
+        policy: Policy,
+        cfg: ControllerConfig,
+        seconds: f64,
+        files: RunFiles<'_>,
+    ) -> Result<Self> {
+        let rec = files.bag.map(Recorder::new).transpose()?;
+        let animation = files.gif.map(|_| {
+            SkillAnimation::new(format!(
+                "{}: {seconds:.1} s through the policy runner, simulated Digit",
+                policy.name
+            ))
+        });
+        let reference_states = policy.reference.states.clone();
+        let mut driver = SimDriver::new(shared.clone(), DriverConfig::default())?;
+        driver.reset_to(&policy.reference.states[0])?;
+        let tracking = Tracking {
+            reference: policy.reference.observations.clone(),
+            hand: trainer::reference::right_hand_obs_slot(&shared.model)?,
+            fps: policy.reference.motion.fps,
+            start_s: 0.0,
+            height_sum: 0.0,
+            error_sum: 0.0,
+            error_n: 0,
+        };
+        let control_dt = shared.config.dt * shared.config.control_decimation as f64;
+        let assembler = StateAssembler::new(&shared.model, 3.0 * control_dt);
+        let mut controller = Controller::new(shared.clone(), cfg);
+        controller.start(policy, 0.0);
+        let mut run = LocalRun {
+            names: controller.motor_names().to_vec(),
+            world_frame: DriverConfig::default().odom_frame,
+            shared,
+            driver,
+            assembler,
+            controller,
+            rec,
+            animation,
+            reference_states,
+            tracking,
+            falls_seen: 0,
+        };
+        if let Some(r) = run.rec.as_mut() {
+            let description = crate::tf::robot_description(&run.shared.model);
+            r.write(
+                topics::ROBOT_DESCRIPTION,
+                &description,
+                run.driver.stamp().as_nanos(),
+            )?;
+        }
+        Ok(run)
+    }
+
+    /// One control period: sense, record, measure, control, then the physics.
+    fn step(&mut self, step: usize) -> Result<()> {
+        let now = self.driver.time_s();
+        let stamp = self.driver.stamp();
+        let js = self.driver.joint_state(stamp);
+        let od = self.driver.odometry(stamp);
+        if let Some(r) = self.rec.as_mut() {
+            r.write(topics::JOINT_STATES, &js, stamp.as_nanos())?;
+            r.write(topics::ODOM, &od, stamp.as_nanos())?;
+            r.write(topics::IMU, &self.driver.imu(stamp), stamp.as_nanos())?;
+            // Foxglove and RViz place transforms by their stamps on the playback clock,
+            // which is the bag's log time: /tf is stamped with it.
+            let log_stamp = Time::from_nanos(r.log_time(stamp.as_nanos()));
+            let state = self.driver.env().state();
+            let tf = crate::tf::robot_tf(&self.shared.model, state, log_stamp, &self.world_frame);
+            r.write(topics::TF, &tf, stamp.as_nanos())?;
+        }
+        if let Some(a) = self.animation.as_mut() {
+            let f = self
+                .tracking
+                .frame(now)
+                .min(self.reference_states.len() - 1);
+            a.offer(
+                now,
+                self.driver.env().state(),
+                Some(&self.reference_states[f]),
+            );
+        }
+        self.assembler.joint_states(js, now);
+        self.assembler.odometry(od, now);
+        let state = self.assembler.state(now);
+        if let Ok(s) = &state {
+            self.tracking.measure(&self.shared.model, s, now);
+        }
+        let tick = self.controller.tick(now, state);
+        if let Some(t) = &tick.targets {
+            let msg = joint_targets(&self.names, t, self.controller.velocities(), stamp);
+            if let Some(r) = self.rec.as_mut() {
+                r.write(topics::JOINT_TARGETS, &msg, stamp.as_nanos())?;
+            }
+            self.driver
+                .apply_targets(&msg)
+                .map_err(|e| RunnerError::Driver(e.to_string()))?;
+        }
+        // /diagnostics at 2 Hz, as the node's default.
+        if let Some(r) = self.rec.as_mut().filter(|_| step.is_multiple_of(25)) {
+            let status = DiagnosticArray {
+                header: msgs::std_msgs::Header {
+                    stamp,
+                    frame_id: String::new(),
+                },
+                status: vec![self.controller.status(self.assembler.age_s(now))],
+            };
+            r.write(topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
+        }
+        self.driver.step()?;
+        if self.driver.resets() > self.falls_seen {
+            // The driver put the robot back standing; the skill keeps running (the safety
+            // filter's rate bound moves the targets over), tracking restarts its clock.
+            self.falls_seen = self.driver.resets();
+            self.tracking.start_s = self.driver.time_s();
+            tracing::warn!(t = self.driver.time_s(), "the robot fell");
+        }
+        Ok(())
+    }
 }
 
 /// Result of replaying a bag through the controller.

@@ -23,14 +23,16 @@ use msgs::std_msgs;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
 use trainer::policy::Policy;
-use wia_runtime::node::drain;
+use wia_runtime::clock::Clock;
+use wia_runtime::node::{Publisher, Subscription, drain};
+use wia_runtime::params::Live;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, params::Parameters, qos, topics as table};
 
 use crate::controller::{Controller, ControllerConfig, joint_order, trajectory_command};
 use crate::error::{Result, RunnerError};
-use crate::local::{percentile, push_sample};
 use crate::state::StateAssembler;
+use crate::timing::{percentile, push_sample};
 use crate::topics;
 
 /// Parameters of the node (`--ros-args -p name:=value`, `params/policy_runner.yaml`).
@@ -219,29 +221,8 @@ pub struct NodeStats {
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     let (mut node, p): (Node, PolicyRunnerParams) = Node::with_parameters("policy_runner", args)?;
     let shared = SimShared::new(RobotModel::digit(), SimConfig::default())?;
-    let states = node
-        .subscription::<msgs::sensor_msgs::JointState>(topics::JOINT_STATES, qos::sensor_data())?;
-    let odom = node.subscription::<msgs::nav_msgs::Odometry>(topics::ODOM, qos::reliable())?;
-    let commands =
-        node.subscription::<std_msgs::String>(topics::POLICY_COMMAND, qos::reliable())?;
-    let targets_pub = node.publisher::<msgs::trajectory_msgs::JointTrajectory>(
-        topics::JOINT_TARGETS,
-        qos::reliable(),
-    )?;
-    let forward = if p.command_topic.is_empty() {
-        None
-    } else {
-        Some(node.publisher::<std_msgs::Float64MultiArray>(&p.command_topic, qos::reliable())?)
-    };
-    let status_pub = node.publisher::<DiagnosticArray>(topics::DIAGNOSTICS, qos::reliable())?;
-    let clock = node.clock();
-    let ready = node.subscribe_to(&table::SKILL_READY)?;
-    let live = node.live_parameters::<PolicyRunnerParams>();
-    let (mut following, mut version) = (p.follow_skill_ready, 0);
-    // A `stop` on /policy_command pauses following until the next start.
-    let mut follow = p.follow_skill_ready;
-
-    let mut controller = Controller::new(
+    let ports = Ports::new(&mut node, &p)?;
+    let controller = Controller::new(
         shared.clone(),
         ControllerConfig {
             blend_s: p.blend_s,
@@ -250,22 +231,30 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
     );
     let names = controller.motor_names().to_vec();
     let order = joint_order(&names, &p.command_joint_order).map_err(RunnerError::Config)?;
-    let mut assembler = StateAssembler::new(&shared.model, p.max_state_age_s);
-    let mut wanted = 0u64;
-    let mut last_error = String::new();
-    let mut loader = Loader::new(shared.clone(), message_skill_roots(&p.skill_roots));
+    let mut skills = Skills::new(
+        Loader::new(shared.clone(), message_skill_roots(&p.skill_roots)),
+        p.follow_skill_ready,
+    );
     if !p.skill.is_empty() {
-        wanted = loader.load(p.skill.clone(), false);
+        skills.wanted = skills.loader.load(p.skill.clone(), false);
     }
     tracing::info!(node = node.fully_qualified_name(), "policy_runner running");
-
     let period = Duration::from_secs_f64(1.0 / p.control_rate_hz);
-    let status_every = (p.control_rate_hz / p.status_rate_hz).round().max(1.0) as u64;
+    let mut runner = Runner {
+        live: node.live_parameters::<PolicyRunnerParams>(),
+        ports,
+        assembler: StateAssembler::new(&shared.model, p.max_state_age_s),
+        controller,
+        skills,
+        names,
+        order,
+        period_s: period.as_secs_f64(),
+        status_every: (p.control_rate_hz / p.status_rate_hz).round().max(1.0) as u64,
+        stats: NodeStats::default(),
+        latency: Vec::new(),
+    };
     let start = Instant::now();
     let mut next = start;
-    let mut stats = NodeStats::default();
-    let mut latency = Vec::new();
-    let now_s = |t: Instant| t.duration_since(start).as_secs_f64();
     while !shutdown.is_requested() {
         let ahead = next.saturating_duration_since(Instant::now());
         if !ahead.is_zero() && !shutdown.sleep(ahead) {
@@ -273,64 +262,145 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         }
         let t0 = Instant::now();
         if t0.duration_since(next) > period {
-            stats.missed_periods += 1;
+            runner.stats.missed_periods += 1;
             next = t0;
         }
         next += period;
-        let now = now_s(t0);
-        for m in drain(&states, topics::JOINT_STATES) {
-            assembler.joint_states(m, now);
+        let now = t0.duration_since(start).as_secs_f64();
+        runner.period(now)?;
+        if p.max_seconds > 0.0 && now >= p.max_seconds {
+            break;
         }
-        for m in drain(&odom, topics::ODOM) {
-            assembler.odometry(m, now);
+    }
+    Ok(runner.finish())
+}
+
+/// The node's subscriptions, publishers and clock.
+struct Ports {
+    states: Subscription<msgs::sensor_msgs::JointState>,
+    odom: Subscription<msgs::nav_msgs::Odometry>,
+    commands: Subscription<std_msgs::String>,
+    ready: Subscription<msgs::wia_msgs::SkillReady>,
+    targets: Publisher<msgs::trajectory_msgs::JointTrajectory>,
+    /// The forward command controller's topic and publisher, when one is set.
+    forward: Option<(String, Publisher<std_msgs::Float64MultiArray>)>,
+    status: Publisher<DiagnosticArray>,
+    clock: Clock,
+}
+
+impl Ports {
+    fn new(node: &mut Node, p: &PolicyRunnerParams) -> Result<Self> {
+        let states = node.subscription(topics::JOINT_STATES, qos::sensor_data())?;
+        let odom = node.subscription(topics::ODOM, qos::reliable())?;
+        let commands = node.subscription(topics::POLICY_COMMAND, qos::reliable())?;
+        let targets = node.publisher(topics::JOINT_TARGETS, qos::reliable())?;
+        let forward = if p.command_topic.is_empty() {
+            None
+        } else {
+            let publisher = node.publisher(&p.command_topic, qos::reliable())?;
+            Some((p.command_topic.clone(), publisher))
+        };
+        let status = node.publisher(topics::DIAGNOSTICS, qos::reliable())?;
+        let clock = node.clock();
+        let ready = node.subscribe_to(&table::SKILL_READY)?;
+        Ok(Ports {
+            states,
+            odom,
+            commands,
+            ready,
+            targets,
+            forward,
+            status,
+            clock,
+        })
+    }
+}
+
+/// Which skill is to run: what `policy_command` and (when followed) `skill_ready` ask for,
+/// and the loads that brings.
+struct Skills {
+    loader: Loader,
+    /// The load whose skill is started when it arrives (`u64::MAX` after a stop: none).
+    wanted: u64,
+    /// The `follow_skill_ready` parameter.
+    following: bool,
+    /// Following, unless a `stop` paused it until the next start.
+    follow: bool,
+    /// The version of the live parameters last read.
+    version: u64,
+    /// The last refused command or failed load, shown in `/diagnostics`.
+    last_error: String,
+}
+
+impl Skills {
+    fn new(loader: Loader, following: bool) -> Self {
+        Skills {
+            loader,
+            wanted: 0,
+            following,
+            follow: following,
+            version: 0,
+            last_error: String::new(),
         }
-        for m in drain(&commands, topics::POLICY_COMMAND) {
-            match PolicyCommand::parse(&m.data) {
-                Ok(PolicyCommand::Stop) => {
-                    tracing::info!("stop");
-                    controller.stop();
-                    // Loads in flight are dropped; announced skills wait for a start.
-                    wanted = u64::MAX;
-                    follow = false;
-                }
-                Ok(PolicyCommand::Start(name)) => {
-                    tracing::info!("loading skill {name}");
-                    wanted = loader.load(name, true);
-                    follow = following;
-                }
-                Err(e) => {
-                    tracing::error!("{e}");
-                    last_error = e;
-                }
+    }
+
+    /// A `policy_command`.
+    fn command(&mut self, text: &str, controller: &mut Controller) {
+        match PolicyCommand::parse(text) {
+            Ok(PolicyCommand::Stop) => {
+                tracing::info!("stop");
+                controller.stop();
+                // Loads in flight are dropped; announced skills wait for a start.
+                self.wanted = u64::MAX;
+                self.follow = false;
+            }
+            Ok(PolicyCommand::Start(name)) => {
+                tracing::info!("loading skill {name}");
+                self.wanted = self.loader.load(name, true);
+                self.follow = self.following;
+            }
+            Err(e) => {
+                tracing::error!("{e}");
+                self.last_error = e;
             }
         }
-        if let Some(l) = live.as_ref().filter(|l| l.version() != version) {
-            version = l.version();
-            following = l.get().follow_skill_ready;
-            follow = following;
+    }
+
+    /// Takes up a changed `follow_skill_ready`.
+    fn parameters(&mut self, live: Option<&Live<PolicyRunnerParams>>) {
+        if let Some(l) = live.filter(|l| l.version() != self.version) {
+            self.version = l.version();
+            self.following = l.get().follow_skill_ready;
+            self.follow = self.following;
         }
-        for m in drain(&ready, table::SKILL_READY.name) {
-            if !following {
-                continue;
-            }
-            if follow {
-                tracing::info!(
-                    request = m.request_id,
-                    skill = m.skill_name,
-                    checkpoint = m.checkpoint,
-                    "new skill ready; switching to it"
-                );
-                wanted = loader.load(m.checkpoint, true);
-            } else {
-                tracing::info!(
-                    skill = m.skill_name,
-                    "new skill ready; not started (stopped by /policy_command)"
-                );
-            }
+    }
+
+    /// A skill announced on `skill_ready`.
+    fn announced(&mut self, m: msgs::wia_msgs::SkillReady) {
+        if !self.following {
+            return;
         }
-        for (seq, r) in loader.results.try_iter() {
+        if self.follow {
+            tracing::info!(
+                request = m.request_id,
+                skill = m.skill_name,
+                checkpoint = m.checkpoint,
+                "new skill ready; switching to it"
+            );
+            self.wanted = self.loader.load(m.checkpoint, true);
+        } else {
+            tracing::info!(
+                skill = m.skill_name,
+                "new skill ready; not started (stopped by /policy_command)"
+            );
+        }
+    }
+
+    /// Starts the wanted skill if its load finished; other loads were superseded.
+    fn start_loaded(&mut self, controller: &mut Controller, now: f64) {
+        for (seq, r) in self.loader.results.try_iter() {
             match r {
-                Ok(policy) if seq == wanted => {
+                Ok(policy) if seq == self.wanted => {
                     tracing::info!(skill = policy.name, "skill started");
                     controller.start(policy, now);
                 }
@@ -340,60 +410,111 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
                         "skill loaded but superseded; not started"
                     )
                 }
-                Err(e) if seq == wanted => {
+                Err(e) if seq == self.wanted => {
                     tracing::error!("cannot start skill: {e}");
-                    last_error = format!("cannot start skill: {e}");
+                    self.last_error = format!("cannot start skill: {e}");
                 }
                 Err(e) => tracing::warn!("superseded skill load failed: {e}"),
             }
         }
+    }
+}
+
+/// The node's control loop, one [`Runner::period`] per control period.
+struct Runner {
+    ports: Ports,
+    live: Option<Live<PolicyRunnerParams>>,
+    assembler: StateAssembler,
+    controller: Controller,
+    skills: Skills,
+    names: Vec<String>,
+    /// Motor index of each `command_topic` array element.
+    order: Vec<usize>,
+    period_s: f64,
+    /// Control periods per `diagnostics` message.
+    status_every: u64,
+    stats: NodeStats,
+    latency: Vec<f64>,
+}
+
+impl Runner {
+    /// One period at `now` (s since the start): messages in, skills started, targets out,
+    /// the status when due.
+    fn period(&mut self, now: f64) -> Result<()> {
+        let ports = &self.ports;
+        for m in drain(&ports.states, topics::JOINT_STATES) {
+            self.assembler.joint_states(m, now);
+        }
+        for m in drain(&ports.odom, topics::ODOM) {
+            self.assembler.odometry(m, now);
+        }
+        for m in drain(&ports.commands, topics::POLICY_COMMAND) {
+            self.skills.command(&m.data, &mut self.controller);
+        }
+        self.skills.parameters(self.live.as_ref());
+        for m in drain(&ports.ready, table::SKILL_READY.name) {
+            self.skills.announced(m);
+        }
+        self.skills.start_loaded(&mut self.controller, now);
+        self.control(now)?;
+        self.stats.periods += 1;
+        if self.stats.periods % self.status_every == 1 || self.status_every == 1 {
+            self.publish_status(now)?;
+        }
+        Ok(())
+    }
+
+    /// Ticks the controller and publishes its targets.
+    fn control(&mut self, now: f64) -> Result<()> {
         // Latency is measured from here: the newest state is in, the observation is next.
         let t_obs = Instant::now();
-        let tick = controller.tick(now, assembler.state(now));
-        if let Some(t) = &tick.targets {
-            targets_pub
-                .publish(trajectory_command(
-                    &names,
-                    t,
-                    controller.velocities(),
-                    period.as_secs_f64(),
-                ))
-                .map_err(|e| RunnerError::Encode(format!("joint_targets: {e:?}")))?;
-            if let Some(f) = &forward {
-                f.publish(std_msgs::Float64MultiArray {
-                    data: order.iter().map(|&k| t[k]).collect(),
-                    ..Default::default()
-                })
-                .map_err(|e| RunnerError::Encode(format!("{}: {e:?}", p.command_topic)))?;
-            }
-            push_sample(&mut latency, t_obs.elapsed().as_secs_f64() * 1e6);
+        let tick = self.controller.tick(now, self.assembler.state(now));
+        let Some(t) = &tick.targets else {
+            return Ok(());
+        };
+        let command =
+            trajectory_command(&self.names, t, self.controller.velocities(), self.period_s);
+        self.ports
+            .targets
+            .publish(command)
+            .map_err(|e| RunnerError::Encode(format!("joint_targets: {e:?}")))?;
+        if let Some((topic, f)) = &self.ports.forward {
+            f.publish(std_msgs::Float64MultiArray {
+                data: self.order.iter().map(|&k| t[k]).collect(),
+                ..Default::default()
+            })
+            .map_err(|e| RunnerError::Encode(format!("{topic}: {e:?}")))?;
         }
-        stats.periods += 1;
-        if stats.periods % status_every == 1 || status_every == 1 {
-            let status = DiagnosticArray {
-                header: msgs::std_msgs::Header {
-                    stamp: clock.now(),
-                    frame_id: String::new(),
-                },
-                status: vec![with_last_error(
-                    controller.status(assembler.age_s(now)),
-                    &last_error,
-                )],
-            };
-            status_pub
-                .publish(status)
-                .map_err(|e| RunnerError::Encode(format!("diagnostics: {e:?}")))?;
-        }
-        if p.max_seconds > 0.0 && now >= p.max_seconds {
-            break;
-        }
+        push_sample(&mut self.latency, t_obs.elapsed().as_secs_f64() * 1e6);
+        Ok(())
     }
-    stats.targets_published = controller.published();
-    stats.latency_us_p50 = percentile(&latency, 50.0);
-    stats.latency_us_p99 = percentile(&latency, 99.0);
-    stats.final_mode = controller.mode().name().into();
-    tracing::info!(?stats, "policy_runner stopped");
-    Ok(stats)
+
+    fn publish_status(&self, now: f64) -> Result<()> {
+        let status = DiagnosticArray {
+            header: msgs::std_msgs::Header {
+                stamp: self.ports.clock.now(),
+                frame_id: String::new(),
+            },
+            status: vec![with_last_error(
+                self.controller.status(self.assembler.age_s(now)),
+                &self.skills.last_error,
+            )],
+        };
+        self.ports
+            .status
+            .publish(status)
+            .map_err(|e| RunnerError::Encode(format!("diagnostics: {e:?}")))
+    }
+
+    /// What was measured, once the loop ended.
+    fn finish(mut self) -> NodeStats {
+        self.stats.targets_published = self.controller.published();
+        self.stats.latency_us_p50 = percentile(&self.latency, 50.0);
+        self.stats.latency_us_p99 = percentile(&self.latency, 99.0);
+        self.stats.final_mode = self.controller.mode().name().into();
+        tracing::info!(stats = ?self.stats, "policy_runner stopped");
+        self.stats
+    }
 }
 
 /// `status` with the node's last refused command or failed load as `last_error`, so a

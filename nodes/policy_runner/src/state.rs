@@ -177,6 +177,13 @@ impl StateAssembler {
         if !bad.is_empty() {
             return Err(StateError::NonFinite(format!("joint_states {bad:?}")));
         }
+        Self::place_root(&mut s, od)?;
+        self.check_ranges(&s)?;
+        Ok(s)
+    }
+
+    /// The root pose and velocities of `s` from `od`.
+    fn place_root(s: &mut KinematicState, od: &Odometry) -> Result<(), StateError> {
         let p = &od.pose.pose;
         let t = &od.twist.twist;
         let nums = [
@@ -217,8 +224,7 @@ impl StateAssembler {
         // nav_msgs/Odometry: the twist is in the child (base) frame.
         s.root_linear_velocity = rotation * Vector3::new(t.linear.x, t.linear.y, t.linear.z);
         s.root_angular_velocity = rotation * Vector3::new(t.angular.x, t.angular.y, t.angular.z);
-        self.check_ranges(&s)?;
-        Ok(s)
+        Ok(())
     }
 
     fn check_ranges(&self, s: &KinematicState) -> Result<(), StateError> {

@@ -19,7 +19,8 @@ use msgs::wia_msgs::{HumanMotion, ReferenceReady};
 use robot_model::RobotModel;
 use robot_model::reference::Provenance;
 use serde::{Deserialize, Serialize};
-use wia_runtime::node::drain;
+use wia_runtime::clock::Clock;
+use wia_runtime::node::{Publisher, drain};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
@@ -215,6 +216,10 @@ fn header(stamp: Time) -> msgs::std_msgs::Header {
     }
 }
 
+/// What the solver thread gives back for one clip: the outputs, or the failed
+/// `/reference_ready` to announce.
+type ClipResult = Result<ClipOutput, Box<ReferenceReady>>;
+
 /// Runs the node until `shutdown` is requested.
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, params) = Node::with_parameters::<RetargetParams>("retarget", args)?;
@@ -225,99 +230,118 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     })?;
     let retargeter = Retargeter::new(&RobotModel::digit(), params.config())?;
     let sub = node.subscribe_to(&topics::HUMAN_MOTION)?;
-    let joints_pub = node.publish_on(&topics::REFERENCE_TRAJECTORY)?;
-    let base_pub = node.publish_on(&topics::REFERENCE_BASE_TRAJECTORY)?;
-    let ready_pub = node.publish_on(&topics::REFERENCE_READY)?;
-    let clock = node.clock();
-    let worker_clock = clock.clone();
+    let outputs = Outputs::new(&mut node)?;
     tracing::info!(node = node.fully_qualified_name(), output_dir = %output_dir.display(), "retarget ready");
-
-    // Solving runs on its own thread so the subscription keeps draining while a long clip
-    // is solved; clips queue in order, at most `max_queued` of them.
-    let world_frame = params.world_frame.clone();
-    let worker_dir = output_dir.clone();
-    let worker = Worker::spawn(
-        "retarget solver",
-        params.max_queued as usize,
-        move |msg: HumanMotion| {
-            handle_clip(&retargeter, &msg, &worker_dir, &world_frame, worker_clock.now()).map_err(|e| {
-            tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
-            Box::new(not_ready(
-                &msg.request_id,
-                &msg.prompt,
-                format!("cannot retarget this human motion: {e}"),
-                worker_clock.now(),
-            ))
-        })
-        },
-    )?;
-
+    let worker = spawn_solver(retargeter, &params, output_dir, outputs.clock.clone())?;
     while !shutdown.is_requested() {
         for msg in drain(&sub, HUMAN_MOTION_TOPIC) {
             tracing::info!(request = %msg.request_id, prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
             let (id, prompt) = (msg.request_id.clone(), msg.prompt.clone());
             if let Err(e) = worker.submit(msg) {
                 tracing::error!(request = %id, "human motion refused: {e}");
-                let refused = not_ready(
-                    &id,
-                    &prompt,
-                    format!("human motion refused: {e}"),
-                    clock.now(),
-                );
-                ready_pub.publish(refused).map_err(|e| NodeError::Publish {
-                    topic: topics::REFERENCE_READY.name.into(),
-                    why: format!("{e:?}"),
-                })?;
+                let why = format!("human motion refused: {e}");
+                outputs.ready(not_ready(&id, &prompt, why, outputs.clock.now()))?;
             }
         }
         for out in worker.finished() {
-            let out = match out {
-                Ok(o) => o,
-                Err(failed) => {
-                    ready_pub.publish(*failed).map_err(|e| NodeError::Publish {
-                        topic: topics::REFERENCE_READY.name.into(),
-                        why: format!("{e:?}"),
-                    })?;
-                    continue;
-                }
-            };
-            let r = &out.report;
-            let ready = ReferenceReady {
-                header: header(clock.now()),
-                request_id: out.request_id.clone(),
-                prompt: out.prompt.clone(),
-                reference_path: out.path.display().to_string(),
-                frames: r.frames as u32,
-                ee_error_mean_m: r.ee_error_mean_m,
-                message: String::new(),
-            };
-            let log = format!(
-                "reference written to {} ({} frames, ee error mean {:.3} m / max {:.3} m, loop {:.1e} m, {:.0} frames/s)",
-                out.path.display(),
-                r.frames,
-                r.ee_error_mean_m,
-                r.ee_error_max_m,
-                r.loop_error_max_m,
-                r.frames_per_s
-            );
-            joints_pub
-                .publish(out.joints)
-                .map_err(|e| NodeError::Publish {
-                    topic: REFERENCE_TOPIC.into(),
-                    why: format!("{e:?}"),
-                })?;
-            base_pub.publish(out.base).map_err(|e| NodeError::Publish {
-                topic: BASE_TOPIC.into(),
-                why: format!("{e:?}"),
-            })?;
-            ready_pub.publish(ready).map_err(|e| NodeError::Publish {
-                topic: topics::REFERENCE_READY.name.into(),
-                why: format!("{e:?}"),
-            })?;
-            tracing::info!(request = %out.request_id, "{log}");
+            match out {
+                Ok(o) => outputs.clip(o)?,
+                Err(failed) => outputs.ready(*failed)?,
+            }
         }
         shutdown.sleep(Duration::from_millis(10));
     }
     drop(worker);
     Ok(())
+}
+
+/// Solving runs on its own thread so the subscription keeps draining while a long clip is
+/// solved; clips queue in order, at most `max_queued` of them.
+fn spawn_solver(
+    retargeter: Retargeter,
+    params: &RetargetParams,
+    output_dir: PathBuf,
+    clock: Clock,
+) -> Result<Worker<HumanMotion, ClipResult>, RuntimeError> {
+    let world_frame = params.world_frame.clone();
+    Worker::spawn(
+        "retarget solver",
+        params.max_queued as usize,
+        move |msg: HumanMotion| {
+            handle_clip(&retargeter, &msg, &output_dir, &world_frame, clock.now()).map_err(|e| {
+                tracing::error!(request = %msg.request_id, prompt = %msg.prompt, "cannot retarget this human motion: {e}");
+                Box::new(not_ready(
+                    &msg.request_id,
+                    &msg.prompt,
+                    format!("cannot retarget this human motion: {e}"),
+                    clock.now(),
+                ))
+            })
+        },
+    )
+}
+
+/// The node's publishers and its clock.
+struct Outputs {
+    joints: Publisher<JointTrajectory>,
+    base: Publisher<MultiDOFJointTrajectory>,
+    ready: Publisher<ReferenceReady>,
+    clock: Clock,
+}
+
+impl Outputs {
+    fn new(node: &mut Node) -> Result<Self, RuntimeError> {
+        Ok(Outputs {
+            joints: node.publish_on(&topics::REFERENCE_TRAJECTORY)?,
+            base: node.publish_on(&topics::REFERENCE_BASE_TRAJECTORY)?,
+            ready: node.publish_on(&topics::REFERENCE_READY)?,
+            clock: node.clock(),
+        })
+    }
+
+    /// Announces on `/reference_ready`.
+    fn ready(&self, ready: ReferenceReady) -> Result<(), NodeError> {
+        self.ready
+            .publish(ready)
+            .map_err(|e| publish_error(topics::REFERENCE_READY.name, e))
+    }
+
+    /// Publishes a retargeted clip's two trajectories, then announces its file.
+    fn clip(&self, out: ClipOutput) -> Result<(), NodeError> {
+        let r = &out.report;
+        let ready = ReferenceReady {
+            header: header(self.clock.now()),
+            request_id: out.request_id.clone(),
+            prompt: out.prompt.clone(),
+            reference_path: out.path.display().to_string(),
+            frames: r.frames as u32,
+            ee_error_mean_m: r.ee_error_mean_m,
+            message: String::new(),
+        };
+        let log = format!(
+            "reference written to {} ({} frames, ee error mean {:.3} m / max {:.3} m, loop {:.1e} m, {:.0} frames/s)",
+            out.path.display(),
+            r.frames,
+            r.ee_error_mean_m,
+            r.ee_error_max_m,
+            r.loop_error_max_m,
+            r.frames_per_s
+        );
+        self.joints
+            .publish(out.joints)
+            .map_err(|e| publish_error(REFERENCE_TOPIC, e))?;
+        self.base
+            .publish(out.base)
+            .map_err(|e| publish_error(BASE_TOPIC, e))?;
+        self.ready(ready)?;
+        tracing::info!(request = %out.request_id, "{log}");
+        Ok(())
+    }
+}
+
+fn publish_error(topic: &str, e: impl std::fmt::Debug) -> NodeError {
+    NodeError::Publish {
+        topic: topic.into(),
+        why: format!("{e:?}"),
+    }
 }

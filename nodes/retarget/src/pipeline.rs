@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::RetargetError;
 use crate::input::validate_motion;
-use crate::solver::{Anchor, FrameSolver, SolverConfig};
-use crate::targets::{MotionTargets, compute_targets};
+use crate::solver::{Anchor, FrameSolution, FrameSolver, SolverConfig};
+use crate::targets::{FrameTargets, MotionTargets, compute_targets};
 
 /// Settings of a retargeting run.
 #[derive(Debug, Clone, PartialEq)]
@@ -133,28 +133,51 @@ impl Retargeter {
         &self,
         motion: &Motion,
         prompt: Option<&str>,
-        mut provenance: Provenance,
+        provenance: Provenance,
     ) -> Result<Retargeted, RetargetError> {
         validate_motion(motion)?;
-        let solver = &self.solver;
-        let model = solver.model();
-        let targets = compute_targets(motion, solver.measures(), self.config.fps);
-        let n = targets.frames.len();
-        if n < 2 {
+        let targets = compute_targets(motion, self.solver.measures(), self.config.fps);
+        if targets.frames.len() < 2 {
             return Err(RetargetError::BadInput(format!(
                 "motion lasts {:.3} s, shorter than one frame at {} Hz",
                 motion.duration_s(),
                 self.config.fps
             )));
         }
-        let cfg = &self.config.solver;
+        let solved = self.solve_frames(&targets);
+        let report = self.report(&targets, &solved);
+        if report.unreachable_frames > 0 {
+            tracing::warn!(
+                frames = report.unreachable_frames,
+                worst_frame = report.worst_frame,
+                ee_error_max_m = report.ee_error_max_m,
+                "some targets are out of the robot's reach: kept the best pose within the joint limits"
+            );
+        }
+        let reference = self.reference(&targets, &solved.states, &report, prompt, provenance);
+        Ok(Retargeted {
+            reference,
+            report,
+            states: solved.states,
+            targets,
+        })
+    }
+
+    /// Solves every frame in order, each warm-started from the previous one, with feet
+    /// pinned where they touched down while their contact lasts.
+    fn solve_frames(&self, targets: &MotionTargets) -> SolvedFrames {
+        let n = targets.frames.len();
         let started = Instant::now();
-        let mut states: Vec<KinematicState> = Vec::with_capacity(n);
+        let mut out = SolvedFrames {
+            states: Vec::with_capacity(n),
+            errors: Vec::with_capacity(n),
+            iterations: 0,
+            relaxed: 0,
+            failed: 0,
+            loop_max: 0.0,
+            solve_s: 0.0,
+        };
         let mut anchors: [Anchor; 2] = [None, None];
-        let mut iterations = 0usize;
-        let (mut relaxed, mut failed) = (0, 0);
-        let mut errors: Vec<[f64; 4]> = Vec::with_capacity(n);
-        let mut loop_max: f64 = 0.0;
         let mut restart_cooldown = 0usize;
         for t in targets.frames.iter() {
             for (side, a) in anchors.iter_mut().enumerate() {
@@ -162,64 +185,112 @@ impl Retargeter {
                     *a = None;
                 }
             }
-            let mut sol = match states.last() {
-                None => {
-                    let init = solver.initial_state(t);
-                    solver.solve(t, &init, &init, anchors, cfg.first_frame_iterations)
-                }
-                Some(prev) => solver.solve(t, prev, prev, anchors, cfg.max_iterations),
-            };
-            // A warm start can sit in a local minimum (an arm at a bound while another
-            // joint would reach); retry such frames from the nominal pose, keep the better.
-            // A restart that did not help is not tried again for a while: the target is
-            // then simply out of reach (e.g. an elbow bent past the robot's limit).
-            restart_cooldown = restart_cooldown.saturating_sub(1);
-            if let Some(prev) = states.last()
-                && restart_cooldown == 0
-                && sol.ee_error.iter().cloned().fold(0.0, f64::max) > cfg.restart_error_m
-            {
-                let mut init = solver.initial_state(t);
-                init.root_pose.translation = sol.state.root_pose.translation;
-                let retry = solver.solve(t, &init, prev, anchors, cfg.restart_iterations);
-                iterations += retry.iterations;
-                let (old, new) = (
-                    sol.ee_error.iter().sum::<f64>(),
-                    retry.ee_error.iter().sum::<f64>(),
-                );
-                if new < old - 1e-3 {
-                    sol = retry;
-                } else {
-                    restart_cooldown = 10;
-                }
-            }
-            iterations += sol.iterations;
-            relaxed += sol.relaxed;
-            failed += sol.qp_failures;
-            loop_max = loop_max.max(sol.loop_error);
-            errors.push(sol.ee_error);
+            let sol = self.solve_frame(t, &mut out, anchors, &mut restart_cooldown);
+            out.iterations += sol.iterations;
+            out.relaxed += sol.relaxed;
+            out.failed += sol.qp_failures;
+            out.loop_max = out.loop_max.max(sol.loop_error);
+            out.errors.push(sol.ee_error);
             // A foot that just touched down is pinned where it landed.
-            let feet = solver.ee_positions(&sol.state);
+            let feet = self.solver.ee_positions(&sol.state);
             for side in 0..2 {
                 if t.contacts[side] && anchors[side].is_none() {
                     let f = feet[2 + side];
                     anchors[side] = Some(Vector3::new(f.x, f.y, 0.0));
                 }
             }
-            states.push(sol.state);
+            out.states.push(sol.state);
         }
-        let solve_s = started.elapsed().as_secs_f64();
+        out.solve_s = started.elapsed().as_secs_f64();
+        out
+    }
 
-        // Quality over the solved frames.
-        let mut limit_violations = 0;
-        let mut min_sole = f64::INFINITY;
-        let mut slide_phase: f64 = 0.0;
-        let mut slide_frame: f64 = 0.0;
+    /// One frame: from the standing pose (the first) or the previous frame's solution, and
+    /// once more from the nominal pose when that stays far off. A restart's iterations are
+    /// counted into `solved` whether it is kept or not.
+    fn solve_frame(
+        &self,
+        t: &FrameTargets,
+        solved: &mut SolvedFrames,
+        anchors: [Anchor; 2],
+        restart_cooldown: &mut usize,
+    ) -> FrameSolution {
+        let (solver, cfg) = (&self.solver, &self.config.solver);
+        let mut sol = match solved.states.last() {
+            None => {
+                let init = solver.initial_state(t);
+                solver.solve(t, &init, &init, anchors, cfg.first_frame_iterations)
+            }
+            Some(prev) => solver.solve(t, prev, prev, anchors, cfg.max_iterations),
+        };
+        // A warm start can sit in a local minimum (an arm at a bound while another
+        // joint would reach); retry such frames from the nominal pose, keep the better.
+        // A restart that did not help is not tried again for a while: the target is
+        // then simply out of reach (e.g. an elbow bent past the robot's limit).
+        *restart_cooldown = restart_cooldown.saturating_sub(1);
+        if let Some(prev) = solved.states.last()
+            && *restart_cooldown == 0
+            && sol.ee_error.iter().cloned().fold(0.0, f64::max) > cfg.restart_error_m
+        {
+            let mut init = solver.initial_state(t);
+            init.root_pose.translation = sol.state.root_pose.translation;
+            let retry = solver.solve(t, &init, prev, anchors, cfg.restart_iterations);
+            solved.iterations += retry.iterations;
+            let (old, new) = (
+                sol.ee_error.iter().sum::<f64>(),
+                retry.ee_error.iter().sum::<f64>(),
+            );
+            if new < old - 1e-3 {
+                sol = retry;
+            } else {
+                *restart_cooldown = 10;
+            }
+        }
+        sol
+    }
+
+    /// The quality report of the solved frames.
+    fn report(&self, targets: &MotionTargets, solved: &SolvedFrames) -> RetargetReport {
+        let n = targets.frames.len();
+        let feet = self.feet_quality(targets, &solved.states);
+        let errors = ErrorSummary::of(&solved.errors, self.config.unreachable_error_m);
+        RetargetReport {
+            frames: n,
+            ee_error_mean_m: errors.sum / (4 * n) as f64,
+            ee_error_max_m: errors.max,
+            joint_limit_violations: feet.limit_violations,
+            loop_error_max_m: solved.loop_max,
+            foot_slide_m: feet.slide_phase,
+            foot_slide_per_frame_m: feet.slide_frame,
+            min_sole_height_m: feet.min_sole,
+            frames_per_s: n as f64 / solved.solve_s.max(1e-9),
+            solve_s: solved.solve_s,
+            iterations_mean: solved.iterations as f64 / n as f64,
+            relaxed_qps: solved.relaxed,
+            failed_qps: solved.failed,
+            unreachable_frames: errors.unreachable,
+            worst_frame: errors.worst,
+            scale_arm: targets.scales.arm,
+            scale_leg: targets.scales.leg,
+            ee_error_mean_per_ee_m: errors.per_ee,
+        }
+    }
+
+    /// Joint limits, sole heights and foot sliding over the solved frames.
+    fn feet_quality(&self, targets: &MotionTargets, states: &[KinematicState]) -> FeetQuality {
+        let solver = &self.solver;
+        let mut q = FeetQuality {
+            limit_violations: 0,
+            min_sole: f64::INFINITY,
+            slide_phase: 0.0,
+            slide_frame: 0.0,
+        };
         let mut phase_start: [Option<Vector3<f64>>; 2] = [None, None];
         let mut prev_feet: Option<[Vector3<f64>; 4]> = None;
         for (i, s) in states.iter().enumerate() {
-            limit_violations += solver.limit_violations(s, 1e-6);
+            q.limit_violations += solver.limit_violations(s, 1e-6);
             let soles = solver.sole_heights(s);
-            min_sole = min_sole.min(soles[0]).min(soles[1]);
+            q.min_sole = q.min_sole.min(soles[0]).min(soles[1]);
             let feet = solver.ee_positions(s);
             let c = targets.frames[i].contacts;
             let was = if i > 0 {
@@ -234,64 +305,32 @@ impl Retargeter {
                     continue;
                 }
                 let start = *phase_start[side].get_or_insert(f);
-                slide_phase = slide_phase.max(horizontal(f - start));
+                q.slide_phase = q.slide_phase.max(horizontal(f - start));
                 if was[side]
                     && let Some(pf) = &prev_feet
                 {
-                    slide_frame = slide_frame.max(horizontal(f - pf[2 + side]));
+                    q.slide_frame = q.slide_frame.max(horizontal(f - pf[2 + side]));
                 }
             }
             prev_feet = Some(feet);
         }
-        let mut sum = 0.0;
-        let mut per_ee = [0.0; 4];
-        let (mut max, mut worst, mut unreachable) = (0.0, 0, 0);
-        for (i, e) in errors.iter().enumerate() {
-            let frame_max = e.iter().cloned().fold(0.0, f64::max);
-            if frame_max > max {
-                max = frame_max;
-                worst = i;
-            }
-            if frame_max > self.config.unreachable_error_m {
-                unreachable += 1;
-            }
-            for k in 0..4 {
-                per_ee[k] += e[k] / n as f64;
-                sum += e[k];
-            }
-        }
-        let report = RetargetReport {
-            frames: n,
-            ee_error_mean_m: sum / (4 * n) as f64,
-            ee_error_max_m: max,
-            joint_limit_violations: limit_violations,
-            loop_error_max_m: loop_max,
-            foot_slide_m: slide_phase,
-            foot_slide_per_frame_m: slide_frame,
-            min_sole_height_m: min_sole,
-            frames_per_s: n as f64 / solve_s.max(1e-9),
-            solve_s,
-            iterations_mean: iterations as f64 / n as f64,
-            relaxed_qps: relaxed,
-            failed_qps: failed,
-            unreachable_frames: unreachable,
-            worst_frame: worst,
-            scale_arm: targets.scales.arm,
-            scale_leg: targets.scales.leg,
-            ee_error_mean_per_ee_m: per_ee,
-        };
-        if unreachable > 0 {
-            tracing::warn!(
-                frames = unreachable,
-                worst_frame = worst,
-                ee_error_max_m = max,
-                "some targets are out of the robot's reach: kept the best pose within the joint limits"
-            );
-        }
+        q
+    }
 
+    /// The reference motion of the solved poses, with its velocities, prompt and
+    /// provenance (solver settings, scales and errors in the notes).
+    fn reference(
+        &self,
+        targets: &MotionTargets,
+        states: &[KinematicState],
+        report: &RetargetReport,
+        prompt: Option<&str>,
+        mut provenance: Provenance,
+    ) -> ReferenceMotion {
+        let cfg = &self.config.solver;
         let contacts: Vec<[bool; 2]> = targets.frames.iter().map(|t| t.contacts).collect();
         let mut reference =
-            ReferenceMotion::from_states(model, self.config.fps, &states, &contacts);
+            ReferenceMotion::from_states(self.solver.model(), self.config.fps, states, &contacts);
         reference.fill_velocities();
         reference.prompt = prompt.map(str::to_string);
         provenance.notes.push(format!(
@@ -303,12 +342,69 @@ impl Retargeter {
             report.scale_arm, report.scale_leg, report.ee_error_mean_m, report.ee_error_max_m, report.loop_error_max_m, report.foot_slide_m
         ));
         reference.provenance = provenance;
-        Ok(Retargeted {
-            reference,
-            report,
-            states,
-            targets,
-        })
+        reference
+    }
+}
+
+/// The solved frames and the solver's counts over them.
+struct SolvedFrames {
+    states: Vec<KinematicState>,
+    /// End-effector errors of each frame.
+    errors: Vec<[f64; 4]>,
+    /// SQP iterations, restarts included.
+    iterations: usize,
+    relaxed: usize,
+    failed: usize,
+    loop_max: f64,
+    /// Solver wall time, seconds.
+    solve_s: f64,
+}
+
+/// How the feet and joints behaved over the solved frames.
+struct FeetQuality {
+    limit_violations: usize,
+    min_sole: f64,
+    /// Largest drift over one contact phase.
+    slide_phase: f64,
+    /// Largest displacement between two frames in contact.
+    slide_frame: f64,
+}
+
+/// End-effector errors over the frames.
+struct ErrorSummary {
+    sum: f64,
+    per_ee: [f64; 4],
+    max: f64,
+    worst: usize,
+    unreachable: usize,
+}
+
+impl ErrorSummary {
+    /// Over `errors`; a frame whose largest error exceeds `unreachable_m` is unreachable.
+    fn of(errors: &[[f64; 4]], unreachable_m: f64) -> Self {
+        let n = errors.len();
+        let mut s = ErrorSummary {
+            sum: 0.0,
+            per_ee: [0.0; 4],
+            max: 0.0,
+            worst: 0,
+            unreachable: 0,
+        };
+        for (i, e) in errors.iter().enumerate() {
+            let frame_max = e.iter().cloned().fold(0.0, f64::max);
+            if frame_max > s.max {
+                s.max = frame_max;
+                s.worst = i;
+            }
+            if frame_max > unreachable_m {
+                s.unreachable += 1;
+            }
+            for (k, &ek) in e.iter().enumerate() {
+                s.per_ee[k] += ek / n as f64;
+                s.sum += ek;
+            }
+        }
+        s
     }
 }
 

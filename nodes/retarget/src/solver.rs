@@ -17,7 +17,7 @@
 //!
 //! The pull toward the nominal (standing) pose keeps the redundant directions (elbow
 //! swivel) from drifting into flipped poses, which previous-frame regularisation alone
-//! allowed (shared/measurements.md). Each frame starts from the previous frame's
+//! allowed. Each frame starts from the previous frame's
 //! solution (warm start) and runs a bounded number of iterations; what is left (end-effector
 //! and loop errors) is reported per frame. A linearisation whose hard contact rows are
 //! infeasible is re-solved with them as heavy penalties, so a frame always gets the best
@@ -28,7 +28,7 @@ use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
     ZeroConeT,
 };
-use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3};
 use robot_model::{KinematicState, RobotModel};
 
 use crate::error::RetargetError;
@@ -306,28 +306,9 @@ impl FrameSolver {
         anchors: [Anchor; 2],
         soft: bool,
     ) -> Qp {
-        let c = &self.config;
-        let nv = self.vars.len();
-        let n = 3 + nv;
         let poses = self.model.forward_kinematics(s);
         let root = poses[0].translation.vector;
-        let mut p = DMatrix::<f64>::zeros(n, n);
-        let mut q = DVector::<f64>::zeros(n);
-        let mut g = vec![0.0; n];
-        // Adds w (g·x − e)² to the objective.
-        let add = |p: &mut DMatrix<f64>, q: &mut DVector<f64>, g: &[f64], e: f64, w: f64| {
-            for a in 0..n {
-                if g[a] == 0.0 {
-                    continue;
-                }
-                q[a] -= w * e * g[a];
-                for b in a..n {
-                    p[(a, b)] += w * g[a] * g[b];
-                }
-            }
-        };
-        let mut eq_rows: Vec<(Vec<f64>, f64)> = Vec::with_capacity(12);
-        let mut ineq_rows: Vec<(Vec<f64>, f64)> = Vec::with_capacity(8);
+        let mut qp = QpBuilder::new(3 + self.vars.len());
         for k in 0..4 {
             let link = self.measures.ee_links[k];
             let pk = poses[link].translation.vector;
@@ -335,104 +316,163 @@ impl FrameSolver {
                 self.model
                     .point_jacobian_from_poses(&poses, link, &nalgebra::Point3::from(pk));
             let is_foot = k >= 2;
-            let w = if is_foot { c.w_foot } else { c.w_hand };
+            let w = if is_foot {
+                self.config.w_foot
+            } else {
+                self.config.w_hand
+            };
             let err = t.ee_rel[k] - (pk - root);
             for r in 0..3 {
-                g[..3].fill(0.0);
-                for (i, &j) in self.vars.iter().enumerate() {
-                    g[3 + i] = jac[(r, 6 + j)];
-                }
-                add(&mut p, &mut q, &g, err[r], w);
+                qp.add(&self.joint_row(&jac, r), err[r], w);
             }
-            if !is_foot {
-                continue;
-            }
-            let side = k - 2;
-            let contact = t.contacts[side];
-            let rot_des = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), t.yaw)
-                * self.measures.foot_rotation[side];
-            let e_rot = (rot_des * poses[link].rotation.inverse()).scaled_axis();
-            let w_o = if contact {
-                c.w_foot_orientation_contact
-            } else {
-                c.w_foot_orientation
-            };
-            for r in 0..3 {
-                g[..3].fill(0.0);
-                for (i, &j) in self.vars.iter().enumerate() {
-                    g[3 + i] = jac[(3 + r, 6 + j)];
+            if is_foot {
+                let side = k - 2;
+                let foot = Foot {
+                    side,
+                    pose: &poses[link],
+                    jac: &jac,
+                    anchor: anchors[side],
+                };
+                self.foot_orientation(&mut qp, t, &foot);
+                if t.contacts[side] {
+                    self.foot_contact(&mut qp, &foot, soft);
                 }
-                add(&mut p, &mut q, &g, e_rot[r], w_o);
-            }
-            // World rows of the foot: root translation moves it one to one.
-            let world_row = |r: usize| {
-                let mut row = vec![0.0; n];
-                row[r] = 1.0;
-                for (i, &j) in self.vars.iter().enumerate() {
-                    row[3 + i] = jac[(r, 6 + j)];
-                }
-                row
-            };
-            if contact {
-                let mut targets = vec![(2, -pk.z)];
-                if let Some(a) = anchors[side] {
-                    targets.push((0, a.x - pk.x));
-                    targets.push((1, a.y - pk.y));
-                }
-                for (r, e) in targets {
-                    let row = world_row(r);
-                    if soft {
-                        add(&mut p, &mut q, &row, e, c.w_contact_soft);
-                    } else {
-                        eq_rows.push((row, e));
-                    }
-                }
-            }
-            // Sole corners above the floor: z_c + Δz_c ≥ 0, i.e. −Δz_c ≤ z_c.
-            let foot = poses[link];
-            for corner in &self.corners {
-                let d = foot.rotation * corner;
-                let zc = pk.z + d.z;
-                let mut row = vec![0.0; n];
-                row[2] = -1.0;
-                for (i, &j) in self.vars.iter().enumerate() {
-                    let col = 6 + j;
-                    // v_c = v + ω × d: z component v_z + ω_x d_y − ω_y d_x.
-                    row[3 + i] = -(jac[(2, col)] + jac[(3, col)] * d.y - jac[(4, col)] * d.x);
-                }
-                ineq_rows.push((row, zc));
+                self.sole_above_floor(&mut qp, &foot);
             }
         }
-        // Root pull toward the scaled human root, previous frame, nominal pose, damping.
+        self.regularise(&mut qp, s, t, root, q_prev);
+        self.close_loops(&mut qp, s);
+        self.solve_qp(qp, s)
+    }
+
+    /// Jacobian row `r` over the variables, the root translation left out (zeros).
+    fn joint_row(&self, jac: &Matrix6xX<f64>, r: usize) -> Vec<f64> {
+        let mut g = vec![0.0; 3 + self.vars.len()];
+        for (i, &j) in self.vars.iter().enumerate() {
+            g[3 + i] = jac[(r, 6 + j)];
+        }
+        g
+    }
+
+    /// The foot flat and facing the heading (soft; stronger in contact).
+    fn foot_orientation(&self, qp: &mut QpBuilder, t: &FrameTargets, foot: &Foot<'_>) {
+        let c = &self.config;
+        let rot_des = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), t.yaw)
+            * self.measures.foot_rotation[foot.side];
+        let e_rot = (rot_des * foot.pose.rotation.inverse()).scaled_axis();
+        let w_o = if t.contacts[foot.side] {
+            c.w_foot_orientation_contact
+        } else {
+            c.w_foot_orientation
+        };
         for r in 0..3 {
-            p[(r, r)] += c.w_root + c.damping;
-            q[r] -= c.w_root * (t.root[r] - root[r]);
+            qp.add(&self.joint_row(foot.jac, 3 + r), e_rot[r], w_o);
+        }
+    }
+
+    /// A foot in contact on the floor and, when anchored, where it touched down: hard rows,
+    /// or heavy penalties when `soft`.
+    fn foot_contact(&self, qp: &mut QpBuilder, foot: &Foot<'_>, soft: bool) {
+        let pk = foot.pose.translation.vector;
+        let mut targets = vec![(2, -pk.z)];
+        if let Some(a) = foot.anchor {
+            targets.push((0, a.x - pk.x));
+            targets.push((1, a.y - pk.y));
+        }
+        for (r, e) in targets {
+            // World rows of the foot: root translation moves it one to one.
+            let mut row = self.joint_row(foot.jac, r);
+            row[r] = 1.0;
+            if soft {
+                qp.add(&row, e, self.config.w_contact_soft);
+            } else {
+                qp.eq_rows.push((row, e));
+            }
+        }
+    }
+
+    /// Sole corners above the floor: z_c + Δz_c ≥ 0, i.e. −Δz_c ≤ z_c.
+    fn sole_above_floor(&self, qp: &mut QpBuilder, foot: &Foot<'_>) {
+        let jac = foot.jac;
+        for corner in &self.corners {
+            let d = foot.pose.rotation * corner;
+            let zc = foot.pose.translation.vector.z + d.z;
+            let mut row = vec![0.0; qp.n];
+            row[2] = -1.0;
+            for (i, &j) in self.vars.iter().enumerate() {
+                let col = 6 + j;
+                // v_c = v + ω × d: z component v_z + ω_x d_y − ω_y d_x.
+                row[3 + i] = -(jac[(2, col)] + jac[(3, col)] * d.y - jac[(4, col)] * d.x);
+            }
+            qp.ineq_rows.push((row, zc));
+        }
+    }
+
+    /// Root pull toward the scaled human root, previous frame, nominal pose, damping.
+    fn regularise(
+        &self,
+        qp: &mut QpBuilder,
+        s: &KinematicState,
+        t: &FrameTargets,
+        root: Vector3<f64>,
+        q_prev: &[f64],
+    ) {
+        let c = &self.config;
+        for r in 0..3 {
+            qp.p[(r, r)] += c.w_root + c.damping;
+            qp.q[r] -= c.w_root * (t.root[r] - root[r]);
         }
         for (i, &j) in self.vars.iter().enumerate() {
             let a = 3 + i;
-            p[(a, a)] += c.lambda_previous + c.lambda_nominal + c.damping;
-            q[a] -= c.lambda_previous * (q_prev[i] - s.q[j])
+            qp.p[(a, a)] += c.lambda_previous + c.lambda_nominal + c.damping;
+            qp.q[a] -= c.lambda_previous * (q_prev[i] - s.q[j])
                 + c.lambda_nominal * (self.nominal[i] - s.q[j]);
         }
-        // Loops: J Δq = −r (hard: the simulation's rods are rigid).
-        if !self.model.loops().is_empty() {
-            let jl = self.model.loop_jacobian(s);
-            let res = self.model.loop_residuals(s);
-            for (l, r) in res.iter().enumerate() {
-                let mut row = vec![0.0; n];
-                for (i, &j) in self.vars.iter().enumerate() {
-                    row[3 + i] = jl[(l, j)];
-                }
-                eq_rows.insert(0, (row, -r));
-            }
+    }
+
+    /// Loops: J Δq = −r (hard: the simulation's rods are rigid), ahead of the other
+    /// equalities.
+    fn close_loops(&self, qp: &mut QpBuilder, s: &KinematicState) {
+        if self.model.loops().is_empty() {
+            return;
         }
-        // Assemble A x + s = b: zero cone (equalities), then nonnegative (≤ rows, bounds).
-        let n_eq = eq_rows.len();
+        let jl = self.model.loop_jacobian(s);
+        let res = self.model.loop_residuals(s);
+        for (l, r) in res.iter().enumerate() {
+            let mut row = vec![0.0; qp.n];
+            for (i, &j) in self.vars.iter().enumerate() {
+                row[3 + i] = jl[(l, j)];
+            }
+            qp.eq_rows.insert(0, (row, -r));
+        }
+    }
+
+    /// The trust region ∩ joint limits of each variable at `s`: how far it may move down
+    /// and up.
+    fn step_bounds(&self, s: &KinematicState, a: usize) -> (f64, f64) {
+        let c = &self.config;
+        if a < 3 {
+            (c.max_root_step, c.max_root_step)
+        } else {
+            let i = a - 3;
+            let qj = s.q[self.vars[i]];
+            (
+                (qj - self.lower[i]).min(c.max_step),
+                (self.upper[i] - qj).min(c.max_step),
+            )
+        }
+    }
+
+    /// Assembles `A x + s = b` (zero cone: equalities, then nonnegative: ≤ rows and the
+    /// step bounds) and solves it with clarabel.
+    fn solve_qp(&self, qp: QpBuilder, s: &KinematicState) -> Qp {
+        let n = qp.n;
+        let n_eq = qp.eq_rows.len();
         let n_bounds = 2 * n;
-        let m = n_eq + ineq_rows.len() + n_bounds;
+        let m = n_eq + qp.ineq_rows.len() + n_bounds;
         let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
         let mut b = Vec::with_capacity(m);
-        for (r, (row, rhs)) in eq_rows.iter().chain(ineq_rows.iter()).enumerate() {
+        for (r, (row, rhs)) in qp.eq_rows.iter().chain(qp.ineq_rows.iter()).enumerate() {
             for (a, &v) in row.iter().enumerate() {
                 if v != 0.0 {
                     cols[a].push((r, v));
@@ -440,38 +480,28 @@ impl FrameSolver {
             }
             b.push(*rhs);
         }
-        let base = n_eq + ineq_rows.len();
-        for a in 0..n {
-            let (lo, hi) = if a < 3 {
-                (c.max_root_step, c.max_root_step)
-            } else {
-                let i = a - 3;
-                let qj = s.q[self.vars[i]];
-                (
-                    (qj - self.lower[i]).min(c.max_step),
-                    (self.upper[i] - qj).min(c.max_step),
-                )
-            };
-            cols[a].push((base + 2 * a, 1.0));
-            b.push(0.0);
-            cols[a].push((base + 2 * a + 1, -1.0));
-            b.push(0.0);
-            b[base + 2 * a] = hi.max(0.0);
-            b[base + 2 * a + 1] = lo.max(0.0);
+        let base = n_eq + qp.ineq_rows.len();
+        for (a, col) in cols.iter_mut().enumerate() {
+            let (lo, hi) = self.step_bounds(s, a);
+            col.push((base + 2 * a, 1.0));
+            col.push((base + 2 * a + 1, -1.0));
+            b.push(hi.max(0.0));
+            b.push(lo.max(0.0));
         }
-        let a_csc = csc_from_columns(m, n, cols);
-        let p_csc = csc_upper(&p);
         let cones: Vec<SupportedConeT<f64>> = if n_eq > 0 {
             vec![ZeroConeT(n_eq), NonnegativeConeT(m - n_eq)]
         } else {
             vec![NonnegativeConeT(m)]
         };
+        let a_csc = csc_from_columns(m, n, cols);
+        let p_csc = csc_upper(&qp.p);
         let settings = DefaultSettings {
             verbose: false,
-            max_iter: c.qp_max_iterations,
+            max_iter: self.config.qp_max_iterations,
             ..DefaultSettings::default()
         };
-        let Ok(mut solver) = DefaultSolver::new(&p_csc, q.as_slice(), &a_csc, &b, &cones, settings)
+        let Ok(mut solver) =
+            DefaultSolver::new(&p_csc, qp.q.as_slice(), &a_csc, &b, &cones, settings)
         else {
             return Qp::Failed;
         };
@@ -488,6 +518,51 @@ impl FrameSolver {
             _ => Qp::Failed,
         }
     }
+}
+
+/// One SQP iteration's QP as it is built: the objective ½ xᵀ P x + qᵀ x (P's upper
+/// triangle) and the rows of A x = b and A x ≤ b, over x = (Δroot, Δq).
+struct QpBuilder {
+    n: usize,
+    p: DMatrix<f64>,
+    q: DVector<f64>,
+    eq_rows: Vec<(Vec<f64>, f64)>,
+    ineq_rows: Vec<(Vec<f64>, f64)>,
+}
+
+impl QpBuilder {
+    fn new(n: usize) -> Self {
+        QpBuilder {
+            n,
+            p: DMatrix::zeros(n, n),
+            q: DVector::zeros(n),
+            eq_rows: Vec::with_capacity(12),
+            ineq_rows: Vec::with_capacity(8),
+        }
+    }
+
+    /// Adds w (g·x − e)² to the objective.
+    fn add(&mut self, g: &[f64], e: f64, w: f64) {
+        let n = self.n;
+        for a in 0..n {
+            if g[a] == 0.0 {
+                continue;
+            }
+            self.q[a] -= w * e * g[a];
+            for b in a..n {
+                self.p[(a, b)] += w * g[a] * g[b];
+            }
+        }
+    }
+}
+
+/// A foot at the linearisation point: which side, its pose, its point Jacobian and its
+/// contact anchor.
+struct Foot<'a> {
+    side: usize,
+    pose: &'a Isometry3<f64>,
+    jac: &'a Matrix6xX<f64>,
+    anchor: Anchor,
 }
 
 /// The root pose a frame's targets ask for: target position, upright, target heading.
