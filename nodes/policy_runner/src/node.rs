@@ -140,13 +140,13 @@ impl PolicyCommand {
 
 /// Finds a skill by library name or path.
 pub fn resolve_skill(name_or_path: &str) -> Result<PathBuf> {
-    trainer::skills::find(name_or_path, &trainer::skills::default_roots())
+    skill_catalogue::find(name_or_path, &skill_catalogue::default_roots())
         .ok_or_else(|| RunnerError::UnknownSkill(name_or_path.into()))
 }
 
 /// The roots a skill named in a message must lie in: the library's and `extra`.
 pub fn message_skill_roots(extra: &[String]) -> Vec<(PathBuf, &'static str)> {
-    let mut roots = trainer::skills::default_roots();
+    let mut roots = skill_catalogue::default_roots();
     roots.extend(extra.iter().map(|r| (PathBuf::from(r), "parameter")));
     roots
 }
@@ -171,7 +171,7 @@ impl Loader {
                 }
                 let (seq, name, confined) = request;
                 let dir = if confined {
-                    trainer::skills::find_within(&name, &roots).map_err(|e| e.to_string())
+                    skill_catalogue::find_within(&name, &roots).map_err(|e| e.to_string())
                 } else {
                     resolve_skill(&name).map_err(|e| e.to_string())
                 };

@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
-use trainer::skills::SkillInfo;
+use skill_catalogue::SkillInfo;
 
-pub use trainer::skills::default_roots;
+pub use skill_catalogue::default_roots;
 
 pub(crate) fn home() -> PathBuf {
     std::env::var_os("HOME")
@@ -56,7 +56,7 @@ pub fn checkpoint_for<'a>(entries: &'a [HistoryEntry], prompt: &str) -> Option<&
 
 /// Reads the skill library under `roots`.
 pub fn load(roots: &[(PathBuf, &str)]) -> Vec<HistoryEntry> {
-    history_from_skills(&trainer::skills::list(roots))
+    history_from_skills(&skill_catalogue::list(roots))
 }
 
 #[cfg(test)]

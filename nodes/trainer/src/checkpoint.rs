@@ -31,8 +31,8 @@ pub const POLICY_OPTIM: &str = "policy_optim.bpk";
 pub const DISC_OPTIM: &str = "discriminator_optim.bpk";
 /// Training state.
 pub const STATE: &str = "state.json";
-/// Manifest.
-pub const MANIFEST: &str = "manifest.json";
+/// Manifest (the catalogue reads it too).
+pub const MANIFEST: &str = skill_catalogue::MANIFEST;
 
 /// What a checkpoint is: the JSON manifest.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -129,49 +129,14 @@ pub struct Loaded {
     pub state: TrainState,
 }
 
-/// Resolves a run directory (through `latest`) or a checkpoint directory.
+/// Resolves a run directory (through `latest`) or a checkpoint directory
+/// ([`skill_catalogue::resolve`]).
 pub fn resolve(path: &Path) -> Result<PathBuf> {
-    if path.join(MANIFEST).is_file() {
-        return Ok(path.to_path_buf());
-    }
-    let latest = path.join("latest");
-    let named = fs::read_to_string(&latest)
-        .ok()
-        .map(|name| path.join("checkpoints").join(name.trim()));
-    if let Some(dir) = &named
-        && dir.join(MANIFEST).is_file()
-    {
-        return Ok(dir.clone());
-    }
-    // A run killed between writing a checkpoint and naming it (or a damaged `latest`)
-    // resumes from its newest complete checkpoint instead of not at all.
-    if let Some(dir) = newest_complete(&path.join("checkpoints")) {
-        tracing::warn!(
-            run = %path.display(),
-            checkpoint = %dir.display(),
-            "`latest` is missing or names no checkpoint; using the newest complete one"
-        );
-        return Ok(dir);
-    }
-    Err(bad(
-        path,
-        match named {
-            Some(dir) => format!("latest names {} which has no manifest", dir.display()),
-            None => "neither a checkpoint (manifest.json) nor a run directory (latest)".into(),
-        },
-    ))
-}
-
-/// The newest `checkpoints/<iteration>` directory that holds a manifest.
-fn newest_complete(root: &Path) -> Option<PathBuf> {
-    let mut names: Vec<String> = fs::read_dir(root)
-        .ok()?
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-        .filter(|n| root.join(n).join(MANIFEST).is_file())
-        .collect();
-    names.sort();
-    names.pop().map(|n| root.join(n))
+    skill_catalogue::resolve(path).map_err(|e| match e {
+        skill_catalogue::CatalogueError::NotASkill { path, why } => {
+            TrainError::Checkpoint { path, why }
+        }
+    })
 }
 
 /// Moves directory `from` to `to`, replacing what is there by rename-aside (the old one is

@@ -7,7 +7,7 @@
 //! gradient penalty, style reward), [`normalizer`], [`checkpoint`], [`runner`] (the loop),
 //! [`log`] (CSV, reward-curve PNG, progress bar), [`eval`], [`animation`] (a GIF of a
 //! rollout: the simulated Digit and its reference), [`policy`] (a trained policy
-//! for inference) and [`skills`] (the skill library), [`reference`] (prepared reference motions and the raise-hand generator).
+//! for inference) (the skill library on disk is the `skill_catalogue` crate), [`reference`] (prepared reference motions and the raise-hand generator).
 
 pub mod action;
 pub mod amp;
@@ -29,7 +29,6 @@ pub mod policy;
 pub mod ppo;
 pub mod reference;
 pub mod runner;
-pub mod skills;
 pub mod storage;
 pub mod tracking;
 

@@ -248,7 +248,7 @@ impl TrainerParams {
     /// skill library's roots and `path_roots`.
     pub fn path_roots(&self) -> Vec<PathBuf> {
         let mut roots = vec![PathBuf::from(&self.reference_dir), self.skills_root()];
-        roots.extend(crate::skills::default_roots().into_iter().map(|(r, _)| r));
+        roots.extend(skill_catalogue::default_roots().into_iter().map(|(r, _)| r));
         roots.extend(self.path_roots.iter().map(PathBuf::from));
         roots
     }
@@ -900,7 +900,7 @@ fn check_job(job: &Job, p: &TrainerParams) -> Result<(), String> {
     let roots = p.path_roots();
     let roots: Vec<&Path> = roots.iter().map(PathBuf::as_path).collect();
     let confined = |field: &str, path: &str| {
-        crate::skills::confine(Path::new(path), &roots)
+        skill_catalogue::confine(Path::new(path), &roots)
             .map(drop)
             .map_err(|e| format!("{field}: {e}"))
     };

@@ -1,12 +1,81 @@
 //! The skill library on disk: skills shipped in the repository (`skills/<name>/`) and
-//! trained locally (run directories under the local skill root).
+//! trained locally (run directories under the local skill root), how a skill or run
+//! directory resolves to its checkpoint, and what each says about itself. It reads
+//! manifests as JSON, so crates that only list or find skills (the refiner, the policy
+//! runner, the command line) need neither the learner nor the physics.
 
+use std::fs;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint;
-use crate::error::Result;
+/// A checkpoint directory's manifest (what it is, how it was trained, its evaluation).
+pub const MANIFEST: &str = "manifest.json";
+
+/// Why a directory is not a skill.
+#[derive(Debug, thiserror::Error)]
+pub enum CatalogueError {
+    /// Not a checkpoint, not a run, or its manifest is unreadable.
+    #[error("{path}: {why}")]
+    NotASkill {
+        /// The directory or file.
+        path: String,
+        /// What is wrong with it.
+        why: String,
+    },
+}
+
+fn not_a_skill(path: &Path, why: String) -> CatalogueError {
+    CatalogueError::NotASkill {
+        path: path.display().to_string(),
+        why,
+    }
+}
+
+/// Resolves a run directory (through `latest`) or a checkpoint directory to the checkpoint.
+pub fn resolve(path: &Path) -> Result<PathBuf, CatalogueError> {
+    if path.join(MANIFEST).is_file() {
+        return Ok(path.to_path_buf());
+    }
+    let latest = path.join("latest");
+    let named = fs::read_to_string(&latest)
+        .ok()
+        .map(|name| path.join("checkpoints").join(name.trim()));
+    if let Some(dir) = &named
+        && dir.join(MANIFEST).is_file()
+    {
+        return Ok(dir.clone());
+    }
+    // A run killed between writing a checkpoint and naming it (or a damaged `latest`)
+    // resumes from its newest complete checkpoint instead of not at all.
+    if let Some(dir) = newest_complete(&path.join("checkpoints")) {
+        tracing::warn!(
+            run = %path.display(),
+            checkpoint = %dir.display(),
+            "`latest` is missing or names no checkpoint; using the newest complete one"
+        );
+        return Ok(dir);
+    }
+    Err(not_a_skill(
+        path,
+        match named {
+            Some(dir) => format!("latest names {} which has no manifest", dir.display()),
+            None => "neither a checkpoint (manifest.json) nor a run directory (latest)".into(),
+        },
+    ))
+}
+
+/// The checkpoint with the highest number under `root` that has its manifest (written last).
+fn newest_complete(root: &Path) -> Option<PathBuf> {
+    let mut names: Vec<String> = fs::read_dir(root)
+        .ok()?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        .filter(|n| root.join(n).join(MANIFEST).is_file())
+        .collect();
+    names.sort();
+    names.pop().map(|n| root.join(n))
+}
 
 /// One entry of `wia skills --json`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -65,21 +134,37 @@ pub fn list(roots: &[(PathBuf, &str)]) -> Vec<SkillInfo> {
     out
 }
 
-/// Describes one skill directory.
-pub fn info(dir: &Path, origin: &str) -> Result<SkillInfo> {
-    let l = checkpoint::load(dir)?;
-    let last = l.manifest.history.last().cloned();
+/// Describes one skill directory (a checkpoint, or a run directory through `latest`) from
+/// its manifest.
+pub fn info(dir: &Path, origin: &str) -> Result<SkillInfo, CatalogueError> {
+    let checkpoint = resolve(dir)?;
+    let path = checkpoint.join(MANIFEST);
+    let text = fs::read_to_string(&path).map_err(|e| not_a_skill(&path, e.to_string()))?;
+    let m: Manifest = serde_json::from_str(&text).map_err(|e| not_a_skill(&path, e.to_string()))?;
     Ok(SkillInfo {
         name: dir
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
-        prompt: l.manifest.prompt.clone(),
-        path: l.dir.display().to_string(),
-        steps: l.manifest.steps,
+        prompt: m.prompt,
+        path: checkpoint.display().to_string(),
+        steps: m.steps,
         origin: origin.to_owned(),
-        metrics: serde_json::json!({ "training": last, "eval": l.manifest.eval, "wall_s": l.manifest.wall_s }),
+        metrics: serde_json::json!({ "training": m.history.last(), "eval": m.eval, "wall_s": m.wall_s }),
     })
+}
+
+/// The fields of a checkpoint manifest the catalogue reads (the trainer writes the whole).
+#[derive(Deserialize)]
+struct Manifest {
+    prompt: Option<String>,
+    steps: u64,
+    #[serde(default)]
+    wall_s: f64,
+    #[serde(default)]
+    history: Vec<serde_json::Value>,
+    #[serde(default)]
+    eval: Option<serde_json::Value>,
 }
 
 /// Finds a skill by name under the roots, or takes the argument as a path.
@@ -110,7 +195,7 @@ pub enum ConfinedSkillError {
 pub fn find_within(
     name_or_path: &str,
     roots: &[(PathBuf, &str)],
-) -> std::result::Result<PathBuf, ConfinedSkillError> {
+) -> Result<PathBuf, ConfinedSkillError> {
     let dir = find(name_or_path, roots)
         .ok_or_else(|| ConfinedSkillError::Unknown(name_or_path.into()))?;
     let dirs: Vec<&Path> = roots.iter().map(|(r, _)| r.as_path()).collect();
@@ -125,7 +210,7 @@ pub fn find_within(
 
 /// `path` resolved (links, `..`) if it exists strictly inside one of `roots`; an error that
 /// names it and the roots otherwise.
-pub fn confine(path: &Path, roots: &[&Path]) -> std::result::Result<PathBuf, ConfinedSkillError> {
+pub fn confine(path: &Path, roots: &[&Path]) -> Result<PathBuf, ConfinedSkillError> {
     let real = path
         .canonicalize()
         .map_err(|_| ConfinedSkillError::Unknown(path.display().to_string()))?;
@@ -150,6 +235,22 @@ pub fn confine(path: &Path, roots: &[&Path]) -> std::result::Result<PathBuf, Con
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_shipped_skills_are_listed_from_their_manifests() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../skills");
+        let list = list(&[(root.clone(), "shipped")]);
+        let names: Vec<&str> = list.iter().map(|s| s.name.as_str()).collect();
+        for skill in ["raise_right_hand", "wave_to_a_friend", "walk_forward", "hop_forward"] {
+            assert!(names.contains(&skill), "{skill} missing from {names:?}");
+        }
+        for s in &list {
+            assert!(s.steps > 0 && s.origin == "shipped", "{s:?}");
+            assert!(Path::new(&s.path).join(MANIFEST).is_file());
+        }
+        let e = info(&root, "shipped").unwrap_err();
+        assert!(e.to_string().contains("neither a checkpoint"), "{e}");
+    }
 
     #[test]
     fn a_skill_named_from_the_network_must_lie_inside_a_root() {
