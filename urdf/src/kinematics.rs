@@ -6,7 +6,7 @@
 //! 3–5 the root's angular velocity (world axes), and column `6 + i` joint `i`'s velocity.
 //! This matches [`KinematicState`]'s velocity layout, so `v = J · [v_root; ω_root; q̇]`.
 
-use nalgebra::{DVector, Isometry3, Matrix6xX, Point3, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix6xX, Point3, Vector3};
 
 use crate::error::ModelError;
 use crate::model::{JointKind, RobotModel};
@@ -299,45 +299,5 @@ impl RobotModel {
             add(l.body_b, &l.point_b, 0.5 * l.mass);
         }
         jac / self.total_mass()
-    }
-
-    /// The standing pose: the loop file's joint positions (zeros otherwise), loop-driven
-    /// joints solved so the loops close, root upright with the lowest foot frame (or, with
-    /// no feet, the lowest end-effector or link frame) at z = 0.
-    pub fn standing_state(&self) -> KinematicState {
-        let mut s = self.zero_state();
-        for &(j, q) in &self.standing_pose {
-            s.q[j] = q;
-        }
-        // A failed closure leaves the best iterate; max_loop_error reports it to callers.
-        let _ = self.close_loops(&mut s);
-        let poses = self.forward_kinematics(&s);
-        let feet: Vec<usize> = self
-            .end_effectors
-            .iter()
-            .copied()
-            .filter(|&l| self.links[l].name.contains("foot"))
-            .collect();
-        let candidates: Vec<usize> = if !feet.is_empty() {
-            feet
-        } else if !self.end_effectors.is_empty() {
-            self.end_effectors.clone()
-        } else {
-            (0..self.links.len()).collect()
-        };
-        let lowest = candidates
-            .iter()
-            .map(|&l| poses[l].translation.z)
-            .fold(f64::INFINITY, f64::min);
-        s.root_pose = Isometry3::from_parts(
-            nalgebra::Translation3::new(0.0, 0.0, -lowest),
-            UnitQuaternion::identity(),
-        );
-        s
-    }
-
-    /// Root height of [`RobotModel::standing_state`], metres.
-    pub fn standing_height(&self) -> f64 {
-        self.standing_state().root_pose.translation.z
     }
 }

@@ -13,6 +13,7 @@
 //! first (the root is 0); joints are numbered movable first, so a movable joint's index is
 //! its slot in [`KinematicState::q`].
 
+mod closure;
 pub mod error;
 pub mod kinematics;
 pub mod loops;

@@ -28,7 +28,7 @@ fn playback(
     motion: &ReferenceMotion,
     seconds: f64,
     feedforward: bool,
-) -> Result<Playback, Box<dyn std::error::Error>> {
+) -> Result<Playback, Error> {
     let model = &shared.model;
     let mut env = DigitEnv::new(shared.clone(), 7)?;
     env.reset_to(&motion.state(model, 0)?)?;
@@ -56,26 +56,28 @@ fn playback(
     Ok((roots, None))
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Error = Box<dyn std::error::Error>;
+
+/// One configuration of the sweep: (dt, solver substeps, PGS iterations, joint warm start).
+type Config = (f64, usize, usize, bool);
+
+/// At 50 Hz control.
+const DEFAULT_CONFIGS: &[Config] = &[
+    (0.002, 2, 4, false),
+    (0.004, 2, 4, false),
+    (0.005, 1, 4, false),
+    (0.005, 2, 4, false),
+    (0.005, 2, 2, false),
+    (0.010, 1, 4, false),
+    (0.010, 2, 4, false),
+    (0.010, 4, 4, false),
+    (0.010, 5, 4, false),
+    (0.020, 4, 4, false),
+];
+
+fn main() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    // `--configs DT:SUBSTEPS:PGS[:w],…` replaces the default list (`w`: joint warm start).
-    let custom: Option<Vec<(f64, usize, usize, bool)>> = args
-        .iter()
-        .position(|a| a == "--configs")
-        .and_then(|i| args.get(i + 1))
-        .map(|list| {
-            list.split(',')
-                .filter_map(|c| {
-                    let v: Vec<&str> = c.split(':').collect();
-                    Some((
-                        v.first()?.parse().ok()?,
-                        v.get(1)?.parse().ok()?,
-                        v.get(2)?.parse().ok()?,
-                        v.get(3) == Some(&"w"),
-                    ))
-                })
-                .collect()
-        });
+    let custom = custom_configs(&args);
     let refs: Vec<PathBuf> = args
         .iter()
         .enumerate()
@@ -89,21 +91,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
             Ok((name.unwrap_or_default(), ReferenceMotion::load(p)?))
         })
-        .collect::<Result<_, Box<dyn std::error::Error>>>()?;
-    // (dt, solver substeps, PGS iterations, joint warm start) at 50 Hz control.
-    let default_configs: &[(f64, usize, usize, bool)] = &[
-        (0.002, 2, 4, false),
-        (0.004, 2, 4, false),
-        (0.005, 1, 4, false),
-        (0.005, 2, 4, false),
-        (0.005, 2, 2, false),
-        (0.010, 1, 4, false),
-        (0.010, 2, 4, false),
-        (0.010, 4, 4, false),
-        (0.010, 5, 4, false),
-        (0.020, 4, 4, false),
-    ];
-    let configs = custom.as_deref().unwrap_or(default_configs);
+        .collect::<Result<_, Error>>()?;
+    let configs = custom.as_deref().unwrap_or(DEFAULT_CONFIGS);
     let fine = SimShared::new(model.clone(), SimConfig::default())?;
     let fine_playback: Vec<_> = motions
         .iter()
@@ -121,72 +110,108 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
         println!("{line}");
     }
-    for &(dt, iters, pgs, warmstart_joints) in configs.iter() {
-        let cfg = SimConfig {
-            dt,
-            control_decimation: (0.02 / dt).round() as usize,
-            solver: digit_sim::SolverConfig {
-                num_solver_iterations: iters,
-                num_internal_pgs_iterations: pgs,
-                warmstart_joints,
-                ..Default::default()
-            },
-            ..SimConfig::default()
-        };
-        let shared = SimShared::new(model.clone(), cfg)?;
-        let st = stand(shared.clone(), &StandOptions::default())?;
-        let dirs = [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::y(),
-            -Vector3::y(),
-            Vector3::new(1.0, 1.0, 0.0),
-        ];
-        let mut pushes = 0;
-        for d in dirs {
-            let o = StandOptions {
-                seconds: 4.0,
-                push_newtons: 100.0,
-                push_direction: d,
-                ..Default::default()
-            };
-            if !stand(shared.clone(), &o)?.fell {
-                pushes += 1;
-            }
-        }
-        let (_, cpu, _) = bench_single_cpu(shared.clone(), 3.0)?;
-        let physics_per_cpu_s = cpu.unwrap_or(f64::NAN);
-        let mut plays = Vec::new();
-        for ((name, m), (fine_roots, fine_fall)) in motions.iter().zip(&fine_playback) {
-            let (roots, fall) = playback(&shared, m, 2.0, true)?;
-            let drift = roots
-                .iter()
-                .zip(fine_roots)
-                .map(|(a, b)| (a - b).norm())
-                .fold(0.0, f64::max);
-            plays.push(serde_json::json!({
-                "reference": name,
-                "root_drift_vs_fine_m": drift,
-                "fell_at_s": fall,
-                "fine_fell_at_s": fine_fall,
-            }));
-        }
-        let line = serde_json::json!({
-            "dt": dt,
-            "control_decimation": shared.config.control_decimation,
-            "substeps": iters,
-            "pgs": pgs,
-            "warmstart_joints": warmstart_joints,
-            "solver_substeps_per_control_step": iters * shared.config.control_decimation,
-            "stands_10s": !st.fell,
-            "pelvis_drop_m": st.pelvis_drop_m,
-            "max_loop_error_m": st.max_loop_error_m,
-            "max_joint_error_m": st.max_joint_error_m,
-            "pushes_survived_of_5": pushes,
-            "control_steps_per_cpu_s": physics_per_cpu_s / shared.config.control_decimation as f64,
-            "playback": plays,
-        });
+    for &config in configs.iter() {
+        let line = sweep_one(&model, config, &motions, &fine_playback)?;
         println!("{line}");
     }
     Ok(())
+}
+
+/// `--configs DT:SUBSTEPS:PGS[:w],…` replaces the default list (`w`: joint warm start).
+fn custom_configs(args: &[String]) -> Option<Vec<Config>> {
+    args.iter()
+        .position(|a| a == "--configs")
+        .and_then(|i| args.get(i + 1))
+        .map(|list| {
+            list.split(',')
+                .filter_map(|c| {
+                    let v: Vec<&str> = c.split(':').collect();
+                    Some((
+                        v.first()?.parse().ok()?,
+                        v.get(1)?.parse().ok()?,
+                        v.get(2)?.parse().ok()?,
+                        v.get(3) == Some(&"w"),
+                    ))
+                })
+                .collect()
+        })
+}
+
+/// The checks and the speed of one configuration, as its JSON line.
+fn sweep_one(
+    model: &RobotModel,
+    (dt, iters, pgs, warmstart_joints): Config,
+    motions: &[(String, ReferenceMotion)],
+    fine_playback: &[Playback],
+) -> Result<serde_json::Value, Error> {
+    let cfg = SimConfig {
+        dt,
+        control_decimation: (0.02 / dt).round() as usize,
+        solver: digit_sim::SolverConfig {
+            num_solver_iterations: iters,
+            num_internal_pgs_iterations: pgs,
+            warmstart_joints,
+            ..Default::default()
+        },
+        ..SimConfig::default()
+    };
+    let shared = SimShared::new(model.clone(), cfg)?;
+    let st = stand(shared.clone(), &StandOptions::default())?;
+    let pushes = pushes_survived(&shared)?;
+    let (_, cpu, _) = bench_single_cpu(shared.clone(), 3.0)?;
+    let physics_per_cpu_s = cpu.unwrap_or(f64::NAN);
+    let mut plays = Vec::new();
+    for ((name, m), (fine_roots, fine_fall)) in motions.iter().zip(fine_playback) {
+        let (roots, fall) = playback(&shared, m, 2.0, true)?;
+        let drift = roots
+            .iter()
+            .zip(fine_roots)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        plays.push(serde_json::json!({
+            "reference": name,
+            "root_drift_vs_fine_m": drift,
+            "fell_at_s": fall,
+            "fine_fell_at_s": fine_fall,
+        }));
+    }
+    Ok(serde_json::json!({
+        "dt": dt,
+        "control_decimation": shared.config.control_decimation,
+        "substeps": iters,
+        "pgs": pgs,
+        "warmstart_joints": warmstart_joints,
+        "solver_substeps_per_control_step": iters * shared.config.control_decimation,
+        "stands_10s": !st.fell,
+        "pelvis_drop_m": st.pelvis_drop_m,
+        "max_loop_error_m": st.max_loop_error_m,
+        "max_joint_error_m": st.max_joint_error_m,
+        "pushes_survived_of_5": pushes,
+        "control_steps_per_cpu_s": physics_per_cpu_s / shared.config.control_decimation as f64,
+        "playback": plays,
+    }))
+}
+
+/// How many of five 100 N × 0.1 s pushes (±x, ±y, diagonal) the standing robot survives.
+fn pushes_survived(shared: &Arc<SimShared>) -> Result<usize, Error> {
+    let dirs = [
+        Vector3::x(),
+        -Vector3::x(),
+        Vector3::y(),
+        -Vector3::y(),
+        Vector3::new(1.0, 1.0, 0.0),
+    ];
+    let mut pushes = 0;
+    for d in dirs {
+        let o = StandOptions {
+            seconds: 4.0,
+            push_newtons: 100.0,
+            push_direction: d,
+            ..Default::default()
+        };
+        if !stand(shared.clone(), &o)?.fell {
+            pushes += 1;
+        }
+    }
+    Ok(pushes)
 }

@@ -13,8 +13,9 @@ use robot_model::{KinematicState, RobotModel, observation_dim};
 use crate::config::{RodModel, SimConfig, SpringModel};
 use crate::control::MotorTable;
 use crate::error::SimError;
+use crate::frames::from_pose;
 use crate::mechanism::Mechanism;
-use crate::model::{DigitWorld, from_pose};
+use crate::model::DigitWorld;
 use crate::randomization::{DomainRandomization, EpisodePhysics, add_noise};
 use crate::state::LinkTwist;
 

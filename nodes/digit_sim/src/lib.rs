@@ -20,6 +20,7 @@ pub mod control;
 pub mod driver;
 pub mod env;
 pub mod error;
+pub mod frames;
 pub mod linkage;
 pub mod mechanism;
 pub mod model;

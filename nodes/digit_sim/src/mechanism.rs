@@ -6,7 +6,7 @@
 //! kinematics, the observation) stay in `robot_model`.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
-use robot_model::{Geometry, JointKind, KinematicState, RobotModel};
+use robot_model::{Geometry, Joint, JointKind, KinematicState, Link, RobotModel};
 
 use crate::config::PdConfig;
 use crate::error::SimError;
@@ -266,43 +266,7 @@ impl Mechanism {
     /// The adapter from `robot_model`: links, revolute joints with their drive roles
     /// (motors, springs, passive), fixed attachments, and the loop file's rods.
     pub fn from_robot_model(model: &RobotModel) -> Result<Self, SimError> {
-        let mut links: Vec<MechLink> = model
-            .links()
-            .iter()
-            .map(|l| MechLink {
-                name: l.name.clone(),
-                mass: l.mass,
-                com: Point3::from(l.com),
-                inertia: l.inertia,
-                colliders: l
-                    .collisions
-                    .iter()
-                    .filter_map(|c| match &c.geometry {
-                        Geometry::Box { size } => Some(LinkCollider::Cuboid {
-                            half_extents: size / 2.0,
-                            origin: c.origin,
-                        }),
-                        Geometry::Sphere { radius } => Some(LinkCollider::Ball {
-                            radius: *radius,
-                            center: Point3::from(c.origin.translation.vector),
-                        }),
-                        Geometry::Capsule { radius, length } => Some(LinkCollider::Capsule {
-                            half_height: length / 2.0,
-                            radius: *radius,
-                            origin: c.origin,
-                        }),
-                        Geometry::Cylinder { radius, length } => Some(LinkCollider::Cylinder {
-                            half_height: length / 2.0,
-                            radius: *radius,
-                            origin: c.origin,
-                        }),
-                        // Meshes are not simulated (Digit has none).
-                        Geometry::Mesh { .. } => None,
-                    })
-                    .collect(),
-            })
-            .collect();
-        let motor_of = |j: usize| model.motors().iter().position(|&m| m == j);
+        let mut links: Vec<MechLink> = model.links().iter().map(mech_link).collect();
         let mut joints = Vec::new();
         let mut fixed = Vec::new();
         for j in model.joints() {
@@ -319,40 +283,12 @@ impl Mechanism {
                     )));
                 }
                 JointKind::Revolute => {
-                    let drive = if let Some(m) = motor_of(j.index) {
-                        JointDrive::Motor(m)
-                    } else if j.spring_stiffness > 0.0 {
-                        JointDrive::Spring {
-                            stiffness: j.spring_stiffness,
-                            rest: j.spring_rest,
-                        }
-                    } else {
-                        JointDrive::Passive
-                    };
-                    let limits =
-                        (j.lower.is_finite() && j.upper.is_finite()).then_some((j.lower, j.upper));
                     let child = &mut links[j.child_link];
                     if child.mass <= 0.0 {
                         child.mass = MIN_LINK_MASS;
                         child.inertia = Matrix3::identity() * MIN_LINK_INERTIA;
                     }
-                    joints.push(MechJoint {
-                        name: j.name.clone(),
-                        parent: j.parent_link,
-                        child: j.child_link,
-                        origin: j.origin,
-                        axis: j.axis,
-                        limits,
-                        effort: if j.effort > 0.0 {
-                            j.effort
-                        } else {
-                            f64::INFINITY
-                        },
-                        damping: j.damping,
-                        armature: j.armature,
-                        drive,
-                        state_index: j.index,
-                    });
+                    joints.push(mech_joint(model, j));
                 }
             }
         }
@@ -387,6 +323,73 @@ impl Mechanism {
                 .filter(|&l| model.link(l).name.contains("foot"))
                 .collect(),
         })
+    }
+}
+
+/// A link of the model with its collision shapes (meshes left out: Digit has none).
+fn mech_link(l: &Link) -> MechLink {
+    MechLink {
+        name: l.name.clone(),
+        mass: l.mass,
+        com: Point3::from(l.com),
+        inertia: l.inertia,
+        colliders: l
+            .collisions
+            .iter()
+            .filter_map(|c| match &c.geometry {
+                Geometry::Box { size } => Some(LinkCollider::Cuboid {
+                    half_extents: size / 2.0,
+                    origin: c.origin,
+                }),
+                Geometry::Sphere { radius } => Some(LinkCollider::Ball {
+                    radius: *radius,
+                    center: Point3::from(c.origin.translation.vector),
+                }),
+                Geometry::Capsule { radius, length } => Some(LinkCollider::Capsule {
+                    half_height: length / 2.0,
+                    radius: *radius,
+                    origin: c.origin,
+                }),
+                Geometry::Cylinder { radius, length } => Some(LinkCollider::Cylinder {
+                    half_height: length / 2.0,
+                    radius: *radius,
+                    origin: c.origin,
+                }),
+                Geometry::Mesh { .. } => None,
+            })
+            .collect(),
+    }
+}
+
+/// A revolute joint of the model with its drive: motor, spring, or passive.
+fn mech_joint(model: &RobotModel, j: &Joint) -> MechJoint {
+    let drive = if let Some(m) = model.motors().iter().position(|&m| m == j.index) {
+        JointDrive::Motor(m)
+    } else if j.spring_stiffness > 0.0 {
+        JointDrive::Spring {
+            stiffness: j.spring_stiffness,
+            rest: j.spring_rest,
+        }
+    } else {
+        JointDrive::Passive
+    };
+    let limits = (j.lower.is_finite() && j.upper.is_finite()).then_some((j.lower, j.upper));
+    MechJoint {
+        name: j.name.clone(),
+        parent: j.parent_link,
+        child: j.child_link,
+        origin: j.origin,
+        axis: j.axis,
+        limits,
+        effort: if j.effort > 0.0 {
+            j.effort
+        } else {
+            f64::INFINITY
+        },
+        damping: j.damping,
+        armature: j.armature,
+        drive,
+        state_index: j.index,
     }
 }
 
@@ -451,8 +454,37 @@ impl Mechanism {
     ///
     /// Rod masses are lumped half at each end. Any other rod is an error: use rod bodies.
     pub fn couple_rods(&mut self, model: &RobotModel, pd: &PdConfig) -> Result<(), SimError> {
-        let rods = std::mem::take(&mut self.rods);
         let standing = model.standing_state();
+        let groups = self.lock_parallelograms(model, &standing)?;
+        let mut welded_joints = Vec::new();
+        for (base, output, cranks) in groups {
+            let linkage = self.crank_linkage(base, output, &cranks, &standing)?;
+            self.drive_through(&linkage, &standing, pd)?;
+            for (i, (_, ji)) in cranks.iter().enumerate() {
+                let j = &self.joints[*ji];
+                let rest = standing.q[linkage.rods[i].motor_slot];
+                self.fixed.push(MechFixed {
+                    parent: j.parent,
+                    child: j.child,
+                    origin: j.origin * Isometry3::rotation(j.axis.into_inner() * rest),
+                });
+                welded_joints.push(*ji);
+            }
+            self.linkages.push(linkage);
+        }
+        self.remove_joints(&welded_joints);
+        Ok(())
+    }
+
+    /// Takes the rods out, lumping each one's mass half at each end: parallelogram rods
+    /// become angle locks (in rod order); crank rods are returned grouped by crank base and
+    /// output link.
+    fn lock_parallelograms(
+        &mut self,
+        model: &RobotModel,
+        standing: &KinematicState,
+    ) -> Result<Vec<CrankGroup>, SimError> {
+        let rods = std::mem::take(&mut self.rods);
         let mut groups: Vec<CrankGroup> = Vec::new();
         for rod in rods {
             self.add_point_mass(rod.link_a, rod.anchor_a, rod.mass / 2.0);
@@ -474,117 +506,133 @@ impl Mechanism {
                     None => groups.push((base, rod.link_b, vec![(rod, ji)])),
                 }
             } else {
-                let lock = self.parallelogram_lock(model, &standing, &rod)?;
+                let lock = self.parallelogram_lock(model, standing, &rod)?;
                 self.angle_locks.push(lock);
             }
         }
-        let mut welded_joints = Vec::new();
-        for (base, output, cranks) in groups {
-            let name = &self.links[output].name;
-            let (chain, welded) = self.path_from(base, output).ok_or_else(|| {
-                SimError::Model(format!(
-                    "linkage `{name}`: the output link does not hang from the cranks' link"
-                ))
-            })?;
-            if welded
-                || chain.len() != cranks.len()
-                || chain
-                    .iter()
-                    .any(|&j| self.joints[j].drive != JointDrive::Passive)
-            {
-                return Err(SimError::Model(format!(
-                    "linkage `{name}`: {} cranks must drive as many passive joints between them and the output link, found {:?}",
-                    cranks.len(),
-                    chain
-                        .iter()
-                        .map(|&j| &self.joints[j].name)
-                        .collect::<Vec<_>>()
-                )));
-            }
-            let linkage = CrankLinkage {
-                name: name.clone(),
-                base,
-                output,
-                rods: cranks
-                    .iter()
-                    .map(|(rod, ji)| {
-                        let j = &self.joints[*ji];
-                        let JointDrive::Motor(motor) = j.drive else {
-                            unreachable!("cranks are motor joints")
-                        };
-                        CrankRod {
-                            motor,
-                            motor_slot: j.state_index,
-                            origin: j.origin,
-                            axis: j.axis,
-                            limits: j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)),
-                            effort: j.effort,
-                            damping: j.damping,
-                            anchor_crank: rod.anchor_a,
-                            anchor_output: rod.anchor_b,
-                            length: rod.length,
-                        }
-                    })
-                    .collect(),
-                passive: chain
-                    .iter()
-                    .map(|&ji| {
-                        let j = &self.joints[ji];
-                        LinkagePassive {
-                            joint: ji,
-                            slot: j.state_index,
-                            origin: j.origin,
-                            axis: j.axis,
-                            limits: j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)),
-                        }
-                    })
-                    .collect(),
-                rest_passive: chain
-                    .iter()
-                    .map(|&ji| standing.q[self.joints[ji].state_index])
-                    .collect(),
-            };
-            // Motor gains act on the passive joints through G = ∂a/∂p at the standing pose:
-            // stiffness Gᵀ K G, of which the diagonal is kept (the off-diagonal terms vanish for
-            // a symmetric pair of cranks with equal gains).
-            let a0: Vec<f64> = linkage
-                .rods
+        Ok(groups)
+    }
+
+    /// The linkage of one crank group: its cranks must drive as many passive joints, between
+    /// the cranks' link and the output link, with no weld on the way.
+    fn crank_linkage(
+        &self,
+        base: usize,
+        output: usize,
+        cranks: &[(MechRod, usize)],
+        standing: &KinematicState,
+    ) -> Result<CrankLinkage, SimError> {
+        let name = &self.links[output].name;
+        let (chain, welded) = self.path_from(base, output).ok_or_else(|| {
+            SimError::Model(format!(
+                "linkage `{name}`: the output link does not hang from the cranks' link"
+            ))
+        })?;
+        if welded
+            || chain.len() != cranks.len()
+            || chain
                 .iter()
-                .map(|r| standing.q[r.motor_slot])
-                .collect();
-            let residual = linkage.residuals(&a0, &linkage.rest_passive).amax();
-            if residual > 1e-6 {
-                return Err(SimError::Model(format!(
-                    "linkage `{}`: the standing pose does not close its loops ({residual:.2e} m)",
-                    linkage.name
-                )));
-            }
-            let g = linkage.motor_jacobian(&a0, &linkage.rest_passive);
-            for (k, p) in linkage.passive.iter().enumerate() {
-                let (mut kp, mut kd, mut effort) = (0.0, self.joints[p.joint].damping, 0.0);
-                for (i, r) in linkage.rods.iter().enumerate() {
-                    let gains = pd.gains_for(&self.motor_names[r.motor]);
-                    let gik = g[(i, k)];
-                    kp += gik * gik * gains.kp;
-                    kd += gik * gik * (gains.kd + r.damping);
-                    effort += gik.abs() * r.effort;
-                }
-                let j = &mut self.joints[p.joint];
-                j.drive = JointDrive::Linkage { kp, kd };
-                j.effort = effort;
-            }
-            for (i, (_, ji)) in cranks.iter().enumerate() {
-                let j = &self.joints[*ji];
-                let rest = standing.q[linkage.rods[i].motor_slot];
-                self.fixed.push(MechFixed {
-                    parent: j.parent,
-                    child: j.child,
-                    origin: j.origin * Isometry3::rotation(j.axis.into_inner() * rest),
-                });
-                welded_joints.push(*ji);
-            }
-            self.linkages.push(linkage);
+                .any(|&j| self.joints[j].drive != JointDrive::Passive)
+        {
+            return Err(SimError::Model(format!(
+                "linkage `{name}`: {} cranks must drive as many passive joints between them and the output link, found {:?}",
+                cranks.len(),
+                chain
+                    .iter()
+                    .map(|&j| &self.joints[j].name)
+                    .collect::<Vec<_>>()
+            )));
         }
+        Ok(CrankLinkage {
+            name: name.clone(),
+            base,
+            output,
+            rods: cranks
+                .iter()
+                .map(|(rod, ji)| self.crank_rod(rod, *ji))
+                .collect(),
+            passive: chain
+                .iter()
+                .map(|&ji| {
+                    let j = &self.joints[ji];
+                    LinkagePassive {
+                        joint: ji,
+                        slot: j.state_index,
+                        origin: j.origin,
+                        axis: j.axis,
+                        limits: j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)),
+                    }
+                })
+                .collect(),
+            rest_passive: chain
+                .iter()
+                .map(|&ji| standing.q[self.joints[ji].state_index])
+                .collect(),
+        })
+    }
+
+    /// One crank of a linkage: its motor joint `ji` and its rod.
+    fn crank_rod(&self, rod: &MechRod, ji: usize) -> CrankRod {
+        let j = &self.joints[ji];
+        let JointDrive::Motor(motor) = j.drive else {
+            unreachable!("cranks are motor joints")
+        };
+        CrankRod {
+            motor,
+            motor_slot: j.state_index,
+            origin: j.origin,
+            axis: j.axis,
+            limits: j.limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY)),
+            effort: j.effort,
+            damping: j.damping,
+            anchor_crank: rod.anchor_a,
+            anchor_output: rod.anchor_b,
+            length: rod.length,
+        }
+    }
+
+    /// Drives a linkage's passive joints with its motors' gains and efforts mapped through
+    /// it; fails when the standing pose does not close its loops.
+    fn drive_through(
+        &mut self,
+        linkage: &CrankLinkage,
+        standing: &KinematicState,
+        pd: &PdConfig,
+    ) -> Result<(), SimError> {
+        // Motor gains act on the passive joints through G = ∂a/∂p at the standing pose:
+        // stiffness Gᵀ K G, of which the diagonal is kept (the off-diagonal terms vanish for
+        // a symmetric pair of cranks with equal gains).
+        let a0: Vec<f64> = linkage
+            .rods
+            .iter()
+            .map(|r| standing.q[r.motor_slot])
+            .collect();
+        let residual = linkage.residuals(&a0, &linkage.rest_passive).amax();
+        if residual > 1e-6 {
+            return Err(SimError::Model(format!(
+                "linkage `{}`: the standing pose does not close its loops ({residual:.2e} m)",
+                linkage.name
+            )));
+        }
+        let g = linkage.motor_jacobian(&a0, &linkage.rest_passive);
+        for (k, p) in linkage.passive.iter().enumerate() {
+            let (mut kp, mut kd, mut effort) = (0.0, self.joints[p.joint].damping, 0.0);
+            for (i, r) in linkage.rods.iter().enumerate() {
+                let gains = pd.gains_for(&self.motor_names[r.motor]);
+                let gik = g[(i, k)];
+                kp += gik * gik * gains.kp;
+                kd += gik * gik * (gains.kd + r.damping);
+                effort += gik.abs() * r.effort;
+            }
+            let j = &mut self.joints[p.joint];
+            j.drive = JointDrive::Linkage { kp, kd };
+            j.effort = effort;
+        }
+        Ok(())
+    }
+
+    /// Removes the given tree joints (now welded), renumbering the linkages' passive joints.
+    fn remove_joints(&mut self, welded_joints: &[usize]) {
         let mut kept = Vec::with_capacity(self.joints.len());
         let mut new_index = vec![usize::MAX; self.joints.len()];
         for (i, j) in self.joints.drain(..).enumerate() {
@@ -599,7 +647,6 @@ impl Mechanism {
                 p.joint = new_index[p.joint];
             }
         }
-        Ok(())
     }
 
     /// Checks that a rod forms a parallelogram with the tree joints between its end links and

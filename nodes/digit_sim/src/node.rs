@@ -6,9 +6,15 @@
 
 use std::time::{Duration, Instant};
 
+use msgs::nav_msgs::Odometry;
+use msgs::rosgraph_msgs::Clock;
+use msgs::sensor_msgs::{Imu, JointState};
 use msgs::std_msgs;
+use msgs::tf2_msgs::TFMessage;
+use msgs::trajectory_msgs::JointTrajectory;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
+use wia_runtime::node::{Publisher, Subscription};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
 
@@ -125,79 +131,15 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             odom_frame: p.odom_frame.clone(),
         },
     )?;
-
     let targets = node.subscribe_to(&topics::JOINT_TARGETS)?;
-    // Reliable, as ros2_control's joint_state_broadcaster publishes: default-QoS (reliable)
-    // subscribers such as rclpy's `create_subscription(JointState, 'joint_states', cb, 10)`
-    // receive it, and best-effort readers match it too.
-    let joint_states = node.publish_on(&topics::JOINT_STATES)?;
-    let odom = node.publish_on(&topics::ODOM)?;
-    let imu = node.publish_on(&topics::IMU)?;
-    let tf = node.publish_on(&topics::TF)?;
-    let description = node.publish_on(&topics::ROBOT_DESCRIPTION)?;
-    // The simulator owns time: `/clock` carries the simulated time (as Gazebo publishes it)
-    // for nodes run with use_sim_time; digit_sim's own stamps are simulated time with
-    // use_sim_time and wall time without.
-    let clock_pub = node.publish_on(&topics::CLOCK)?;
-    let sim_stamps = node.clock().is_simulated();
-    description
-        .publish(std_msgs::String { data: urdf })
-        .map_err(|e| NodeError::Publish("robot_description", format!("{e:?}")))?;
+    let mut outputs = Outputs::new(&mut node, &p, urdf)?;
     tracing::info!(node = node.fully_qualified_name(), "digit_sim running");
-
-    let mut clock_every = Every::new(CLOCK_RATE_HZ);
-    let (mut js_every, mut odom_every, mut imu_every) = (
-        Every::new(p.joint_state_rate_hz),
-        Every::new(p.odom_rate_hz),
-        Every::new(p.imu_rate_hz),
-    );
     let start = Instant::now();
     while !shutdown.is_requested() {
-        // Every pending target message, in order; a bad one is logged and skipped.
-        loop {
-            match targets.take() {
-                Ok(Some((msg, _))) => {
-                    if let Err(e) = driver.apply_targets(&msg) {
-                        tracing::error!("rejected joint targets: {e}");
-                    }
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    tracing::error!("reading joint_targets: {e:?}");
-                    break;
-                }
-            }
-        }
+        apply_pending_targets(&targets, &mut driver);
         driver.step()?;
         let t = driver.time_s();
-        let stamp = if sim_stamps {
-            driver.stamp()
-        } else {
-            msgs::builtin_interfaces::Time::now()
-        };
-        let fail = |what: &'static str| move |e: String| NodeError::Publish(what, e);
-        if clock_every.due(t) {
-            clock_pub
-                .publish(msgs::rosgraph_msgs::Clock {
-                    clock: driver.stamp(),
-                })
-                .map_err(|e| fail("clock")(format!("{e:?}")))?;
-        }
-        if js_every.due(t) {
-            joint_states
-                .publish(driver.joint_state(stamp))
-                .map_err(|e| fail("joint_states")(format!("{e:?}")))?;
-        }
-        if odom_every.due(t) {
-            odom.publish(driver.odometry(stamp))
-                .map_err(|e| fail("odom")(format!("{e:?}")))?;
-            tf.publish(driver.tf(stamp))
-                .map_err(|e| fail("tf")(format!("{e:?}")))?;
-        }
-        if imu_every.due(t) {
-            imu.publish(driver.imu(stamp))
-                .map_err(|e| fail("imu")(format!("{e:?}")))?;
-        }
+        outputs.publish_due(&driver, t)?;
         if p.max_sim_seconds > 0.0 && t >= p.max_sim_seconds {
             break;
         }
@@ -209,4 +151,112 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         }
     }
     Ok(())
+}
+
+/// Applies every pending target message, in order; a bad one is logged and skipped, a read
+/// error is logged and ends this step's reading.
+fn apply_pending_targets(targets: &Subscription<JointTrajectory>, driver: &mut SimDriver) {
+    loop {
+        match targets.take() {
+            Ok(Some((msg, _))) => {
+                if let Err(e) = driver.apply_targets(&msg) {
+                    tracing::error!("rejected joint targets: {e}");
+                }
+            }
+            Ok(None) => break,
+            Err(e) => {
+                tracing::error!("reading joint_targets: {e:?}");
+                break;
+            }
+        }
+    }
+}
+
+/// The node's publishers and when each is next due (simulated time).
+struct Outputs {
+    joint_states: Publisher<JointState>,
+    odom: Publisher<Odometry>,
+    imu: Publisher<Imu>,
+    tf: Publisher<TFMessage>,
+    clock: Publisher<Clock>,
+    /// Kept alive: `robot_description` is transient local, so late subscribers get the URDF
+    /// from this writer.
+    _description: Publisher<std_msgs::String>,
+    /// Stamp messages with simulated time (the node runs with use_sim_time).
+    sim_stamps: bool,
+    clock_every: Every,
+    js_every: Every,
+    odom_every: Every,
+    imu_every: Every,
+}
+
+impl Outputs {
+    /// Creates the publishers and publishes the URDF on `robot_description`.
+    fn new(node: &mut Node, p: &DigitSimParams, urdf: String) -> Result<Self, NodeError> {
+        // Reliable, as ros2_control's joint_state_broadcaster publishes: default-QoS (reliable)
+        // subscribers such as rclpy's `create_subscription(JointState, 'joint_states', cb, 10)`
+        // receive it, and best-effort readers match it too.
+        let joint_states = node.publish_on(&topics::JOINT_STATES)?;
+        let odom = node.publish_on(&topics::ODOM)?;
+        let imu = node.publish_on(&topics::IMU)?;
+        let tf = node.publish_on(&topics::TF)?;
+        let description = node.publish_on(&topics::ROBOT_DESCRIPTION)?;
+        // The simulator owns time: `/clock` carries the simulated time (as Gazebo publishes
+        // it) for nodes run with use_sim_time; digit_sim's own stamps are simulated time with
+        // use_sim_time and wall time without.
+        let clock = node.publish_on(&topics::CLOCK)?;
+        let sim_stamps = node.clock().is_simulated();
+        description
+            .publish(std_msgs::String { data: urdf })
+            .map_err(|e| NodeError::Publish("robot_description", format!("{e:?}")))?;
+        Ok(Self {
+            joint_states,
+            odom,
+            imu,
+            tf,
+            clock,
+            _description: description,
+            sim_stamps,
+            clock_every: Every::new(CLOCK_RATE_HZ),
+            js_every: Every::new(p.joint_state_rate_hz),
+            odom_every: Every::new(p.odom_rate_hz),
+            imu_every: Every::new(p.imu_rate_hz),
+        })
+    }
+
+    /// Publishes what is due at simulated time `t`.
+    fn publish_due(&mut self, driver: &SimDriver, t: f64) -> Result<(), NodeError> {
+        let stamp = if self.sim_stamps {
+            driver.stamp()
+        } else {
+            msgs::builtin_interfaces::Time::now()
+        };
+        let fail = |what: &'static str| move |e: String| NodeError::Publish(what, e);
+        if self.clock_every.due(t) {
+            self.clock
+                .publish(Clock {
+                    clock: driver.stamp(),
+                })
+                .map_err(|e| fail("clock")(format!("{e:?}")))?;
+        }
+        if self.js_every.due(t) {
+            self.joint_states
+                .publish(driver.joint_state(stamp))
+                .map_err(|e| fail("joint_states")(format!("{e:?}")))?;
+        }
+        if self.odom_every.due(t) {
+            self.odom
+                .publish(driver.odometry(stamp))
+                .map_err(|e| fail("odom")(format!("{e:?}")))?;
+            self.tf
+                .publish(driver.tf(stamp))
+                .map_err(|e| fail("tf")(format!("{e:?}")))?;
+        }
+        if self.imu_every.due(t) {
+            self.imu
+                .publish(driver.imu(stamp))
+                .map_err(|e| fail("imu")(format!("{e:?}")))?;
+        }
+        Ok(())
+    }
 }

@@ -1,11 +1,12 @@
 //! Moving the rapier bodies to a given link configuration and reading joint coordinates back
 //! from relative body poses.
 
-use nalgebra::{DVector, Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Isometry3, Point3, Vector3};
 use rapier3d::prelude::*;
 
+use crate::frames::{from_pose, from_vec, joint_angle, rod_pose, to_pose, to_vec};
 use crate::mechanism::Mechanism;
-use crate::model::{DigitWorld, from_pose, from_vec, rod_pose, to_pose, to_vec};
+use crate::model::DigitWorld;
 
 /// Spatial velocity of a link: angular velocity and the velocity of the link frame's origin,
 /// both in world axes.
@@ -21,28 +22,6 @@ impl LinkTwist {
     /// Velocity of a world point rigidly attached to the link at `p`, given the link origin `o`.
     pub fn point_velocity(&self, o: &Point3<f64>, p: &Point3<f64>) -> Vector3<f64> {
         self.linear + self.angular.cross(&(p - o))
-    }
-}
-
-/// Joint angle of a tree joint from two body poses: rotation of frame 2 relative to frame 1
-/// about frame 1's x axis.
-pub fn joint_angle(
-    p1: &Isometry3<f64>,
-    f1: &Isometry3<f64>,
-    p2: &Isometry3<f64>,
-    f2: &Isometry3<f64>,
-) -> f64 {
-    let rel: UnitQuaternion<f64> =
-        (p1.rotation * f1.rotation).inverse() * (p2.rotation * f2.rotation);
-    let q = rel.quaternion();
-    // Twist about x of the (nearly pure-x) relative rotation.
-    let a = 2.0 * q.i.atan2(q.w);
-    if a > std::f64::consts::PI {
-        a - std::f64::consts::TAU
-    } else if a < -std::f64::consts::PI {
-        a + std::f64::consts::TAU
-    } else {
-        a
     }
 }
 

@@ -22,31 +22,49 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Error = Box<dyn std::error::Error>;
+
+fn main() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().collect();
     let seconds: f64 = arg(&args, "--seconds").unwrap_or(5.0);
     let envs: usize = arg(&args, "--envs").unwrap_or(0);
     let repeats: usize = arg(&args, "--repeats").unwrap_or(3);
+    let shared: Arc<SimShared> = SimShared::new(RobotModel::digit(), sim_config(&args)?)?;
+    if args.iter().any(|a| a == "--stand") {
+        let opts = StandOptions {
+            seconds,
+            push_newtons: arg(&args, "--push").unwrap_or(0.0),
+            ..Default::default()
+        };
+        let r = stand(shared, &opts)?;
+        println!("{}", serde_json::to_string(&r)?);
+        return Ok(());
+    }
+    bench(&shared, seconds, envs, repeats)
+}
+
+/// The default simulation configuration with the command line's changes.
+fn sim_config(args: &[String]) -> Result<SimConfig, Error> {
     let mut cfg = SimConfig::default();
-    if let Some(i) = arg(&args, "--iterations") {
+    if let Some(i) = arg(args, "--iterations") {
         cfg.solver.num_solver_iterations = i;
     }
-    if let Some(p) = arg(&args, "--pgs") {
+    if let Some(p) = arg(args, "--pgs") {
         cfg.solver.num_internal_pgs_iterations = p;
     }
-    if let Some(n) = arg(&args, "--stab") {
+    if let Some(n) = arg(args, "--stab") {
         cfg.solver.num_internal_stabilization_iterations = n;
     }
-    if let Some(a) = arg(&args, "--rod-inertia") {
+    if let Some(a) = arg(args, "--rod-inertia") {
         cfg.rod_inertia = a;
     }
-    if let Some(m) = arg(&args, "--min-body-mass") {
+    if let Some(m) = arg(args, "--min-body-mass") {
         cfg.min_body_mass = m;
     }
-    if let Some(a) = arg(&args, "--armature") {
+    if let Some(a) = arg(args, "--armature") {
         cfg.armature_inertia = a;
     }
-    if let Some(d) = arg(&args, "--dt") {
+    if let Some(d) = arg(args, "--dt") {
         cfg.dt = d;
     }
     cfg.solver.warmstart_joints |= args.iter().any(|a| a == "--warmstart");
@@ -59,10 +77,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if args.iter().any(|a| a == "--no-passive-limits") {
         cfg.passive_joint_limits = false;
     }
-    if let Some(k) = arg::<f64>(&args, "--spring-rods") {
+    if let Some(k) = arg::<f64>(args, "--spring-rods") {
         cfg.rods = digit_sim::config::RodModel::DistanceSpring {
             stiffness: k,
-            damping: arg(&args, "--rod-damping").unwrap_or(k * 0.002),
+            damping: arg(args, "--rod-damping").unwrap_or(k * 0.002),
         };
     }
     if args.iter().any(|a| a == "--coupled-rods") {
@@ -74,12 +92,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if args.iter().any(|a| a == "--explicit") {
         cfg.pd_mode = digit_sim::config::PdMode::ExplicitTorque;
     }
-    if let Some(s) = arg::<f64>(&args, "--kd-scale") {
+    if let Some(s) = arg::<f64>(args, "--kd-scale") {
         for (_, g) in cfg.pd.by_name.iter_mut() {
             g.kd *= s;
         }
     }
-    // `--gain FRAGMENT=KP,KD` (repeatable) overrides one motor group's PD gains.
+    override_gains(&mut cfg, args)?;
+    Ok(cfg)
+}
+
+/// `--gain FRAGMENT=KP,KD` (repeatable) overrides one motor group's PD gains.
+fn override_gains(cfg: &mut SimConfig, args: &[String]) -> Result<(), Error> {
     for w in args.windows(2).filter(|w| w[0] == "--gain") {
         let parsed = w[1].split_once('=').and_then(|(frag, g)| {
             let (kp, kd) = g.split_once(',')?;
@@ -96,17 +119,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .insert(0, (frag, digit_sim::config::Gains { kp, kd })),
         }
     }
-    let shared: Arc<SimShared> = SimShared::new(RobotModel::digit(), cfg)?;
-    if args.iter().any(|a| a == "--stand") {
-        let opts = StandOptions {
-            seconds,
-            push_newtons: arg(&args, "--push").unwrap_or(0.0),
-            ..Default::default()
-        };
-        let r = stand(shared, &opts)?;
-        println!("{}", serde_json::to_string(&r)?);
-        return Ok(());
-    }
+    Ok(())
+}
+
+/// The speed runs: one JSON line per repeat, then the medians.
+fn bench(shared: &Arc<SimShared>, seconds: f64, envs: usize, repeats: usize) -> Result<(), Error> {
     let mut one = Vec::new();
     let mut batched = Vec::new();
     let mut cpus = Vec::new();
