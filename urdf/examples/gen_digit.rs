@@ -1,9 +1,10 @@
-//! Writes `urdf/digit.urdf` and `urdf/digit_loops.json` from the facts in
-//! `shared/digit-facts.md`: `cargo run -p robot_model --example gen_digit`.
+//! Writes `urdf/digit.urdf` and `urdf/digit_loops.json` from Digit v3's approximate
+//! dimensions, masses, limits and standing angles written below:
+//! `cargo run -p robot_model --release --example gen_digit`.
 //!
 //! Method: the left side is designed *as it stands* — every link frame's pose in the base
-//! frame at the standing pose, segment lengths and masses from the facts. Each joint's URDF
-//! origin is then `W_parent⁻¹ · W_child · motion(axis, −q_stand)`, so that the facts'
+//! frame at the standing pose, from the segment lengths and masses below. Each joint's URDF
+//! origin is then `W_parent⁻¹ · W_child · motion(axis, −q_stand)`, so that the
 //! standing angles reproduce exactly this geometry (feet flat, under the hips). The right
 //! side is the mirror image (y → −y): positions mirrored, rotations `M R M`, axes `M a`, so a
 //! mirrored pose is obtained by negating every angle (and limits become `[−upper, −lower]`).
