@@ -1,10 +1,10 @@
 //! Building the rapier world from a [`Mechanism`]: maximal coordinates (one rigid body per
 //! link welded group, one per rod), impulse joints, feet-only colliders, a half-space ground.
 //!
-//! [`DigitWorld::build`] inserts in a fixed order — link-group bodies ([`bodies`]), rods and
-//! rotation locks ([`rods`]), tree joints ([`joints`]), contact colliders and the ground
-//! ([`colliders`]). rapier's handles, and with them the solver's constraint order, follow
-//! that order, so keeping it keeps trajectories bit for bit.
+//! [`DigitWorld::build`] inserts in a fixed order — link-group bodies (`bodies`), rods and
+//! rotation locks (`rods`), tree joints (`joints`), contact colliders and the ground
+//! (`colliders`). rapier's handles, and with them the solver's constraint order, follow that
+//! order, so keeping it keeps trajectories bit for bit.
 
 mod bodies;
 mod colliders;
