@@ -18,10 +18,10 @@ use std::time::{Duration, Instant};
 
 use msgs::builtin_interfaces::Time;
 use msgs::std_msgs;
-use msgs::wia_msgs::{MotionPrompt, RefineResult, TrainRequest};
+use msgs::wia_msgs::{MotionPrompt, ReferenceReady, RefineResult, TrainProgress, TrainRequest};
 use serde::{Deserialize, Serialize};
 use wia_runtime::clock::Clock;
-use wia_runtime::node::{Publisher, drain};
+use wia_runtime::node::{Publisher, Subscription, drain};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, params::Parameters, topics};
@@ -371,47 +371,115 @@ type Refined = (String, Result<Outcome, String>);
 /// each turn refines the conversation the previous one left.
 type RefineWorker = Worker<(String, String), Refined>;
 
-fn spawn_worker(
-    mut refiner: Box<dyn Refiner + Send>,
-    conv_path: PathBuf,
-    roots: Vec<(PathBuf, &'static str)>,
-    max_queued: usize,
-) -> Result<RefineWorker, NodeError> {
-    Worker::spawn(
+/// Sets up the refiner and the conversation and starts the worker; a missing encoder or a
+/// corrupt conversation is a start-up error, not a silent node. Returns the worker and the
+/// conversation file.
+fn spawn_worker(p: &RefineChatParams) -> Result<(RefineWorker, PathBuf), NodeError> {
+    let mut refiner = p.refiner()?;
+    let conv_path = p.conversation_path();
+    Conversation::load(&conv_path)?;
+    let (conv, roots) = (conv_path.clone(), p.skill_roots());
+    let worker = Worker::spawn(
         "refine worker",
-        max_queued,
+        p.max_queued as usize,
         move |(id, command): (String, String)| {
-            let r = turn(refiner.as_mut(), &command, &conv_path, &roots, true)
+            let r = turn(refiner.as_mut(), &command, &conv, &roots, true)
                 .map_err(|e| format!("{command:?}: {e}"));
             (id, r)
         },
-    )
-    .map_err(Into::into)
+    )?;
+    Ok((worker, conv_path))
+}
+
+/// The node's subscriptions.
+struct Inputs {
+    commands: Subscription<std_msgs::String>,
+    references: Subscription<ReferenceReady>,
+    progress: Subscription<TrainProgress>,
+}
+
+impl Inputs {
+    fn subscribe(node: &mut Node) -> Result<Inputs, NodeError> {
+        Ok(Inputs {
+            commands: node.subscribe_to(&topics::COMMAND)?,
+            references: node.subscribe_to(&topics::REFERENCE_READY)?,
+            progress: node.subscribe_to(&topics::TRAIN_PROGRESS)?,
+        })
+    }
+
+    /// Hands what arrived (commands, references, training progress) to the pipeline;
+    /// returns the actions it asks for.
+    fn take(&self, pipeline: &mut Pipeline, now: f64) -> Vec<Action> {
+        let mut actions = Vec::new();
+        for msg in drain(&self.commands, topics::COMMAND.name) {
+            match check_command(&msg.data) {
+                Ok(c) => actions.push(pipeline.command(c, now)),
+                Err(e) => tracing::error!("rejected command: {e}"),
+            }
+        }
+        for r in drain(&self.references, topics::REFERENCE_READY.name) {
+            let path = if r.reference_path.is_empty() {
+                Err(r.message.as_str())
+            } else {
+                Ok(r.reference_path.as_str())
+            };
+            actions.extend(pipeline.reference(&r.request_id, path, now));
+        }
+        for m in drain(&self.progress, topics::TRAIN_PROGRESS.name) {
+            actions.extend(pipeline.progress(&m.request_id, &m.state, &m.message, now));
+        }
+        actions
+    }
+}
+
+impl Outputs {
+    fn advertise(node: &mut Node) -> Result<Outputs, NodeError> {
+        Ok(Outputs {
+            prompts: node.publish_on(&topics::MOTION_PROMPT)?,
+            requests: node.publish_on(&topics::TRAIN_REQUEST)?,
+            status: node.publish_on(&topics::REFINE_STATUS)?,
+            clock: node.clock(),
+        })
+    }
+
+    /// Publishes a refined request's motion prompt and `refined` status; returns its train
+    /// request, to be sent once its reference is ready.
+    fn refined(&self, o: &Outcome, id: &str, budget_steps: u64) -> Result<TrainRequest, NodeError> {
+        let (m, t, s) = messages(o, id, budget_steps, self.clock.now());
+        self.prompts
+            .publish(m)
+            .map_err(|e| NodeError::Publish("motion_prompt", format!("{e:?}")))?;
+        self.status
+            .publish(s)
+            .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
+        tracing::info!(
+            request = id,
+            command = o.command,
+            prompt = o.refinement.prompt,
+            closest = ?o.refinement.closest_prompt_in_history,
+            backend = o.refinement.backend,
+            "refined"
+        );
+        Ok(t)
+    }
+}
+
+/// The prefix of this run's request ids: the start time in milliseconds, so ids of
+/// different runs differ.
+fn request_prefix() -> String {
+    let start_ms = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_millis())
+        .unwrap_or(0);
+    format!("refine-{start_ms}")
 }
 
 /// Runs the node until `shutdown`.
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     let (mut node, p): (Node, RefineChatParams) = Node::with_parameters("refine_chat", args)?;
-    let commands = node.subscribe_to(&topics::COMMAND)?;
-    let references = node.subscribe_to(&topics::REFERENCE_READY)?;
-    let progress = node.subscribe_to(&topics::TRAIN_PROGRESS)?;
-    let out = Outputs {
-        prompts: node.publish_on(&topics::MOTION_PROMPT)?,
-        requests: node.publish_on(&topics::TRAIN_REQUEST)?,
-        status: node.publish_on(&topics::REFINE_STATUS)?,
-        clock: node.clock(),
-    };
-    // Set up before serving so a missing encoder or a corrupt conversation is a start-up
-    // error, not a silent node.
-    let refiner = p.refiner()?;
-    let conv_path = p.conversation_path();
-    Conversation::load(&conv_path)?;
-    let worker = spawn_worker(
-        refiner,
-        conv_path.clone(),
-        p.skill_roots(),
-        p.max_queued as usize,
-    )?;
+    let inputs = Inputs::subscribe(&mut node)?;
+    let out = Outputs::advertise(&mut node)?;
+    let (worker, conv_path) = spawn_worker(&p)?;
     tracing::info!(
         node = node.fully_qualified_name(),
         backend = p.backend,
@@ -419,11 +487,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         repeat_window_s = p.repeat_window_s,
         "refine_chat running"
     );
-    let start_ms = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_millis())
-        .unwrap_or(0);
-    let mut pipeline = Pipeline::new(p.pipeline_config(), &format!("refine-{start_ms}"));
+    let mut pipeline = Pipeline::new(p.pipeline_config(), &request_prefix());
     let mut pending: HashMap<String, TrainRequest> = HashMap::new();
     let live = node.live_parameters::<RefineChatParams>();
     let (mut p, mut version) = (p, 0);
@@ -434,42 +498,11 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             (p, version) = (l.get(), l.version());
             pipeline.set_config(p.pipeline_config());
         }
-        let mut actions = Vec::new();
-        for msg in drain(&commands, topics::COMMAND.name) {
-            match check_command(&msg.data) {
-                Ok(c) => actions.push(pipeline.command(c, now)),
-                Err(e) => tracing::error!("rejected command: {e}"),
-            }
-        }
-        for r in drain(&references, topics::REFERENCE_READY.name) {
-            let path = if r.reference_path.is_empty() {
-                Err(r.message.as_str())
-            } else {
-                Ok(r.reference_path.as_str())
-            };
-            actions.extend(pipeline.reference(&r.request_id, path, now));
-        }
-        for m in drain(&progress, topics::TRAIN_PROGRESS.name) {
-            actions.extend(pipeline.progress(&m.request_id, &m.state, &m.message, now));
-        }
+        let mut actions = inputs.take(&mut pipeline, now);
         for (id, done) in worker.finished() {
             match done {
                 Ok(o) => {
-                    let (m, t, s) = messages(&o, &id, p.budget_steps as u64, out.clock.now());
-                    out.prompts
-                        .publish(m)
-                        .map_err(|e| NodeError::Publish("motion_prompt", format!("{e:?}")))?;
-                    out.status
-                        .publish(s)
-                        .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
-                    tracing::info!(
-                        request = id,
-                        command = o.command,
-                        prompt = o.refinement.prompt,
-                        closest = ?o.refinement.closest_prompt_in_history,
-                        backend = o.refinement.backend,
-                        "refined"
-                    );
+                    let t = out.refined(&o, &id, p.budget_steps as u64)?;
                     pipeline.refined(&id, &o.refinement.prompt, now);
                     pending.insert(id, t);
                 }
