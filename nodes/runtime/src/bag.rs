@@ -272,11 +272,15 @@ pub fn record(
     options: &RecordOptions,
     shutdown: &Shutdown,
 ) -> Result<u64, BagError> {
-    let mut bag = BagWriter::create(out)?;
-    let wanted: Vec<String> = options.topics.iter().map(|t| topic::absolute(t)).collect();
-    let mut readers: Vec<(String, raw::RawReader)> = Vec::new();
-    let mut skipped: Vec<String> = Vec::new();
-    let mut waiter = Waiter::new().map_err(io_err(out))?;
+    let mut rec = Recorder {
+        context,
+        out,
+        bag: BagWriter::create(out)?,
+        wanted: options.topics.iter().map(|t| topic::absolute(t)).collect(),
+        readers: Vec::new(),
+        skipped: Vec::new(),
+        waiter: Waiter::new().map_err(io_err(out))?,
+    };
     let start = Instant::now();
     let mut last_discovery = Instant::now() - Duration::from_secs(1);
     let mut total = 0u64;
@@ -289,63 +293,99 @@ pub fn record(
         // Subscribe to topics as their publishers appear.
         if last_discovery.elapsed() >= Duration::from_millis(200) {
             last_discovery = Instant::now();
-            for t in context.discovered_topics() {
-                let Some(name) = ros_topic_name(&t.name) else {
-                    continue;
-                };
-                // As `ros2 bag record -a`: hidden topics (an action's) only when named.
-                let interesting = if wanted.is_empty() {
-                    !name.starts_with("/rosout")
-                        && name != "/parameter_events"
-                        && !topic::is_hidden(&name)
-                } else {
-                    wanted.contains(&name)
-                };
-                if !interesting
-                    || readers.iter().any(|(n, _)| *n == name)
-                    || skipped.contains(&name)
-                {
-                    continue;
-                }
-                let (ty, qos) =
-                    match topic::discover(context, &name, None, Duration::ZERO, shutdown) {
-                        Ok(found) => found,
-                        Err(topic::TopicError::NoPublisher { .. }) => continue,
-                        Err(e) => {
-                            tracing::warn!("not recording {name}: {e}");
-                            skipped.push(name);
-                            continue;
-                        }
-                    };
-                if let Err(e) = bag.add_topic(&name, &ty, &qos) {
-                    tracing::warn!("not recording {name}: {e}");
-                    skipped.push(name);
-                    continue;
-                }
-                let mut reader = raw::reader(
-                    context,
-                    &name,
-                    &ty,
-                    &qos.clone().history(History::KeepLast { depth: 1000 }),
-                )?;
-                waiter
-                    .register(&mut reader, readers.len())
-                    .map_err(io_err(out))?;
-                tracing::info!("recording {name} ({ty})");
-                readers.push((name, reader));
-            }
+            rec.subscribe_new(shutdown)?;
         }
-        waiter.wait(Duration::from_millis(50));
-        for (name, reader) in &readers {
+        rec.waiter.wait(Duration::from_millis(50));
+        total += rec.drain()?;
+    }
+    rec.bag.finish()
+}
+
+/// A recording in progress: the bag and the topics subscribed so far.
+struct Recorder<'a> {
+    context: &'a Context,
+    out: &'a Path,
+    bag: BagWriter,
+    /// Absolute names of the topics to record; empty for every topic.
+    wanted: Vec<String>,
+    readers: Vec<(String, raw::RawReader)>,
+    /// Topics that cannot be recorded, so each is warned about once.
+    skipped: Vec<String>,
+    waiter: Waiter,
+}
+
+impl Recorder<'_> {
+    /// Whether `name` is to be recorded.
+    fn wants(&self, name: &str) -> bool {
+        if self.wanted.is_empty() {
+            // As `ros2 bag record -a`: hidden topics (an action's) only when named.
+            !name.starts_with("/rosout") && name != "/parameter_events" && !topic::is_hidden(name)
+        } else {
+            self.wanted.iter().any(|w| w == name)
+        }
+    }
+
+    /// Subscribes to the wanted topics discovered since the last call.
+    fn subscribe_new(&mut self, shutdown: &Shutdown) -> Result<(), BagError> {
+        for t in self.context.discovered_topics() {
+            let Some(name) = ros_topic_name(&t.name) else {
+                continue;
+            };
+            if !self.wants(&name)
+                || self.readers.iter().any(|(n, _)| *n == name)
+                || self.skipped.contains(&name)
+            {
+                continue;
+            }
+            self.subscribe(name, shutdown)?;
+        }
+        Ok(())
+    }
+
+    /// Adds `name` to the bag and reads it; a topic that cannot be recorded is skipped with
+    /// a warning, one without a publisher yet is tried again at the next discovery.
+    fn subscribe(&mut self, name: String, shutdown: &Shutdown) -> Result<(), BagError> {
+        let (ty, qos) = match topic::discover(self.context, &name, None, Duration::ZERO, shutdown) {
+            Ok(found) => found,
+            Err(topic::TopicError::NoPublisher { .. }) => return Ok(()),
+            Err(e) => {
+                tracing::warn!("not recording {name}: {e}");
+                self.skipped.push(name);
+                return Ok(());
+            }
+        };
+        if let Err(e) = self.bag.add_topic(&name, &ty, &qos) {
+            tracing::warn!("not recording {name}: {e}");
+            self.skipped.push(name);
+            return Ok(());
+        }
+        let mut reader = raw::reader(
+            self.context,
+            &name,
+            &ty,
+            &qos.clone().history(History::KeepLast { depth: 1000 }),
+        )?;
+        self.waiter
+            .register(&mut reader, self.readers.len())
+            .map_err(io_err(self.out))?;
+        tracing::info!("recording {name} ({ty})");
+        self.readers.push((name, reader));
+        Ok(())
+    }
+
+    /// Writes every message waiting in the readers; returns how many.
+    fn drain(&mut self) -> Result<u64, BagError> {
+        let mut n = 0;
+        for (name, reader) in &self.readers {
             reader.drain_read_notifications();
             while let Some((msg, stamp)) = raw::take(reader)? {
                 let now = msgs::builtin_interfaces::Time::now().as_nanos();
-                bag.write(name, &msg, now, stamp.unwrap_or(now))?;
-                total += 1;
+                self.bag.write(name, &msg, now, stamp.unwrap_or(now))?;
+                n += 1;
             }
         }
+        Ok(n)
     }
-    bag.finish()
 }
 
 /// One message read from a bag.

@@ -6,8 +6,10 @@ use crate::RosArgs;
 use crate::params::{self, ParamError, Parameters};
 use crate::ros_args::fully_qualified;
 use msgs::Message;
-use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 
+/// The DDS participant of [`context_from_env`], named so callers can pass it on.
+pub use ros2_client::Context;
 pub use ros2_client::{Publisher, Subscription};
 
 /// Errors of the node runtime.

@@ -131,39 +131,42 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
                 eprintln!("no messages printed");
             }
         }
-        BagCommand::Info { bag: path, json } => {
-            let info = bag::info(&path)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&info)?);
-            } else {
-                println!("Files:             {}", info.path);
-                println!(
-                    "Bag size:          {:.1} KiB",
-                    info.size_bytes as f64 / 1024.0
-                );
-                println!("Storage id:        mcap (profile {})", info.profile);
-                println!("Duration:          {:.3}s", info.duration_s);
-                println!("Start:             {:.9}", info.start_time_ns as f64 * 1e-9);
-                println!("End:               {:.9}", info.end_time_ns as f64 * 1e-9);
-                println!("Messages:          {}", info.message_count);
-                println!("Chunks:            {}", info.chunk_count);
-                for (i, t) in info.topics.iter().enumerate() {
-                    let label = if i == 0 {
-                        "Topic information: "
-                    } else {
-                        "                   "
-                    };
-                    println!(
-                        "{label}Topic: {} | Type: {} | Count: {} | Serialization Format: {}",
-                        t.name, t.type_name, t.message_count, t.serialization_format
-                    );
-                }
-            }
-        }
+        BagCommand::Info { bag: path, json } => print_info(&bag::info(&path)?, json)?,
         BagCommand::Recover { input, output } => {
             let n = bag::recover(&input, &output)?;
             eprintln!("recovered {n} messages into {}", output.display());
         }
+    }
+    Ok(())
+}
+
+/// `wia bag info`: JSON, or the layout of `ros2 bag info`.
+fn print_info(info: &bag::BagInfo, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(info)?);
+        return Ok(());
+    }
+    println!("Files:             {}", info.path);
+    println!(
+        "Bag size:          {:.1} KiB",
+        info.size_bytes as f64 / 1024.0
+    );
+    println!("Storage id:        mcap (profile {})", info.profile);
+    println!("Duration:          {:.3}s", info.duration_s);
+    println!("Start:             {:.9}", info.start_time_ns as f64 * 1e-9);
+    println!("End:               {:.9}", info.end_time_ns as f64 * 1e-9);
+    println!("Messages:          {}", info.message_count);
+    println!("Chunks:            {}", info.chunk_count);
+    for (i, t) in info.topics.iter().enumerate() {
+        let label = if i == 0 {
+            "Topic information: "
+        } else {
+            "                   "
+        };
+        println!(
+            "{label}Topic: {} | Type: {} | Count: {} | Serialization Format: {}",
+            t.name, t.type_name, t.message_count, t.serialization_format
+        );
     }
     Ok(())
 }

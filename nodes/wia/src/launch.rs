@@ -21,6 +21,9 @@ type NodeMain = fn(&RosArgs, &Shutdown) -> anyhow::Result<()>;
 /// A node's parameter names (top level).
 type NodeParams = fn() -> Vec<String>;
 
+/// A node `wia launch` knows: name, entry point, parameters.
+type NodeEntry = (&'static str, NodeMain, NodeParams);
+
 /// The top-level parameter names of `P`.
 fn names<P: wia_runtime::params::Parameters>() -> Vec<String> {
     wia_runtime::params::flatten(&P::default())
@@ -30,7 +33,7 @@ fn names<P: wia_runtime::params::Parameters>() -> Vec<String> {
 }
 
 /// Every node `wia launch` knows, in start order: name, entry point, parameters.
-const NODES: &[(&str, NodeMain, NodeParams)] = &[
+const NODES: &[NodeEntry] = &[
     (
         "digit_sim",
         |a, s| Ok(digit_sim::node::run(a, s)?),
@@ -130,26 +133,12 @@ pub struct LaunchArgs {
     pub ros_args: Vec<String>,
 }
 
+/// What a node thread reports when it ends: its name and its result.
+type Done = (&'static str, anyhow::Result<()>);
+
 /// Runs `wia launch`.
 pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
-    let chosen: Vec<&(&str, NodeMain, NodeParams)> = if a.nodes.is_empty() {
-        NODES.iter().collect()
-    } else {
-        a.nodes
-            .iter()
-            .map(|n| {
-                NODES
-                    .iter()
-                    .find(|(name, _, _)| name == n)
-                    .with_context(|| {
-                        format!(
-                            "unknown node '{n}' (known: {})",
-                            NODES.iter().map(|n| n.0).collect::<Vec<_>>().join(", ")
-                        )
-                    })
-            })
-            .collect::<anyhow::Result<_>>()?
-    };
+    let chosen = choose(&a.nodes)?;
     if let Some(s) = &a.skill {
         // Fail now, not inside the node's loader thread.
         policy_runner::node::resolve_skill(s)?;
@@ -160,27 +149,12 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
     let (_, common) = RosArgs::split(all_args).context("the ROS arguments after --")?;
     wia_runtime::logging::set_levels(&common.log_levels)?;
     let shutdown = Shutdown::install()?;
-    let (done_tx, done_rx) = std::sync::mpsc::channel::<(&'static str, anyhow::Result<()>)>();
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<Done>();
     let mut threads = Vec::new();
     let params_of: Vec<(&str, Vec<String>)> = chosen.iter().map(|n| (n.0, (n.2)())).collect();
     let routed = route_ros_args(&a.ros_args, &params_of)?;
     for (&&(name, main, _), own_args) in chosen.iter().zip(routed) {
-        let mut argv = vec![name.to_string(), "--ros-args".into()];
-        let params = a.params_dir.join(format!("{name}.yaml"));
-        if params.is_file() {
-            argv.push("--params-file".into());
-            argv.push(params.display().to_string());
-        }
-        if name == "policy_runner" {
-            argv.push("-p".into());
-            argv.push("follow_skill_ready:=true".into());
-            if let Some(s) = &a.skill {
-                argv.push("-p".into());
-                argv.push(format!("skill:={s}"));
-            }
-        }
-        argv.extend(own_args);
-        let (_, ros) = RosArgs::split(argv).with_context(|| format!("arguments of {name}"))?;
+        let ros = node_args(&a, name, own_args)?;
         let (s, tx) = (shutdown.clone(), done_tx.clone());
         threads.push(
             std::thread::Builder::new()
@@ -193,11 +167,69 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
         tracing::info!("started {name}");
     }
     drop(done_tx);
-    let deadline = a
-        .seconds
-        .map(|s| std::time::Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+    let failure = supervise(&done_rx, threads.len(), a.seconds, &shutdown);
+    for t in threads {
+        let _ = t.join();
+    }
+    if let Some(f) = failure {
+        bail!("launch stopped: {f}");
+    }
+    Ok(())
+}
+
+/// The nodes `--nodes` names, in the order given (all of [`NODES`] when it names none).
+fn choose(names: &[String]) -> anyhow::Result<Vec<&'static NodeEntry>> {
+    if names.is_empty() {
+        return Ok(NODES.iter().collect());
+    }
+    names
+        .iter()
+        .map(|n| {
+            NODES
+                .iter()
+                .find(|(name, _, _)| name == n)
+                .with_context(|| {
+                    format!(
+                        "unknown node '{n}' (known: {})",
+                        NODES.iter().map(|n| n.0).collect::<Vec<_>>().join(", ")
+                    )
+                })
+        })
+        .collect()
+}
+
+/// The ROS arguments of node `name`: its parameter file, what `wia launch` sets for
+/// policy_runner, then `own_args` (its share of the arguments after `--`).
+fn node_args(a: &LaunchArgs, name: &str, own_args: Vec<String>) -> anyhow::Result<RosArgs> {
+    let mut argv = vec![name.to_string(), "--ros-args".into()];
+    let params = a.params_dir.join(format!("{name}.yaml"));
+    if params.is_file() {
+        argv.push("--params-file".into());
+        argv.push(params.display().to_string());
+    }
+    if name == "policy_runner" {
+        argv.push("-p".into());
+        argv.push("follow_skill_ready:=true".into());
+        if let Some(s) = &a.skill {
+            argv.push("-p".into());
+            argv.push(format!("skill:={s}"));
+        }
+    }
+    argv.extend(own_args);
+    let (_, ros) = RosArgs::split(argv).with_context(|| format!("arguments of {name}"))?;
+    Ok(ros)
+}
+
+/// Waits for the `running` node threads to end, requesting shutdown when one fails or
+/// after `seconds`; returns the first failure.
+fn supervise(
+    done_rx: &std::sync::mpsc::Receiver<Done>,
+    mut running: usize,
+    seconds: Option<f64>,
+    shutdown: &Shutdown,
+) -> Option<String> {
+    let deadline = seconds.map(|s| std::time::Instant::now() + Duration::from_secs_f64(s.max(0.0)));
     let mut failure = None;
-    let mut running = threads.len();
     while running > 0 {
         match done_rx.recv_timeout(Duration::from_millis(100)) {
             Ok((name, r)) => {
@@ -218,13 +250,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
             shutdown.request();
         }
     }
-    for t in threads {
-        let _ = t.join();
-    }
-    if let Some(f) = failure {
-        bail!("launch stopped: {f}");
-    }
-    Ok(())
+    failure
 }
 
 #[cfg(test)]

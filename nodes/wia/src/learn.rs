@@ -19,10 +19,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use msgs::Message;
 use msgs::builtin_interfaces::Time;
 use msgs::wia_msgs::{RefineResult, SkillReady, TrainProgress};
+use policy_runner::local::RunReport;
 use refine_chat::{EmbeddedRefiner, session};
 use robot_model::RobotModel;
 use robot_model::reference::Provenance;
 use serde_json::json;
+use trainer::eval::EvalResult;
 use trainer::reference::PreparedReference;
 use trainer::{TrainConfig, Trainer};
 use wia_runtime::bag::BagWriter;
@@ -133,7 +135,7 @@ fn header() -> msgs::std_msgs::Header {
 
 /// Copies a checkpoint directory into the library atomically (a temporary sibling, then a
 /// rename), replacing an older skill of the same name.
-fn add_to_library(checkpoint: &Path, library: &Path, name: &str) -> anyhow::Result<PathBuf> {
+fn copy_into_library(checkpoint: &Path, library: &Path, name: &str) -> anyhow::Result<PathBuf> {
     std::fs::create_dir_all(library)?;
     let dest = library.join(name);
     let tmp = library.join(format!(".{name}.part"));
@@ -148,14 +150,6 @@ fn add_to_library(checkpoint: &Path, library: &Path, name: &str) -> anyhow::Resu
     // Rename-aside: a kill never leaves the library without the skill.
     trainer::checkpoint::replace_dir(&tmp, &dest)?;
     Ok(dest)
-}
-
-fn stage(pb: &ProgressBar, json: bool, n: u64, what: &str) {
-    pb.set_position(n * 100);
-    pb.set_message(what.to_string());
-    if json {
-        tracing::info!("stage {n}/6: {what}");
-    }
 }
 
 impl LearnArgs {
@@ -186,64 +180,136 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
 
 /// Runs `wia learn` with `refiner` for the first stage.
 pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow::Result<()> {
-    let wall = Instant::now();
-    anyhow::ensure!(a.budget_steps > 0, "--budget-steps must be positive");
-    let source = a.motion.as_str();
-    let motion_file =
-        (!matches!(source, "auto" | "t2m" | "procedural")).then(|| PathBuf::from(source));
-    if let Some(f) = motion_file.as_ref().filter(|f| !f.is_file()) {
-        bail!(
-            "--motion must be auto, t2m, procedural or a motion file (.bvh, .npy); {} is not a file",
-            f.display()
-        );
+    let p = Pipeline::start(&a)?;
+    let (job, mut bag) = refine_prompt(&p, refiner)?;
+    let human = generate_motion(&p, &job, &mut bag)?;
+    let reference = retarget_onto_digit(&p, &job, &human, &mut bag)?;
+    let trained = train_skill(&p, &job, &reference, &mut bag)?;
+    let eval = evaluate_skill(&p, &reference, &trained)?;
+    let rollout = run_on_digit(&p, &job, &reference, &trained)?;
+    let library = add_to_library(&p, &job, &trained, &eval, &rollout, bag)?;
+    Learned {
+        job,
+        human,
+        reference,
+        trained,
+        eval,
+        rollout,
+        library,
     }
-    let per_iteration = (a.envs * TrainConfig::default().rollout) as u64;
-    let plan = format!(
-        "wia learn \"{}\": training budget {} environment steps ({} PPO iterations of {} envs × {} steps; \
-         the progress line shows the rate)",
-        a.command,
-        a.budget_steps,
-        a.budget_steps.div_ceil(per_iteration),
-        a.envs,
-        TrainConfig::default().rollout,
-    );
-    // With --json, stdout carries the summary object only.
-    if a.json {
-        eprintln!("{plan}");
-    } else {
-        println!("{plan}");
-    }
-    let pb = if a.json {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(600)
-    };
-    pb.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
+    .finish(&p)
+}
 
-    // 1. Refine: the new prompt and the closest trained skill.
-    stage(&pb, a.json, 0, "refining the prompt");
+/// What every stage reads: the request and the progress display.
+struct Pipeline<'a> {
+    a: &'a LearnArgs,
+    /// `--motion FILE`: the user's motion, which replaces text-to-motion.
+    motion_file: Option<PathBuf>,
+    pb: ProgressBar,
+    wall: Instant,
+}
+
+impl<'a> Pipeline<'a> {
+    /// Checks the arguments, prints the plan and sets up the progress display.
+    fn start(a: &'a LearnArgs) -> anyhow::Result<Self> {
+        let wall = Instant::now();
+        anyhow::ensure!(a.budget_steps > 0, "--budget-steps must be positive");
+        let source = a.motion.as_str();
+        let motion_file =
+            (!matches!(source, "auto" | "t2m" | "procedural")).then(|| PathBuf::from(source));
+        if let Some(f) = motion_file.as_ref().filter(|f| !f.is_file()) {
+            bail!(
+                "--motion must be auto, t2m, procedural or a motion file (.bvh, .npy); {} is not a file",
+                f.display()
+            );
+        }
+        let per_iteration = (a.envs * TrainConfig::default().rollout) as u64;
+        let plan = format!(
+            "wia learn \"{}\": training budget {} environment steps ({} PPO iterations of {} envs × {} steps; \
+             the progress line shows the rate)",
+            a.command,
+            a.budget_steps,
+            a.budget_steps.div_ceil(per_iteration),
+            a.envs,
+            TrainConfig::default().rollout,
+        );
+        // With --json, stdout carries the summary object only.
+        if a.json {
+            eprintln!("{plan}");
+        } else {
+            println!("{plan}");
+        }
+        let pb = if a.json {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(600)
+        };
+        pb.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        Ok(Self {
+            a,
+            motion_file,
+            pb,
+            wall,
+        })
+    }
+
+    /// Shows that stage `n` (of 0..6) began.
+    fn stage(&self, n: u64, what: &str) {
+        self.pb.set_position(n * 100);
+        self.pb.set_message(what.to_string());
+        if self.a.json {
+            tracing::info!("stage {n}/6: {what}");
+        }
+    }
+}
+
+/// What the refine stage decides, read by every later stage.
+struct Job {
+    outcome: session::Outcome,
+    /// The checkpoint to warm-start from.
+    init: Option<PathBuf>,
+    /// The skill's name (the prompt's slug).
+    name: String,
+    out: PathBuf,
+    conversation: PathBuf,
+    roots: Vec<(PathBuf, &'static str)>,
+}
+
+impl Job {
+    fn prompt(&self) -> &str {
+        &self.outcome.refinement.prompt
+    }
+}
+
+/// Stage 1, refine: the new prompt and the closest trained skill; creates the output
+/// directory and the session bag.
+fn refine_prompt(
+    p: &Pipeline,
+    refiner: &mut dyn refine_chat::Refiner,
+) -> anyhow::Result<(Job, Session)> {
+    p.stage(0, "refining the prompt");
+    let a = p.a;
     let roots = trainer::skills::default_roots();
     let conversation = a
         .conversation
         .clone()
         .unwrap_or_else(refine_chat::conversation::default_path);
-    let outcome = match &motion_file {
-        // The turn is recorded once the skill is learned (below): a run that fails or is
-        // killed leaves the conversation as it was, so running it again applies it once.
+    let outcome = match &p.motion_file {
+        // The turn is recorded once the skill is learned (add_to_library): a run that fails
+        // or is killed leaves the conversation as it was, so running it again applies it once.
         None => session::turn(refiner, &a.command, &conversation, &roots, false)?,
         Some(_) => user_motion_outcome(refiner, &a.command, &conversation, &roots)?,
     };
-    let r = &outcome.refinement;
     let init = if a.no_warm_start {
         None
     } else {
         outcome.closest.as_ref().map(|e| e.checkpoint.clone())
     };
-    let name = robot_model::reference::slug(&r.prompt);
+    let name = robot_model::reference::slug(&outcome.refinement.prompt);
     let out = a
         .out
         .clone()
@@ -252,10 +318,34 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     let session_path = out.join("session.mcap");
     let _ = std::fs::remove_file(&session_path);
     let mut bag = Session::new(&session_path)?;
+    let job = Job {
+        outcome,
+        init,
+        name,
+        out,
+        conversation,
+        roots,
+    };
+    record_refinement(&mut bag, &a.command, &job)?;
+    p.pb.println(format!(
+        "prompt: \"{}\"; closest trained skill: {}",
+        job.prompt(),
+        match (&job.outcome.closest, &job.init) {
+            (Some(e), Some(_)) => format!("\"{}\" ({}), warm start", e.prompt, e.name),
+            (Some(e), None) => format!("\"{}\" (not used: --no-warm-start)", e.prompt),
+            _ => "none, training from scratch".into(),
+        }
+    ));
+    Ok((job, bag))
+}
+
+/// The refine stage's messages: `/command`, `/motion_prompt` and `/refine_status`.
+fn record_refinement(bag: &mut Session, command: &str, job: &Job) -> anyhow::Result<()> {
+    let r = &job.outcome.refinement;
     bag.write(
         "/command",
         &msgs::std_msgs::String {
-            data: a.command.clone(),
+            data: command.to_string(),
         },
     )?;
     bag.write(
@@ -273,130 +363,208 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
             request_id: LEARN_REQUEST_ID.into(),
             status: refine_chat::pipeline::status::REFINED.into(),
             message: String::new(),
-            command: a.command.clone(),
+            command: command.to_string(),
             prompt: r.prompt.clone(),
             has_closest: r.closest_prompt_in_history.is_some(),
             closest_prompt_in_history: r.closest_prompt_in_history.clone().unwrap_or_default(),
-            init_checkpoint: init
+            init_checkpoint: job
+                .init
                 .as_ref()
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
             motion_history: r.motion_history.clone(),
             backend: r.backend.clone(),
         },
-    )?;
-    pb.println(format!(
-        "prompt: \"{}\"; closest trained skill: {}",
-        r.prompt,
-        match (&outcome.closest, &init) {
-            (Some(e), Some(_)) => format!("\"{}\" ({}), warm start", e.prompt, e.name),
-            (Some(e), None) => format!("\"{}\" (not used: --no-warm-start)", e.prompt),
-            _ => "none, training from scratch".into(),
-        }
-    ));
+    )
+}
 
-    // 2. Text to motion.
-    stage(&pb, a.json, 1, "generating the human motion");
-    let (motion, motion_source, import) = match &motion_file {
+/// The human motion and where it came from.
+struct Human {
+    motion: Motion,
+    source: String,
+    /// What importing the user's motion file did (None without `--motion FILE`).
+    import: Option<human_motion::ImportReport>,
+}
+
+/// Stage 2, text to motion (or the user's motion file).
+fn generate_motion(p: &Pipeline, job: &Job, bag: &mut Session) -> anyhow::Result<Human> {
+    p.stage(1, "generating the human motion");
+    let human = match &p.motion_file {
         Some(f) => {
             let i = crate::retarget::import(f, human_motion::FPS)?;
-            pb.println(i.report.summary());
-            let from = format!("motion file {} ({})", f.display(), i.report.format.name());
-            (i.motion, from, Some(i.report))
+            p.pb.println(i.report.summary());
+            Human {
+                motion: i.motion,
+                source: format!("motion file {} ({})", f.display(), i.report.format.name()),
+                import: Some(i.report),
+            }
         }
         None => {
-            let actions = refine_chat::actions_for_prompt(&r.prompt);
-            let (m, from) = human_motion_for(&r.prompt, actions.as_deref(), source, a.seed)?;
-            (m, from, None)
+            let actions = refine_chat::actions_for_prompt(job.prompt());
+            let (motion, source) =
+                human_motion_for(job.prompt(), actions.as_deref(), &p.a.motion, p.a.seed)?;
+            Human {
+                motion,
+                source,
+                import: None,
+            }
         }
     };
-    motion.save_npy(&out.join("human_motion.npy"))?;
+    human.motion.save_npy(&job.out.join("human_motion.npy"))?;
     bag.write(
         "/human_motion",
         &text_to_motion::node::to_message(
             LEARN_REQUEST_ID,
-            &r.prompt,
-            &motion,
-            msgs::builtin_interfaces::Time::now(),
+            job.prompt(),
+            &human.motion,
+            Time::now(),
         ),
     )?;
-    pb.println(format!(
-        "human motion: {} frames ({:.1} s) from {motion_source}",
-        motion.num_frames(),
-        motion.duration_s()
+    p.pb.println(format!(
+        "human motion: {} frames ({:.1} s) from {}",
+        human.motion.num_frames(),
+        human.motion.duration_s(),
+        human.source
     ));
+    Ok(human)
+}
 
-    // 3. Retarget.
-    stage(&pb, a.json, 2, "retargeting onto Digit");
+/// The robot's reference motion, and where it is saved.
+struct Reference {
+    model: RobotModel,
+    rt: retarget::Retargeted,
+    path: PathBuf,
+}
+
+impl Reference {
+    /// The length of an evaluation episode and of the run on the simulated Digit.
+    fn seconds(&self) -> f64 {
+        (self.rt.reference.frames.len() as f64 / self.rt.reference.fps).clamp(2.0, 10.0)
+    }
+}
+
+/// Stage 3, retarget the human motion onto Digit.
+fn retarget_onto_digit(
+    p: &Pipeline,
+    job: &Job,
+    human: &Human,
+    bag: &mut Session,
+) -> anyhow::Result<Reference> {
+    p.stage(2, "retargeting onto Digit");
     let model = RobotModel::digit();
     let retargeter = retarget::Retargeter::new(&model, retarget::RetargetConfig::default())?;
     let rt = retargeter.retarget(
-        &motion,
-        Some(&r.prompt),
+        &human.motion,
+        Some(job.prompt()),
         Provenance {
             created_by: format!("wia learn {}", env!("CARGO_PKG_VERSION")),
-            source: Some(motion_source.clone()),
-            source_sha256: motion_file
+            source: Some(human.source.clone()),
+            source_sha256: p
+                .motion_file
                 .as_ref()
                 .map(|f| std::fs::read(f).map(|b| retarget::sha256_hex(&b)))
                 .transpose()?,
-            notes: vec![format!("command: {}", a.command)],
+            notes: vec![format!("command: {}", p.a.command)],
         },
     )?;
-    let ref_path = out.join("reference.ref.json");
-    rt.reference.save(&ref_path)?;
-    retarget::draw::draw_frames(&model, &rt, 5, &out.join("motion_frames.png"))?;
+    let path = job.out.join("reference.ref.json");
+    rt.reference.save(&path)?;
+    retarget::draw::draw_frames(&model, &rt, 5, &job.out.join("motion_frames.png"))?;
     bag.write(
         "/reference_trajectory",
         &retarget::ros::joint_trajectory(&rt.reference, Time::now()),
     )?;
+    Ok(Reference { model, rt, path })
+}
 
-    // 4. Train. Measured (README, "The paper's warm-start result"): when the closest skill is
-    // the same skill (kick → kick slowly) the parent's whole actor is the best start (12–18×
-    // fewer steps than from scratch); when it is another skill of the family (raise hand →
-    // wave) the parent's output layer hurts (2× more steps) and a fresh one pays (1.6–2.7×
-    // fewer).
-    stage(&pb, a.json, 3, "training");
-    let skills_of = |p: &str| {
-        refine_chat::actions_for_prompt(p)
-            .map(|acts| acts.iter().map(|x| x.skill()).collect::<Vec<_>>())
-    };
-    let same_skill = outcome.closest.as_ref().is_some_and(|e| {
-        skills_of(&e.prompt).is_some() && skills_of(&e.prompt) == skills_of(&r.prompt)
-    });
-    let reset_head = init.is_some() && !same_skill;
-    if init.is_some() {
-        pb.println(if reset_head {
+/// The trained skill.
+struct Trained {
+    trainer: Trainer,
+    checkpoint: PathBuf,
+    /// The warm start kept the parent's actor but for its output layer.
+    reset_head: bool,
+    shared: std::sync::Arc<digit_sim::SimShared>,
+}
+
+/// Stage 4, train. Measured (README, "The paper's warm-start result"): when the closest
+/// skill is the same skill (kick → kick slowly) the parent's whole actor is the best start
+/// (12–18× fewer steps than from scratch); when it is another skill of the family (raise
+/// hand → wave) the parent's output layer hurts (2× more steps) and a fresh one pays
+/// (1.6–2.7× fewer).
+fn train_skill(
+    p: &Pipeline,
+    job: &Job,
+    reference: &Reference,
+    bag: &mut Session,
+) -> anyhow::Result<Trained> {
+    p.stage(3, "training");
+    let reset_head = job.init.is_some() && !closest_is_same_skill(job);
+    if job.init.is_some() {
+        p.pb.println(if reset_head {
             "warm start: another skill of the same kind, so the actor gets a fresh output layer"
         } else {
             "warm start: the same skill, so the whole actor is kept"
         });
     }
-    let shared = digit_sim::SimShared::new(model.clone(), digit_sim::SimConfig::default())?;
-    let reference = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
+    let shared =
+        digit_sim::SimShared::new(reference.model.clone(), digit_sim::SimConfig::default())?;
+    let prepared =
+        PreparedReference::load(&reference.path, &shared.model, &shared.motors.state_index)?;
     let cfg = TrainConfig {
-        envs: a.envs,
-        threads: a.threads,
-        seed: a.seed,
-        total_steps: a.budget_steps,
+        envs: p.a.envs,
+        threads: p.a.threads,
+        seed: p.a.seed,
+        total_steps: p.a.budget_steps,
         warm_start_reset_actor_head: reset_head,
         ..TrainConfig::default()
     };
-    let run_dir = out.join("run");
-    set_aside_stale_run(&run_dir, &reference.sha256)?;
+    let run_dir = job.out.join("run");
+    set_aside_stale_run(&run_dir, &prepared.sha256)?;
     let mut trainer = Trainer::new(
         cfg,
-        reference,
-        &ref_path.display().to_string(),
+        prepared,
+        &reference.path.display().to_string(),
         &run_dir,
-        init.as_deref(),
-        &name,
+        job.init.as_deref(),
+        &job.name,
     )?;
-    let budget = a.budget_steps;
+    let checkpoint = train_recording_progress(p, job, &mut trainer, bag)?;
+    let curve = run_dir.join("reward_curve.png");
+    if curve.is_file() {
+        std::fs::copy(&curve, job.out.join("reward_curve.png"))?;
+    }
+    Ok(Trained {
+        trainer,
+        checkpoint,
+        reset_head,
+        shared,
+    })
+}
+
+/// Whether the closest skill does the same skills as the prompt (kick → kick slowly).
+fn closest_is_same_skill(job: &Job) -> bool {
+    let skills_of = |p: &str| {
+        refine_chat::actions_for_prompt(p)
+            .map(|acts| acts.iter().map(|x| x.skill()).collect::<Vec<_>>())
+    };
+    job.outcome.closest.as_ref().is_some_and(|e| {
+        skills_of(&e.prompt).is_some() && skills_of(&e.prompt) == skills_of(job.prompt())
+    })
+}
+
+/// Trains to the budget, showing the progress and recording `/train_progress`; returns
+/// the final checkpoint.
+fn train_recording_progress(
+    p: &Pipeline,
+    job: &Job,
+    trainer: &mut Trainer,
+    bag: &mut Session,
+) -> anyhow::Result<PathBuf> {
+    let budget = p.a.budget_steps;
     let mut progress_err = None;
-    let outcome_train = trainer.train_with(true, &mut |m| {
-        pb.set_position(300 + (100 * m.steps / budget).min(100));
-        pb.set_message(format!(
+    let outcome = trainer.train_with(true, &mut |m| {
+        p.pb.set_position(300 + (100 * m.steps / budget).min(100));
+        p.pb.set_message(format!(
             "training: {} / {budget} steps ({:.0}/s), task reward {:.3}, falls {:.2}, assist {:.2}",
             m.steps, m.steps_per_s, m.task_reward, m.fall_frac, m.assist_scale
         ));
@@ -405,7 +573,7 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
             &TrainProgress {
                 header: header(),
                 request_id: LEARN_REQUEST_ID.into(),
-                skill_name: name.clone(),
+                skill_name: job.name.clone(),
                 state: "running".into(),
                 steps: m.steps,
                 budget_steps: budget,
@@ -422,152 +590,241 @@ pub fn run_with(a: LearnArgs, refiner: &mut dyn refine_chat::Refiner) -> anyhow:
     if let Some(e) = progress_err {
         return Err(e);
     }
-    let checkpoint = outcome_train.checkpoint;
-    let curve = run_dir.join("reward_curve.png");
-    if curve.is_file() {
-        std::fs::copy(&curve, out.join("reward_curve.png"))?;
-    }
+    Ok(outcome.checkpoint)
+}
 
-    // 5. Evaluate.
-    stage(&pb, a.json, 4, "evaluating");
-    let seconds = (rt.reference.frames.len() as f64 / rt.reference.fps).clamp(2.0, 10.0);
-    let eval =
-        trainer::eval::evaluate(&checkpoint, Some(&ref_path), 4, seconds, a.threads, a.seed)?;
+/// Stage 5, evaluate the trained skill.
+fn evaluate_skill(
+    p: &Pipeline,
+    reference: &Reference,
+    trained: &Trained,
+) -> anyhow::Result<EvalResult> {
+    p.stage(4, "evaluating");
+    Ok(trainer::eval::evaluate(
+        &trained.checkpoint,
+        Some(&reference.path),
+        4,
+        reference.seconds(),
+        p.a.threads,
+        p.a.seed,
+    )?)
+}
 
-    // 6. Run it on the simulated Digit (through the policy runner) and add it to the library.
-    stage(&pb, a.json, 5, "running on the simulated Digit");
-    let rollout_path = out.join("rollout.mcap");
+/// Stage 6, run the skill on the simulated Digit through the policy runner (rollout.mcap,
+/// skill.gif).
+fn run_on_digit(
+    p: &Pipeline,
+    job: &Job,
+    reference: &Reference,
+    trained: &Trained,
+) -> anyhow::Result<RunReport> {
+    p.stage(5, "running on the simulated Digit");
+    let rollout_path = job.out.join("rollout.mcap");
     let _ = std::fs::remove_file(&rollout_path);
-    let policy = trainer::policy::Policy::load(&checkpoint, Some(&ref_path), &shared)?;
-    let rollout = policy_runner::local::run_local(
-        shared.clone(),
+    let policy =
+        trainer::policy::Policy::load(&trained.checkpoint, Some(&reference.path), &trained.shared)?;
+    Ok(policy_runner::local::run_local(
+        trained.shared.clone(),
         policy,
         policy_runner::ControllerConfig::default(),
-        seconds,
+        reference.seconds(),
         policy_runner::local::RunFiles {
             bag: Some(&rollout_path),
-            gif: Some(&out.join("skill.gif")),
+            gif: Some(&job.out.join("skill.gif")),
         },
-    )?;
+    )?)
+}
+
+/// Whether the skill was learned, and where the library keeps it.
+struct Library {
+    learned: bool,
+    /// Why it was not learned, and how to go on.
+    not_learned: Option<String>,
+    skill_dir: Option<PathBuf>,
+}
+
+/// Stage 7, add the skill to the library (when it is learned, or `--keep-unlearned`),
+/// record the conversation's turn and `/skill_ready`, and finish the session bag.
+fn add_to_library(
+    p: &Pipeline,
+    job: &Job,
+    trained: &Trained,
+    eval: &EvalResult,
+    rollout: &RunReport,
+    mut bag: Session,
+) -> anyhow::Result<Library> {
     // The bar: no fall in evaluation and none on the simulated Digit. A run that misses it
     // stays a resumable run in `out/run` and does not become anyone's closest skill.
     let learned = eval.fall_rate == 0.0 && !rollout.fell;
-    let per_s = trainer.steps() as f64 / trainer.manifest.wall_s.max(1e-9);
-    let not_learned = (!learned).then(|| {
-        format!(
-            "not learned: it fell in {:.0} % of evaluation episodes{} after {} steps; resume it with \
-             a larger budget, e.g. `--budget-steps {}` (about {:.0} min at this run's {:.0} steps/s)",
-            100.0 * eval.fall_rate,
-            if rollout.fell { " and on the simulated Digit" } else { "" },
-            trainer.steps(),
-            // Ten times what ran (a budget below one iteration still runs one).
-            10 * trainer.steps(),
-            9.0 * trainer.steps() as f64 / per_s / 60.0,
-            per_s
-        )
-    });
-    let skill_dir = if a.no_library || (!learned && !a.keep_unlearned) {
+    let not_learned = (!learned).then(|| not_learned_message(&trained.trainer, eval, rollout));
+    let skill_dir = if p.a.no_library || (!learned && !p.a.keep_unlearned) {
         None
     } else {
-        let local = roots
+        let local = job
+            .roots
             .iter()
             .find(|(_, origin)| *origin == "local")
             .map(|(p, _)| p.clone())
             .context("no local skill root")?;
-        Some(add_to_library(&checkpoint, &local, &name)?)
+        Some(copy_into_library(&trained.checkpoint, &local, &job.name)?)
     };
-    if motion_file.is_none() && (learned || skill_dir.is_some()) {
-        session::record(&conversation, &outcome)?;
+    if p.motion_file.is_none() && (learned || skill_dir.is_some()) {
+        session::record(&job.conversation, &job.outcome)?;
     }
     bag.write(
         "/skill_ready",
         &SkillReady {
             header: header(),
             request_id: LEARN_REQUEST_ID.into(),
-            skill_name: name.clone(),
-            prompt: r.prompt.clone(),
+            skill_name: job.name.clone(),
+            prompt: job.prompt().to_string(),
             checkpoint: skill_dir
                 .as_ref()
-                .unwrap_or(&checkpoint)
+                .unwrap_or(&trained.checkpoint)
                 .display()
                 .to_string(),
-            steps: trainer.steps(),
+            steps: trained.trainer.steps(),
             fall_rate: eval.fall_rate,
             tracking_error_m: eval.tracking_error_m,
         },
     )?;
     bag.bag.finish()?;
-    pb.set_position(600);
-    pb.finish_and_clear();
+    p.pb.set_position(600);
+    p.pb.finish_and_clear();
+    Ok(Library {
+        learned,
+        not_learned,
+        skill_dir,
+    })
+}
 
-    let summary = json!({
-        "command": a.command,
-        "prompt": r.prompt,
-        "closest_prompt_in_history": r.closest_prompt_in_history,
-        "motion_history": r.motion_history,
-        "backend": r.backend,
-        "init_checkpoint": init,
-        "warm_start_reset_actor_head": reset_head,
-        "motion_source": motion_source,
-        "import": import,
-        "retarget": {
-            "frames": rt.report.frames,
-            "ee_error_mean_m": rt.report.ee_error_mean_m,
-            "ee_error_max_m": rt.report.ee_error_max_m,
-            "joint_limit_violations": rt.report.joint_limit_violations,
+/// Why a skill missed the bar, and the budget that would likely make it.
+fn not_learned_message(trainer: &Trainer, eval: &EvalResult, rollout: &RunReport) -> String {
+    let per_s = trainer.steps() as f64 / trainer.manifest.wall_s.max(1e-9);
+    format!(
+        "not learned: it fell in {:.0} % of evaluation episodes{} after {} steps; resume it with \
+         a larger budget, e.g. `--budget-steps {}` (about {:.0} min at this run's {:.0} steps/s)",
+        100.0 * eval.fall_rate,
+        if rollout.fell {
+            " and on the simulated Digit"
+        } else {
+            ""
         },
-        "train": {
-            "steps": trainer.steps(),
-            "wall_s": trainer.manifest.wall_s,
-            "last": trainer.manifest.history.last(),
-        },
-        "eval": eval,
-        "rollout": rollout,
-        "learned": learned,
-        "not_learned": not_learned,
-        "skill": name,
-        "skill_dir": skill_dir,
-        "checkpoint": checkpoint,
-        "out": out,
-        "files": ["reference.ref.json", "human_motion.npy", "motion_frames.png", "reward_curve.png", "skill.gif", "session.mcap", "rollout.mcap", "summary.json", "run/"],
-        "wall_s": wall.elapsed().as_secs_f64(),
-    });
-    wia_runtime::bag::write_atomically(
-        &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
-    if a.json {
-        println!("{summary}");
-    } else {
+        trainer.steps(),
+        // Ten times what ran (a budget below one iteration still runs one).
+        10 * trainer.steps(),
+        9.0 * trainer.steps() as f64 / per_s / 60.0,
+        per_s
+    )
+}
+
+/// Everything the stages made, for the summary.
+struct Learned {
+    job: Job,
+    human: Human,
+    reference: Reference,
+    trained: Trained,
+    eval: EvalResult,
+    rollout: RunReport,
+    library: Library,
+}
+
+impl Learned {
+    /// Writes summary.json, prints the summary, and fails when the skill was not learned.
+    fn finish(self, p: &Pipeline) -> anyhow::Result<()> {
+        let summary = self.summary(p);
+        wia_runtime::bag::write_atomically(
+            &self.job.out.join("summary.json"),
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
+        if p.a.json {
+            println!("{summary}");
+        } else {
+            self.print(p);
+        }
+        if let Some(why) = self.library.not_learned {
+            bail!("{why}");
+        }
+        Ok(())
+    }
+
+    /// summary.json (and `--json`'s object).
+    fn summary(&self, p: &Pipeline) -> serde_json::Value {
+        let (r, rt, trainer) = (
+            &self.job.outcome.refinement,
+            &self.reference.rt,
+            &self.trained.trainer,
+        );
+        json!({
+            "command": p.a.command,
+            "prompt": r.prompt,
+            "closest_prompt_in_history": r.closest_prompt_in_history,
+            "motion_history": r.motion_history,
+            "backend": r.backend,
+            "init_checkpoint": self.job.init,
+            "warm_start_reset_actor_head": self.trained.reset_head,
+            "motion_source": self.human.source,
+            "import": self.human.import,
+            "retarget": {
+                "frames": rt.report.frames,
+                "ee_error_mean_m": rt.report.ee_error_mean_m,
+                "ee_error_max_m": rt.report.ee_error_max_m,
+                "joint_limit_violations": rt.report.joint_limit_violations,
+            },
+            "train": {
+                "steps": trainer.steps(),
+                "wall_s": trainer.manifest.wall_s,
+                "last": trainer.manifest.history.last(),
+            },
+            "eval": self.eval,
+            "rollout": self.rollout,
+            "learned": self.library.learned,
+            "not_learned": self.library.not_learned,
+            "skill": self.job.name,
+            "skill_dir": self.library.skill_dir,
+            "checkpoint": self.trained.checkpoint,
+            "out": self.job.out,
+            "files": ["reference.ref.json", "human_motion.npy", "motion_frames.png", "reward_curve.png", "skill.gif", "session.mcap", "rollout.mcap", "summary.json", "run/"],
+            "wall_s": p.wall.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// The summary as text.
+    fn print(&self, p: &Pipeline) {
+        let eval = &self.eval;
         println!(
             "{} \"{}\" in {:.0} s: {} steps{}; evaluation: falls {:.0}%, right-hand tracking {:.1} cm, style {:.2}; \
              on the simulated Digit: {}; files in {}",
-            if learned {
+            if self.library.learned {
                 "learned"
             } else {
                 "trained (not learned)"
             },
-            r.prompt,
-            wall.elapsed().as_secs_f64(),
-            trainer.steps(),
-            if init.is_some() { " (warm start)" } else { "" },
+            self.job.prompt(),
+            p.wall.elapsed().as_secs_f64(),
+            self.trained.trainer.steps(),
+            if self.job.init.is_some() {
+                " (warm start)"
+            } else {
+                ""
+            },
             100.0 * eval.fall_rate,
             100.0 * eval.tracking_error_m,
             eval.style_reward,
-            if rollout.fell { "fell" } else { "stayed up" },
-            out.display()
+            if self.rollout.fell {
+                "fell"
+            } else {
+                "stayed up"
+            },
+            self.job.out.display()
         );
-        if let Some(d) = &skill_dir {
+        if let Some(d) = &self.library.skill_dir {
             println!(
                 "added to the skill library: {} (see `wia skills`)",
                 d.display()
             );
         }
     }
-    if let Some(why) = not_learned {
-        bail!("{why}");
-    }
-    Ok(())
 }
 
 /// With the user's own motion the command names it as given: the refiner, without recording

@@ -97,17 +97,7 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
                 Duration::from_secs_f64(wait),
                 include_hidden_topics,
             );
-            if json {
-                println!("{}", serde_json::to_string_pretty(&topics)?);
-            } else {
-                for t in topics {
-                    if show_types {
-                        println!("{} [{}]", t.name, t.types.join(", "));
-                    } else {
-                        println!("{}", t.name);
-                    }
-                }
-            }
+            print_list(&topics, show_types, json)?;
         }
         TopicCommand::Echo {
             topic: name,
@@ -153,32 +143,62 @@ pub fn run(cmd: TopicCommand) -> anyhow::Result<()> {
             duration,
             json,
         } => {
-            let mut report = |s: &topic::RateStats| {
-                if !json {
-                    println!(
-                        "average rate: {:.3}\n\tmin: {:.3}s max: {:.3}s std dev: {:.5}s window: {}",
-                        s.average_hz, s.min_period_s, s.max_period_s, s.std_dev_s, s.window
-                    );
-                }
-            };
             let options = topic::HzOptions {
                 window,
                 duration: duration.map(Duration::from_secs_f64),
                 discovery_timeout: Duration::from_secs(10),
             };
-            let stats = topic::hz(
+            hz(
                 &context,
                 &name,
                 message_type.as_deref(),
                 &options,
-                &mut report,
+                json,
                 &shutdown,
-            )
-            .with_context(|| format!("wia topic hz {name}"))?;
-            if json {
-                println!("{}", serde_json::to_string(&stats)?);
-            }
+            )?;
         }
+    }
+    Ok(())
+}
+
+/// `wia topic list`: names (with types when asked), or JSON.
+fn print_list(topics: &[topic::TopicInfo], show_types: bool, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(topics)?);
+        return Ok(());
+    }
+    for t in topics {
+        if show_types {
+            println!("{} [{}]", t.name, t.types.join(", "));
+        } else {
+            println!("{}", t.name);
+        }
+    }
+    Ok(())
+}
+
+/// `wia topic hz`: the rate as it goes (as `ros2 topic hz` prints it), or the final
+/// statistics as JSON.
+fn hz(
+    context: &wia_runtime::node::Context,
+    name: &str,
+    message_type: Option<&str>,
+    options: &topic::HzOptions,
+    json: bool,
+    shutdown: &Shutdown,
+) -> anyhow::Result<()> {
+    let mut report = |s: &topic::RateStats| {
+        if !json {
+            println!(
+                "average rate: {:.3}\n\tmin: {:.3}s max: {:.3}s std dev: {:.5}s window: {}",
+                s.average_hz, s.min_period_s, s.max_period_s, s.std_dev_s, s.window
+            );
+        }
+    };
+    let stats = topic::hz(context, name, message_type, options, &mut report, shutdown)
+        .with_context(|| format!("wia topic hz {name}"))?;
+    if json {
+        println!("{}", serde_json::to_string(&stats)?);
     }
     Ok(())
 }

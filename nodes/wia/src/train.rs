@@ -1,7 +1,7 @@
 //! `wia train`: train a skill from a reference motion (PPO + AMP, `trainer`); an existing
 //! output directory resumes, `--init` warm-starts from another checkpoint.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
@@ -78,19 +78,33 @@ fn merge(base: &mut serde_json::Value, over: serde_json::Value) {
 
 /// Runs `wia train`.
 pub fn run(a: TrainArgs) -> anyhow::Result<()> {
-    let mut cfg: TrainConfig = match &a.config {
-        Some(p) => {
-            let user: serde_json::Value = serde_json::from_str(
-                &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-            )
-            .with_context(|| format!("parsing {}", p.display()))?;
-            // Fields the file leaves out take today's defaults (not the ones a stored run
-            // without them reads back).
-            let mut merged = serde_json::to_value(TrainConfig::default())?;
-            merge(&mut merged, user);
-            serde_json::from_value(merged)
-                .with_context(|| format!("{} is not a training configuration", p.display()))?
-        }
+    let cfg = config(&a)?;
+    let model = robot_model::RobotModel::digit();
+    let shared = digit_sim::SimShared::new(model, digit_sim::SimConfig::default())?;
+    let reference =
+        PreparedReference::load(&a.reference, &shared.model, &shared.motors.state_index)?;
+    let name = a
+        .name
+        .clone()
+        .or_else(|| a.out.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "skill".into());
+    let mut t = Trainer::new(
+        cfg,
+        reference,
+        &a.reference.display().to_string(),
+        &a.out,
+        a.init.as_deref(),
+        &name,
+    )?;
+    let dir = t.train(a.json)?;
+    report(&t, &dir, a.json);
+    Ok(())
+}
+
+/// The training configuration: `--config` over the defaults, then the other flags.
+fn config(a: &TrainArgs) -> anyhow::Result<TrainConfig> {
+    let mut cfg = match &a.config {
+        Some(p) => config_file(p)?,
         None => TrainConfig::default(),
     };
     if let Some(s) = a.steps {
@@ -124,51 +138,51 @@ pub fn run(a: TrainArgs) -> anyhow::Result<()> {
     if let Some(w) = a.style_weight {
         cfg.imitation.style_weight = w;
     }
-    let model = robot_model::RobotModel::digit();
-    let shared = digit_sim::SimShared::new(model, digit_sim::SimConfig::default())?;
-    let reference =
-        PreparedReference::load(&a.reference, &shared.model, &shared.motors.state_index)?;
-    let name = a
-        .name
-        .clone()
-        .or_else(|| a.out.file_name().map(|n| n.to_string_lossy().into_owned()))
-        .unwrap_or_else(|| "skill".into());
-    let mut t = Trainer::new(
-        cfg,
-        reference,
-        &a.reference.display().to_string(),
-        &a.out,
-        a.init.as_deref(),
-        &name,
-    )?;
-    let dir = t.train(a.json)?;
-    let last = t.manifest.history.last().cloned();
-    if a.json {
-        let steps_per_s = t.steps() as f64 / t.manifest.wall_s.max(1e-9);
-        let (collect, learn) = last
-            .as_ref()
-            .map(|m| (m.collect_steps_per_s, m.learn_samples_per_s))
-            .unwrap_or_default();
-        println!(
-            "{}",
-            serde_json::json!({
-                "checkpoint": dir,
-                "steps": t.steps(),
-                "wall_s": t.manifest.wall_s,
-                "steps_per_s": steps_per_s,
-                "collect_steps_per_s": collect,
-                "learn_samples_per_s": learn,
-                "last": last,
-            })
-        );
-    } else {
+    Ok(cfg)
+}
+
+/// A `--config` file: a JSON `TrainConfig`, possibly partial.
+fn config_file(p: &Path) -> anyhow::Result<TrainConfig> {
+    let user: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+    )
+    .with_context(|| format!("parsing {}", p.display()))?;
+    // Fields the file leaves out take today's defaults (not the ones a stored run
+    // without them reads back).
+    let mut merged = serde_json::to_value(TrainConfig::default())?;
+    merge(&mut merged, user);
+    serde_json::from_value(merged)
+        .with_context(|| format!("{} is not a training configuration", p.display()))
+}
+
+/// The end of `wia train`: one JSON object, or a line.
+fn report(t: &Trainer, dir: &Path, json: bool) {
+    let steps_per_s = t.steps() as f64 / t.manifest.wall_s.max(1e-9);
+    if !json {
         println!(
             "checkpoint {} after {} steps, {:.0} s ({:.0} environment steps/s)",
             dir.display(),
             t.steps(),
             t.manifest.wall_s,
-            t.steps() as f64 / t.manifest.wall_s.max(1e-9)
+            steps_per_s
         );
+        return;
     }
-    Ok(())
+    let last = t.manifest.history.last().cloned();
+    let (collect, learn) = last
+        .as_ref()
+        .map(|m| (m.collect_steps_per_s, m.learn_samples_per_s))
+        .unwrap_or_default();
+    println!(
+        "{}",
+        serde_json::json!({
+            "checkpoint": dir,
+            "steps": t.steps(),
+            "wall_s": t.manifest.wall_s,
+            "steps_per_s": steps_per_s,
+            "collect_steps_per_s": collect,
+            "learn_samples_per_s": learn,
+            "last": last,
+        })
+    );
 }
