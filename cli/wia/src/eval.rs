@@ -58,7 +58,7 @@ pub struct EvalArgs {
 /// Runs `wia eval`.
 pub fn run(a: EvalArgs) -> anyhow::Result<()> {
     let roots = crate::skills::roots();
-    let dir = trainer::skills::find(&a.skill, &roots)
+    let dir = skill_catalogue::find(&a.skill, &roots)
         .ok_or_else(|| anyhow::anyhow!("no checkpoint or skill named '{}'", a.skill))?;
     let opts = EvalOptions {
         episodes: a.episodes,
@@ -83,11 +83,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
     };
     let r = trainer::eval::evaluate_with(&dir, a.reference.as_deref(), &opts)?;
     if a.save {
-        let ck = trainer::checkpoint::resolve(&dir)?;
-        let p = ck.join(trainer::checkpoint::MANIFEST);
-        let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p)?)?;
-        m["eval"] = serde_json::to_value(&r)?;
-        trainer::checkpoint::write_atomic(&p, serde_json::to_string_pretty(&m)?.as_bytes())?;
+        trainer::eval::save_in_manifest(&dir, &r)?;
     }
     if a.json {
         println!("{}", serde_json::to_string(&r)?);

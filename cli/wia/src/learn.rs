@@ -293,7 +293,7 @@ fn refine_prompt(
 ) -> anyhow::Result<(Job, Session)> {
     p.stage(0, "refining the prompt");
     let a = p.a;
-    let roots = trainer::skills::default_roots();
+    let roots = skill_catalogue::default_roots();
     let conversation = a
         .conversation
         .clone()

@@ -12,14 +12,14 @@ pub struct SkillsArgs {
     pub json: bool,
 }
 
-/// Skill roots (see [`trainer::skills::default_roots`]).
+/// Skill roots (see [`skill_catalogue::default_roots`]).
 pub fn roots() -> Vec<(PathBuf, &'static str)> {
-    trainer::skills::default_roots()
+    skill_catalogue::default_roots()
 }
 
 /// Runs `wia skills`.
 pub fn run(a: SkillsArgs) -> anyhow::Result<()> {
-    let list = trainer::skills::list(&roots());
+    let list = skill_catalogue::list(&roots());
     if a.json {
         println!("{}", serde_json::to_string_pretty(&list)?);
     } else {

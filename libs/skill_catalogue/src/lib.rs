@@ -241,7 +241,12 @@ mod tests {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../skills");
         let list = list(&[(root.clone(), "shipped")]);
         let names: Vec<&str> = list.iter().map(|s| s.name.as_str()).collect();
-        for skill in ["raise_right_hand", "wave_to_a_friend", "walk_forward", "hop_forward"] {
+        for skill in [
+            "raise_right_hand",
+            "wave_to_a_friend",
+            "walk_forward",
+            "hop_forward",
+        ] {
             assert!(names.contains(&skill), "{skill} missing from {names:?}");
         }
         for s in &list {

@@ -166,6 +166,22 @@ pub fn evaluate(
     evaluate_with(ckpt, reference, &opts)
 }
 
+/// Stores an evaluation in the manifest of the checkpoint `ckpt` resolves to (its `eval`
+/// field), replacing the file atomically; what `wia eval --save` and the trainer node do.
+pub fn save_in_manifest(ckpt: &Path, result: &EvalResult) -> Result<()> {
+    let dir = checkpoint::resolve(ckpt)?;
+    let path = dir.join(checkpoint::MANIFEST);
+    let text = std::fs::read_to_string(&path).map_err(crate::error::io_err(&path))?;
+    let bad = |why: String| crate::TrainError::Checkpoint {
+        path: path.display().to_string(),
+        why,
+    };
+    let mut m: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    m["eval"] = serde_json::to_value(result).map_err(|e| bad(e.to_string()))?;
+    let bytes = serde_json::to_string_pretty(&m).map_err(|e| bad(e.to_string()))?;
+    checkpoint::write_atomic(&path, bytes.as_bytes())
+}
+
 /// Height (m) above its standing height at which a foot counts as lifted.
 pub const LIFTED_M: f64 = 0.02;
 

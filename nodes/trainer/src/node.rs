@@ -1130,7 +1130,7 @@ fn evaluate_trained(
             checkpoint.display()
         )
     })?;
-    if let Err(e) = save_eval(checkpoint, &eval) {
+    if let Err(e) = crate::eval::save_in_manifest(checkpoint, &eval) {
         tracing::warn!("could not store the evaluation in the manifest: {e}");
     }
     Ok(eval)
@@ -1248,16 +1248,6 @@ impl Reports<'_> {
             ..m.into()
         }
     }
-}
-
-/// Stores an evaluation in a checkpoint's manifest (`eval`), as `wia eval --save` does.
-fn save_eval(checkpoint: &Path, eval: &crate::eval::EvalResult) -> Result<(), String> {
-    let path = checkpoint.join(crate::checkpoint::MANIFEST);
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut m: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
-    m["eval"] = serde_json::to_value(eval).map_err(|e| e.to_string())?;
-    let bytes = serde_json::to_string_pretty(&m).map_err(|e| e.to_string())?;
-    crate::checkpoint::write_atomic(&path, bytes.as_bytes()).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
