@@ -61,8 +61,9 @@ impl Count {
     }
 }
 
-/// A gait (walking forward or backward, running): its speed, and the corpus's step-length
-/// law `(base + per_speed · speed) · stride`, clamped where the corpus clamps it.
+/// A gait (walking forward or backward, running): its speed, and its step length by the
+/// corpus's law `base + per_speed · speed`, times a stride factor for the amplitude,
+/// clamped where the corpus clamps it.
 #[derive(Debug, Clone, Copy)]
 struct Gait {
     /// Speed, m/s, per speed level.

@@ -1,7 +1,8 @@
 //! The words the parser knows, as data: which words, phrases and word beginnings name a
-//! skill or a modifier. Most come from the caption vocabulary of the text-to-motion corpus
-//! (`human_motion::corpus::captions`), the rest from how people give commands ("hurry up",
-//! "score a goal"). Where a table is ordered, the first entry that matches wins.
+//! skill or a modifier: the caption vocabulary of the text-to-motion corpus
+//! (`human_motion::corpus::captions`, so that its prompts parse) and how people give
+//! commands ("hurry up", "score a goal"). Where a table is ordered, the first entry that
+//! matches wins.
 
 use human_motion::corpus::Skill;
 
