@@ -26,7 +26,14 @@ fn main() {
         1e3 * gen_s / count as f64,
         frames as f64 / gen_s
     );
+    report_soundness(&corpus);
+    report_clips(&corpus, count);
+    report_checks(&corpus);
+    report_examples(&corpus);
+}
 
+/// Bone lengths, foot sliding, floor penetration and the feature round trip.
+fn report_soundness(corpus: &Corpus) {
     let (mut bone, mut slide, mut low, mut rt) = (0.0f64, 0.0f64, f64::INFINITY, 0.0f64);
     let t1 = Instant::now();
     for c in &corpus.clips {
@@ -48,7 +55,10 @@ fn main() {
         "max bone-length change {:.2e} m, max foot slide in contact {:.4} m/frame, lowest joint {:.4} m, max round-trip error {:.2e} m",
         bone, slide, low, rt
     );
+}
 
+/// Durations, sequences, the validation split and captions.
+fn report_clips(corpus: &Corpus, count: usize) {
     let durations: Vec<f32> = corpus.clips.iter().map(|c| c.motion.duration_s()).collect();
     let mean_d = durations.iter().sum::<f32>() / durations.len() as f32;
     let (min_d, max_d) = durations
@@ -65,7 +75,10 @@ fn main() {
         distinct.len(),
         caps as f64 / count as f64
     );
+}
 
+/// Semantic-check pass rates per skill, and the first failures.
+fn report_checks(corpus: &Corpus) {
     let mut by_skill: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
     let mut failures = Vec::new();
     for c in &corpus.clips {
@@ -85,6 +98,10 @@ fn main() {
     for f in failures.iter().take(20) {
         println!("FAIL {f}");
     }
+}
+
+/// A sequence's and a validation clip's first captions.
+fn report_examples(corpus: &Corpus) {
     if let Some(c) = corpus.clips.iter().find(|c| c.segments.len() > 1) {
         println!(
             "example: {} → {:?}",

@@ -15,7 +15,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use crate::coords::humanml3d_to_rep103;
 use crate::error::{Error, Result};
-use crate::import::{ImportReport, Imported, JointSource, MotionFormat};
+use crate::imported::{ImportReport, Imported, JointSource, MotionFormat};
 use crate::motion::{Frame, Motion};
 use crate::skeleton::{FPS, JOINT_NAMES, NUM_JOINTS, Skeleton, joint};
 

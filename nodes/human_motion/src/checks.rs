@@ -146,6 +146,10 @@ impl<'a> Measures<'a> {
         let (a, b) = Self::foot_joints(side);
         (self.p(t, a).z - self.low_ankle).min(self.p(t, b).z - self.low_ball)
     }
+    /// Whether a foot leaves the floor at some point.
+    fn lifted(&self, side: Side) -> bool {
+        self.max_rise(side) > FOOT_CLEARANCE
+    }
     fn up(&self, t: usize, side: Side) -> bool {
         self.foot_rise(t, side) > FOOT_CLEARANCE
     }
@@ -220,6 +224,12 @@ impl<'a> Measures<'a> {
             Side::Right => joint::RIGHT_SHOULDER,
         }
     }
+    /// Highest height of a wrist above its shoulder over the motion.
+    fn wrist_peak_over_shoulder(&self, side: Side) -> f64 {
+        (0..self.n)
+            .map(|t| self.p(t, Self::wrist(side)).z - self.p(t, Self::shoulder(side)).z)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
     fn wrist_above_head(&self, t: usize, side: Side) -> bool {
         self.p(t, Self::wrist(side)).z > self.p(t, joint::HEAD).z
     }
@@ -290,6 +300,11 @@ fn result(name: String, passed: bool, detail: String) -> CheckResult {
     }
 }
 
+/// Whether a skill's motion passed, and the measurements behind the verdict.
+type Verdict = (bool, String);
+
+const RESOLVED: &str = "side resolved above";
+
 /// Checks that `motion` shows `skill` (on `side`, where the skill has one; `None`
 /// accepts either side).
 pub fn check_skill(skill: Skill, side: Option<Side>, motion: &Motion) -> CheckResult {
@@ -315,221 +330,233 @@ pub fn check_skill(skill: Skill, side: Option<Side>, motion: &Motion) -> CheckRe
         );
     }
     let m = Measures::new(motion);
-    let (fwd, lat) = m.displacement();
-    let lifted = |s: Side| m.max_rise(s) > FOOT_CLEARANCE;
-    let deg = |r: f64| r.to_degrees();
     let (passed, detail) = match skill {
-        Skill::WalkForward => {
-            let ok = fwd >= 0.5
-                && lat.abs() < 0.5 * fwd
-                && lifted(Side::Left)
-                && lifted(Side::Right)
-                && m.flight_frames() * 20 < m.n
-                && m.max_heading_change() < 0.8
-                && m.window_speed() < 2.2;
-            (
-                ok,
-                format!(
-                    "forward {fwd:.2} m, lateral {lat:.2} m, flight frames {}, top speed {:.2} m/s, heading change {:.0}°",
-                    m.flight_frames(),
-                    m.window_speed(),
-                    deg(m.max_heading_change())
-                ),
-            )
-        }
-        Skill::WalkBackward => {
-            let ok = fwd <= -0.4
-                && lat.abs() < 0.5 * fwd.abs()
-                && lifted(Side::Left)
-                && lifted(Side::Right)
-                && m.max_heading_change() < 0.8;
-            (
-                ok,
-                format!(
-                    "forward {fwd:.2} m, lateral {lat:.2} m, heading change {:.0}°",
-                    deg(m.max_heading_change())
-                ),
-            )
-        }
-        Skill::Run => {
-            let v = m.window_speed();
-            (
-                fwd >= 1.0 && v >= 1.9,
-                format!("forward {fwd:.2} m, top speed {v:.2} m/s"),
-            )
-        }
-        Skill::HopForward => {
-            let f = m.flight_phases();
-            (
-                f >= 1 && fwd >= 0.2 && m.max_heading_change() < 0.8,
-                format!("flight phases {f}, forward {fwd:.2} m"),
-            )
-        }
-        Skill::JumpInPlace => {
-            let f = m.flight_phases();
-            let e = m.max_excursion();
-            (
-                f >= 1 && e < 0.25,
-                format!("flight phases {f}, pelvis excursion {e:.2} m"),
-            )
-        }
-        Skill::Celebrate => {
-            let f = m.flight_phases();
-            let both = (0..m.n)
-                .filter(|&t| {
-                    m.wrist_above_head(t, Side::Left) && m.wrist_above_head(t, Side::Right)
-                })
-                .count();
-            let hz: Vec<f64> = (0..m.n)
-                .map(|t| {
-                    m.p(t, joint::LEFT_WRIST).z + m.p(t, joint::RIGHT_WRIST).z
-                        - 2.0 * m.p(t, joint::HEAD).z
-                })
-                .collect();
-            let swings = oscillations(&hz, 0.04);
-            (
-                f >= 2 && both >= HOLD_FRAMES && swings >= 3 && m.max_excursion() < 0.5,
-                format!(
-                    "flight phases {f}, frames with both wrists over the head {both}, arm swings {swings}"
-                ),
-            )
-        }
-        Skill::RaiseHand => {
-            let s = side.expect("side resolved above");
-            let up = m.longest(|t| m.wrist_above_head(t, s));
-            let other_high = (0..m.n)
-                .map(|t| {
-                    m.p(t, Measures::wrist(s.other())).z - m.p(t, Measures::shoulder(s.other())).z
-                })
-                .fold(f64::NEG_INFINITY, f64::max);
-            (
-                up >= HOLD_FRAMES && other_high < 0.0,
-                format!(
-                    "{} wrist over the head for {up} frames; other wrist peaks {other_high:.2} m relative to its shoulder",
-                    s.word()
-                ),
-            )
-        }
-        Skill::BothHandsUp => {
-            let up = m.longest(|t| {
-                m.wrist_above_head(t, Side::Left) && m.wrist_above_head(t, Side::Right)
-            });
-            (
-                up >= HOLD_FRAMES,
-                format!("both wrists over the head for {up} frames"),
-            )
-        }
-        Skill::Wave => {
-            let s = side.expect("side resolved above");
-            let (w, sh) = (Measures::wrist(s), Measures::shoulder(s));
-            let above: Vec<usize> = (0..m.n)
-                .filter(|&t| m.p(t, w).z > m.p(t, sh).z + 0.05)
-                .collect();
-            let lateral: Vec<f64> = above
-                .iter()
-                .map(|&t| {
-                    let (_, left) = m.axes(t);
-                    (m.p(t, w) - m.p(t, sh)).xy().dot(&left)
-                })
-                .collect();
-            let swings = oscillations(&lateral, 0.04);
-            let other_high = (0..m.n)
-                .map(|t| {
-                    m.p(t, Measures::wrist(s.other())).z - m.p(t, Measures::shoulder(s.other())).z
-                })
-                .fold(f64::NEG_INFINITY, f64::max);
-            (
-                above.len() >= HOLD_FRAMES && swings >= 3 && other_high < 0.0,
-                format!(
-                    "{} wrist over the shoulder for {} frames, {swings} side-to-side swings",
-                    s.word(),
-                    above.len()
-                ),
-            )
-        }
-        Skill::SideStep => {
-            let s = side.expect("side resolved above");
-            let toward = lat * s.sign();
-            (
-                toward >= 0.25
-                    && fwd.abs() < 0.5 * toward
-                    && m.max_heading_change() < 0.5
-                    && lifted(Side::Left)
-                    && lifted(Side::Right),
-                format!(
-                    "toward the {} {toward:.2} m, forward {fwd:.2} m, heading change {:.0}°",
-                    s.word(),
-                    deg(m.max_heading_change())
-                ),
-            )
-        }
-        Skill::Kick => {
-            let s = side.expect("side resolved above");
-            let (ankle, _) = Measures::foot_joints(s);
-            let best = (0..m.n)
-                .filter(|&t| {
-                    let (f, _) = m.axes(t);
-                    (m.p(t, ankle) - m.p(t, joint::PELVIS)).xy().dot(&f) > 0.1
-                })
-                .map(|t| m.p(t, ankle).z - m.low_ankle)
-                .fold(0.0, f64::max);
-            let other = m.max_rise(s.other());
-            (
-                best >= 0.2 && other < FOOT_CLEARANCE,
-                format!(
-                    "{} ankle rises {best:.2} m ahead of the pelvis; other foot rises {other:.3} m",
-                    s.word()
-                ),
-            )
-        }
-        Skill::TurnAround => {
-            let s = side.expect("side resolved above");
-            let turned = m.final_heading() * s.sign();
-            let e = m.max_excursion();
-            (
-                turned >= 2.1 && e < 0.5,
-                format!(
-                    "turned {:.0}° to the {}, pelvis excursion {e:.2} m",
-                    deg(turned),
-                    s.word()
-                ),
-            )
-        }
-        Skill::Squat => {
-            let z0 = m.p(0, joint::PELVIS).z;
-            let zmin = (0..m.n)
-                .map(|t| m.p(t, joint::PELVIS).z)
-                .fold(f64::INFINITY, f64::min);
-            let z1 = m.p(m.n - 1, joint::PELVIS).z;
-            let rise = m.max_rise(Side::Left).max(m.max_rise(Side::Right));
-            (
-                z0 - zmin >= 0.15 && (z1 - z0).abs() < 0.05 && rise < FOOT_CLEARANCE,
-                format!(
-                    "pelvis drops {:.2} m, ends {:.2} m from its start height, feet rise {rise:.3} m",
-                    z0 - zmin,
-                    z1 - z0
-                ),
-            )
-        }
-        Skill::StandStill => {
-            let e = m.max_excursion();
-            let rise = m.max_rise(Side::Left).max(m.max_rise(Side::Right));
-            let hands = (0..m.n)
-                .flat_map(|t| {
-                    [Side::Left, Side::Right]
-                        .map(|s| m.p(t, Measures::wrist(s)).z - m.p(t, Measures::shoulder(s)).z)
-                })
-                .fold(f64::NEG_INFINITY, f64::max);
-            (
-                e < 0.08 && rise < 0.02 && hands < -0.15 && m.max_heading_change() < 0.17,
-                format!(
-                    "pelvis excursion {e:.3} m, feet rise {rise:.3} m, highest wrist {hands:.2} m relative to its shoulder, heading change {:.0}°",
-                    deg(m.max_heading_change())
-                ),
-            )
-        }
+        Skill::WalkForward => walk_forward(&m),
+        Skill::WalkBackward => walk_backward(&m),
+        Skill::Run => run(&m),
+        Skill::HopForward => hop_forward(&m),
+        Skill::JumpInPlace => jump_in_place(&m),
+        Skill::Celebrate => celebrate(&m),
+        Skill::RaiseHand => raise_hand(&m, side.expect(RESOLVED)),
+        Skill::BothHandsUp => both_hands_up(&m),
+        Skill::Wave => wave(&m, side.expect(RESOLVED)),
+        Skill::SideStep => side_step(&m, side.expect(RESOLVED)),
+        Skill::Kick => kick(&m, side.expect(RESOLVED)),
+        Skill::TurnAround => turn_around(&m, side.expect(RESOLVED)),
+        Skill::Squat => squat(&m),
+        Skill::StandStill => stand_still(&m),
     };
     result(name, passed, detail)
+}
+
+fn walk_forward(m: &Measures) -> Verdict {
+    let (fwd, lat) = m.displacement();
+    let ok = fwd >= 0.5
+        && lat.abs() < 0.5 * fwd
+        && m.lifted(Side::Left)
+        && m.lifted(Side::Right)
+        && m.flight_frames() * 20 < m.n
+        && m.max_heading_change() < 0.8
+        && m.window_speed() < 2.2;
+    (
+        ok,
+        format!(
+            "forward {fwd:.2} m, lateral {lat:.2} m, flight frames {}, top speed {:.2} m/s, heading change {:.0}°",
+            m.flight_frames(),
+            m.window_speed(),
+            m.max_heading_change().to_degrees()
+        ),
+    )
+}
+
+fn walk_backward(m: &Measures) -> Verdict {
+    let (fwd, lat) = m.displacement();
+    let ok = fwd <= -0.4
+        && lat.abs() < 0.5 * fwd.abs()
+        && m.lifted(Side::Left)
+        && m.lifted(Side::Right)
+        && m.max_heading_change() < 0.8;
+    (
+        ok,
+        format!(
+            "forward {fwd:.2} m, lateral {lat:.2} m, heading change {:.0}°",
+            m.max_heading_change().to_degrees()
+        ),
+    )
+}
+
+fn run(m: &Measures) -> Verdict {
+    let (fwd, _) = m.displacement();
+    let v = m.window_speed();
+    (
+        fwd >= 1.0 && v >= 1.9,
+        format!("forward {fwd:.2} m, top speed {v:.2} m/s"),
+    )
+}
+
+fn hop_forward(m: &Measures) -> Verdict {
+    let (fwd, _) = m.displacement();
+    let f = m.flight_phases();
+    (
+        f >= 1 && fwd >= 0.2 && m.max_heading_change() < 0.8,
+        format!("flight phases {f}, forward {fwd:.2} m"),
+    )
+}
+
+fn jump_in_place(m: &Measures) -> Verdict {
+    let f = m.flight_phases();
+    let e = m.max_excursion();
+    (
+        f >= 1 && e < 0.25,
+        format!("flight phases {f}, pelvis excursion {e:.2} m"),
+    )
+}
+
+fn celebrate(m: &Measures) -> Verdict {
+    let f = m.flight_phases();
+    let both = (0..m.n)
+        .filter(|&t| m.wrist_above_head(t, Side::Left) && m.wrist_above_head(t, Side::Right))
+        .count();
+    let hz: Vec<f64> = (0..m.n)
+        .map(|t| {
+            m.p(t, joint::LEFT_WRIST).z + m.p(t, joint::RIGHT_WRIST).z - 2.0 * m.p(t, joint::HEAD).z
+        })
+        .collect();
+    let swings = oscillations(&hz, 0.04);
+    (
+        f >= 2 && both >= HOLD_FRAMES && swings >= 3 && m.max_excursion() < 0.5,
+        format!(
+            "flight phases {f}, frames with both wrists over the head {both}, arm swings {swings}"
+        ),
+    )
+}
+
+fn raise_hand(m: &Measures, s: Side) -> Verdict {
+    let up = m.longest(|t| m.wrist_above_head(t, s));
+    let other_high = m.wrist_peak_over_shoulder(s.other());
+    (
+        up >= HOLD_FRAMES && other_high < 0.0,
+        format!(
+            "{} wrist over the head for {up} frames; other wrist peaks {other_high:.2} m relative to its shoulder",
+            s.word()
+        ),
+    )
+}
+
+fn both_hands_up(m: &Measures) -> Verdict {
+    let up = m.longest(|t| m.wrist_above_head(t, Side::Left) && m.wrist_above_head(t, Side::Right));
+    (
+        up >= HOLD_FRAMES,
+        format!("both wrists over the head for {up} frames"),
+    )
+}
+
+fn wave(m: &Measures, s: Side) -> Verdict {
+    let (w, sh) = (Measures::wrist(s), Measures::shoulder(s));
+    let above: Vec<usize> = (0..m.n)
+        .filter(|&t| m.p(t, w).z > m.p(t, sh).z + 0.05)
+        .collect();
+    let lateral: Vec<f64> = above
+        .iter()
+        .map(|&t| {
+            let (_, left) = m.axes(t);
+            (m.p(t, w) - m.p(t, sh)).xy().dot(&left)
+        })
+        .collect();
+    let swings = oscillations(&lateral, 0.04);
+    let other_high = m.wrist_peak_over_shoulder(s.other());
+    (
+        above.len() >= HOLD_FRAMES && swings >= 3 && other_high < 0.0,
+        format!(
+            "{} wrist over the shoulder for {} frames, {swings} side-to-side swings",
+            s.word(),
+            above.len()
+        ),
+    )
+}
+
+fn side_step(m: &Measures, s: Side) -> Verdict {
+    let (fwd, lat) = m.displacement();
+    let toward = lat * s.sign();
+    (
+        toward >= 0.25
+            && fwd.abs() < 0.5 * toward
+            && m.max_heading_change() < 0.5
+            && m.lifted(Side::Left)
+            && m.lifted(Side::Right),
+        format!(
+            "toward the {} {toward:.2} m, forward {fwd:.2} m, heading change {:.0}°",
+            s.word(),
+            m.max_heading_change().to_degrees()
+        ),
+    )
+}
+
+fn kick(m: &Measures, s: Side) -> Verdict {
+    let (ankle, _) = Measures::foot_joints(s);
+    let best = (0..m.n)
+        .filter(|&t| {
+            let (f, _) = m.axes(t);
+            (m.p(t, ankle) - m.p(t, joint::PELVIS)).xy().dot(&f) > 0.1
+        })
+        .map(|t| m.p(t, ankle).z - m.low_ankle)
+        .fold(0.0, f64::max);
+    let other = m.max_rise(s.other());
+    (
+        best >= 0.2 && other < FOOT_CLEARANCE,
+        format!(
+            "{} ankle rises {best:.2} m ahead of the pelvis; other foot rises {other:.3} m",
+            s.word()
+        ),
+    )
+}
+
+fn turn_around(m: &Measures, s: Side) -> Verdict {
+    let turned = m.final_heading() * s.sign();
+    let e = m.max_excursion();
+    (
+        turned >= 2.1 && e < 0.5,
+        format!(
+            "turned {:.0}° to the {}, pelvis excursion {e:.2} m",
+            turned.to_degrees(),
+            s.word()
+        ),
+    )
+}
+
+fn squat(m: &Measures) -> Verdict {
+    let z0 = m.p(0, joint::PELVIS).z;
+    let zmin = (0..m.n)
+        .map(|t| m.p(t, joint::PELVIS).z)
+        .fold(f64::INFINITY, f64::min);
+    let z1 = m.p(m.n - 1, joint::PELVIS).z;
+    let rise = m.max_rise(Side::Left).max(m.max_rise(Side::Right));
+    (
+        z0 - zmin >= 0.15 && (z1 - z0).abs() < 0.05 && rise < FOOT_CLEARANCE,
+        format!(
+            "pelvis drops {:.2} m, ends {:.2} m from its start height, feet rise {rise:.3} m",
+            z0 - zmin,
+            z1 - z0
+        ),
+    )
+}
+
+fn stand_still(m: &Measures) -> Verdict {
+    let e = m.max_excursion();
+    let rise = m.max_rise(Side::Left).max(m.max_rise(Side::Right));
+    let hands = (0..m.n)
+        .flat_map(|t| {
+            [Side::Left, Side::Right]
+                .map(|s| m.p(t, Measures::wrist(s)).z - m.p(t, Measures::shoulder(s)).z)
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    (
+        e < 0.08 && rise < 0.02 && hands < -0.15 && m.max_heading_change() < 0.17,
+        format!(
+            "pelvis excursion {e:.3} m, feet rise {rise:.3} m, highest wrist {hands:.2} m relative to its shoulder, heading change {:.0}°",
+            m.max_heading_change().to_degrees()
+        ),
+    )
 }
 
 /// Checks a motion against an action (its skill and side).

@@ -16,6 +16,7 @@ pub mod error;
 pub mod features;
 pub mod humanml3d;
 pub mod import;
+pub mod imported;
 pub mod motion;
 pub mod npy;
 pub mod skeleton;

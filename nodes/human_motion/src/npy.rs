@@ -39,90 +39,16 @@ impl NpyArray {
 
     /// Parses `.npy` bytes; `path` only names the source in errors.
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
-        let bad = |reason: String| Error::Npy {
-            path: path.to_path_buf(),
-            reason,
-        };
-        if bytes.len() < 10 || &bytes[..6] != MAGIC {
-            if bytes.len() < 10 && bytes.starts_with(&MAGIC[..bytes.len().min(6)]) {
-                return Err(Error::Truncated {
-                    path: path.to_path_buf(),
-                    expected: 10,
-                    found: bytes.len(),
-                });
-            }
-            return Err(bad("missing the \\x93NUMPY magic".into()));
-        }
-        let major = bytes[6];
-        let (header_len, start) = match major {
-            1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-            2 | 3 => {
-                if bytes.len() < 12 {
-                    return Err(Error::Truncated {
-                        path: path.to_path_buf(),
-                        expected: 12,
-                        found: bytes.len(),
-                    });
-                }
-                (
-                    u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-                    12,
-                )
-            }
-            v => return Err(bad(format!("unsupported format version {v}"))),
-        };
-        if bytes.len() < start + header_len {
-            return Err(Error::Truncated {
-                path: path.to_path_buf(),
-                expected: start + header_len,
-                found: bytes.len(),
-            });
-        }
+        let (start, header_len) = header_span(bytes, path)?;
         let header = std::str::from_utf8(&bytes[start..start + header_len])
-            .map_err(|_| bad("header is not text".into()))?;
-        let descr =
-            dict_value(header, "descr").ok_or_else(|| bad("header lacks 'descr'".into()))?;
-        let descr = descr.trim().trim_matches(|c| c == '\'' || c == '"');
-        let width = match descr {
-            "<f4" => 4,
-            "<f8" => 8,
-            other => {
-                return Err(bad(format!(
-                    "dtype {other} not supported (little-endian float32 '<f4' or float64 '<f8')"
-                )));
-            }
-        };
-        let fortran = dict_value(header, "fortran_order")
-            .ok_or_else(|| bad("header lacks 'fortran_order'".into()))?;
-        if fortran.trim().starts_with("True") {
-            return Err(bad(
-                "Fortran-order arrays are not supported (save in C order)".into(),
-            ));
-        }
-        let shape_text =
-            dict_value(header, "shape").ok_or_else(|| bad("header lacks 'shape'".into()))?;
-        let shape = parse_shape(shape_text)
-            .ok_or_else(|| bad(format!("cannot parse shape {shape_text}")))?;
+            .map_err(|_| malformed(path, "header is not text".into()))?;
+        let (width, shape) = parse_header(header, path)?;
         let n: usize = shape.iter().product();
         let body = &bytes[start + header_len..];
         if body.len() < n * width {
-            return Err(Error::Truncated {
-                path: path.to_path_buf(),
-                expected: n * width,
-                found: body.len(),
-            });
+            return Err(truncated(path, n * width, body.len()));
         }
-        let data = if width == 4 {
-            body[..n * 4]
-                .chunks_exact(4)
-                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect()
-        } else {
-            body[..n * 8]
-                .chunks_exact(8)
-                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")) as f32)
-                .collect()
-        };
+        let data = decode_values(&body[..n * width], width);
         Ok(Self { shape, data })
     }
 
@@ -194,6 +120,92 @@ impl NpyArray {
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     atomic_file::write(path, bytes).map_err(|e| Error::io(path, e))
+}
+
+fn malformed(path: &Path, reason: String) -> Error {
+    Error::Npy {
+        path: path.to_path_buf(),
+        reason,
+    }
+}
+
+fn truncated(path: &Path, expected: usize, found: usize) -> Error {
+    Error::Truncated {
+        path: path.to_path_buf(),
+        expected,
+        found,
+    }
+}
+
+/// Where the header starts and how long it is, from the magic, the format version and
+/// the header length field; fails unless the whole header is present.
+fn header_span(bytes: &[u8], path: &Path) -> Result<(usize, usize)> {
+    if bytes.len() < 10 || &bytes[..6] != MAGIC {
+        if bytes.len() < 10 && bytes.starts_with(&MAGIC[..bytes.len().min(6)]) {
+            return Err(truncated(path, 10, bytes.len()));
+        }
+        return Err(malformed(path, "missing the \\x93NUMPY magic".into()));
+    }
+    let major = bytes[6];
+    let (header_len, start) = match major {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        2 | 3 => {
+            if bytes.len() < 12 {
+                return Err(truncated(path, 12, bytes.len()));
+            }
+            (
+                u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+                12,
+            )
+        }
+        v => return Err(malformed(path, format!("unsupported format version {v}"))),
+    };
+    if bytes.len() < start + header_len {
+        return Err(truncated(path, start + header_len, bytes.len()));
+    }
+    Ok((start, header_len))
+}
+
+/// The value width in bytes (4 or 8) and the shape of a header, refusing what the
+/// reader does not support.
+fn parse_header(header: &str, path: &Path) -> Result<(usize, Vec<usize>)> {
+    let bad = |reason: String| malformed(path, reason);
+    let descr = dict_value(header, "descr").ok_or_else(|| bad("header lacks 'descr'".into()))?;
+    let descr = descr.trim().trim_matches(|c| c == '\'' || c == '"');
+    let width = match descr {
+        "<f4" => 4,
+        "<f8" => 8,
+        other => {
+            return Err(bad(format!(
+                "dtype {other} not supported (little-endian float32 '<f4' or float64 '<f8')"
+            )));
+        }
+    };
+    let fortran = dict_value(header, "fortran_order")
+        .ok_or_else(|| bad("header lacks 'fortran_order'".into()))?;
+    if fortran.trim().starts_with("True") {
+        return Err(bad(
+            "Fortran-order arrays are not supported (save in C order)".into(),
+        ));
+    }
+    let shape_text =
+        dict_value(header, "shape").ok_or_else(|| bad("header lacks 'shape'".into()))?;
+    let shape =
+        parse_shape(shape_text).ok_or_else(|| bad(format!("cannot parse shape {shape_text}")))?;
+    Ok((width, shape))
+}
+
+/// Little-endian float32 values, or float64 values narrowed to float32.
+fn decode_values(body: &[u8], width: usize) -> Vec<f32> {
+    if width == 4 {
+        body.chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect()
+    } else {
+        body.chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")) as f32)
+            .collect()
+    }
 }
 
 /// The text after `'key':` up to the next top-level comma (or closing brace).

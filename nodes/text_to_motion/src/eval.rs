@@ -433,93 +433,30 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
     let (vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm) = mpjpe_mm(&reconstructions);
     tracing::info!(vq_mpjpe_mm, vq_mpjpe_pelvis_aligned_mm, "reconstruction");
 
-    // Evaluator: trained once on the training split, cached with the model.
     let mut cache = EmbeddingCache::default();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let captions: Vec<String> = val
         .iter()
         .map(|it| it.captions[rng.random_range(0..it.captions.len())].clone())
         .collect();
-    let epath = opts.model.join("evaluator.safetensors");
-    let evaluator = if epath.is_file() {
-        let mut e = Evaluator::new(&device);
-        load_weights(&mut e, &epath)?;
-        e
-    } else {
-        cache.fill(
-            &t2m.text,
-            data.train.iter().flat_map(|i| i.captions.clone()),
-        )?;
-        let e = train_evaluator(&data, &cache, opts.evaluator_steps, opts.seed)?;
-        save_weights(&e, &epath)?;
-        e
-    };
+    let evaluator = load_or_train_evaluator(opts, &t2m, &data, &mut cache)?;
     cache.fill(&t2m.text, captions.clone())?;
 
-    let pb = ProgressBar::new(val.len() as u64).with_style(
-        ProgressStyle::with_template("generating {bar:30} {pos}/{len} {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
     let mut sampling = GenerateOptions::default();
     if let Some((temperature, top_k)) = opts.sampling {
         sampling.temperature = temperature;
         sampling.top_k = top_k;
     }
-    let mut gen_norm = Vec::new();
-    let mut skills: BTreeMap<String, SkillStat> = BTreeMap::new();
-    let mut passed_all = 0;
-    let mut gen_ms = 0.0;
-    for (k, (it, cap)) in val.iter().zip(&captions).enumerate() {
-        let g = t2m.generate(
-            cap,
-            &GenerateOptions {
-                seed: opts.seed + k as u64,
-                ..sampling
-            },
-        )?;
-        gen_ms += g.total_ms();
-        let f = human_motion::Features::from_motion(&g.motion)?;
-        gen_norm.push(t2m.stats.normalize(&f));
-        let (key, ok) = check_item(it, &g.motion);
-        let s = skills.entry(key).or_default();
-        s.clips += 1;
-        s.passed += ok as usize;
-        passed_all += ok as usize;
-        pb.inc(1);
-    }
-    pb.finish_and_clear();
-    let mut reconstructed_passed: BTreeMap<String, usize> = BTreeMap::new();
-    for (it, (_, rec)) in val.iter().zip(&reconstructions) {
-        let (key, ok) = check_item(it, rec);
-        *reconstructed_passed.entry(key).or_default() += ok as usize;
-    }
-    for (key, s) in skills.iter_mut() {
-        s.rate = s.passed as f64 / s.clips.max(1) as f64;
-        s.reconstruction_rate =
-            reconstructed_passed.get(key).copied().unwrap_or(0) as f64 / s.clips.max(1) as f64;
-    }
-    let embed_m = |norms: &[Vec<f32>]| -> Vec<Vec<f32>> {
-        norms
-            .chunks(64)
-            .flat_map(|c| {
-                let b = c.len();
-                let x: Vec<f32> = c.iter().flat_map(|n| eval_window(n)).collect();
-                let e = to_vec(evaluator.motion(tensor(x, [b, EVAL_FRAMES, FEATURE_DIM], &device)));
-                e.chunks(EVAL_DIM).map(|v| v.to_vec()).collect::<Vec<_>>()
-            })
-            .collect()
-    };
-    let real_m = embed_m(&val.iter().map(|i| i.norm.clone()).collect::<Vec<_>>());
-    let gen_m = embed_m(&gen_norm);
-    let texts: Vec<Vec<f32>> = captions
-        .chunks(64)
-        .flat_map(|c| {
-            let b = c.len();
-            let e: Vec<f32> = c.iter().flat_map(|s| cache.get(s).to_vec()).collect();
-            let t = to_vec(evaluator.text(tensor(e, [b, EMBED_DIM], &device)));
-            t.chunks(EVAL_DIM).map(|v| v.to_vec()).collect::<Vec<_>>()
-        })
-        .collect();
+    let generated = generate_and_check(&t2m, &val, &captions, &sampling, opts.seed)?;
+    let mut skills = generated.skills;
+    reconstruction_rates(&mut skills, &val, &reconstructions);
+    let real_m = embed_motions(
+        &evaluator,
+        &val.iter().map(|i| i.norm.clone()).collect::<Vec<_>>(),
+        &device,
+    );
+    let gen_m = embed_motions(&evaluator, &generated.norms, &device);
+    let texts = embed_texts(&evaluator, &captions, &cache, &device);
     let pairs = 300.min(val.len());
     let report = Report {
         clips: val.len(),
@@ -533,13 +470,140 @@ pub fn evaluate(opts: &EvalOptions) -> Result<Report> {
         diversity: diversity(&gen_m, pairs, 7),
         diversity_real: diversity(&real_m, pairs, 7),
         skills,
-        check_rate: passed_all as f64 / val.len().max(1) as f64,
-        mean_generation_ms: gen_ms / val.len().max(1) as f64,
+        check_rate: generated.passed as f64 / val.len().max(1) as f64,
+        mean_generation_ms: generated.ms / val.len().max(1) as f64,
     };
     if let Some(p) = &opts.out {
         write_json(p, &report)?;
     }
     Ok(report)
+}
+
+/// The evaluator: trained once on the training split (its captions embedded into
+/// `cache`), cached with the model as `evaluator.safetensors`.
+fn load_or_train_evaluator(
+    opts: &EvalOptions,
+    t2m: &T2m,
+    data: &Data,
+    cache: &mut EmbeddingCache,
+) -> Result<Evaluator> {
+    let epath = opts.model.join("evaluator.safetensors");
+    if epath.is_file() {
+        let mut e = Evaluator::new(&t2m.device);
+        load_weights(&mut e, &epath)?;
+        return Ok(e);
+    }
+    cache.fill(
+        &t2m.text,
+        data.train.iter().flat_map(|i| i.captions.clone()),
+    )?;
+    let e = train_evaluator(data, cache, opts.evaluator_steps, opts.seed)?;
+    save_weights(&e, &epath)?;
+    Ok(e)
+}
+
+/// Motions generated from the validation captions, checked.
+struct Generated {
+    /// Normalised features of each generated motion.
+    norms: Vec<Vec<f32>>,
+    /// Per-skill check outcomes (reconstruction rates not yet set).
+    skills: BTreeMap<String, SkillStat>,
+    /// Motions that passed their check.
+    passed: usize,
+    /// Total generation time, ms.
+    ms: f64,
+}
+
+/// Generates a motion for each clip's caption (seed `seed + index`) and checks it
+/// against the clip's actions.
+fn generate_and_check(
+    t2m: &T2m,
+    val: &[&Item],
+    captions: &[String],
+    sampling: &GenerateOptions,
+    seed: u64,
+) -> Result<Generated> {
+    let pb = ProgressBar::new(val.len() as u64).with_style(
+        ProgressStyle::with_template("generating {bar:30} {pos}/{len} {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut out = Generated {
+        norms: Vec::new(),
+        skills: BTreeMap::new(),
+        passed: 0,
+        ms: 0.0,
+    };
+    for (k, (it, cap)) in val.iter().zip(captions).enumerate() {
+        let g = t2m.generate(
+            cap,
+            &GenerateOptions {
+                seed: seed + k as u64,
+                ..*sampling
+            },
+        )?;
+        out.ms += g.total_ms();
+        let f = human_motion::Features::from_motion(&g.motion)?;
+        out.norms.push(t2m.stats.normalize(&f));
+        let (key, ok) = check_item(it, &g.motion);
+        let s = out.skills.entry(key).or_default();
+        s.clips += 1;
+        s.passed += ok as usize;
+        out.passed += ok as usize;
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    Ok(out)
+}
+
+/// Sets each skill's pass rate, and the rate of the clips' own VQ-VAE reconstructions
+/// (`(original, reconstruction)` per clip).
+fn reconstruction_rates(
+    skills: &mut BTreeMap<String, SkillStat>,
+    val: &[&Item],
+    reconstructions: &[(Motion, Motion)],
+) {
+    let mut reconstructed_passed: BTreeMap<String, usize> = BTreeMap::new();
+    for (it, (_, rec)) in val.iter().zip(reconstructions) {
+        let (key, ok) = check_item(it, rec);
+        *reconstructed_passed.entry(key).or_default() += ok as usize;
+    }
+    for (key, s) in skills.iter_mut() {
+        s.rate = s.passed as f64 / s.clips.max(1) as f64;
+        s.reconstruction_rate =
+            reconstructed_passed.get(key).copied().unwrap_or(0) as f64 / s.clips.max(1) as f64;
+    }
+}
+
+/// The evaluator's motion embeddings of normalised features, in batches of 64.
+fn embed_motions(evaluator: &Evaluator, norms: &[Vec<f32>], device: &Device) -> Vec<Vec<f32>> {
+    norms
+        .chunks(64)
+        .flat_map(|c| {
+            let b = c.len();
+            let x: Vec<f32> = c.iter().flat_map(|n| eval_window(n)).collect();
+            let e = to_vec(evaluator.motion(tensor(x, [b, EVAL_FRAMES, FEATURE_DIM], device)));
+            e.chunks(EVAL_DIM).map(|v| v.to_vec()).collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The evaluator's text embeddings of captions (MiniLM embeddings from `cache`), in
+/// batches of 64.
+fn embed_texts(
+    evaluator: &Evaluator,
+    captions: &[String],
+    cache: &EmbeddingCache,
+    device: &Device,
+) -> Vec<Vec<f32>> {
+    captions
+        .chunks(64)
+        .flat_map(|c| {
+            let b = c.len();
+            let e: Vec<f32> = c.iter().flat_map(|s| cache.get(s).to_vec()).collect();
+            let t = to_vec(evaluator.text(tensor(e, [b, EMBED_DIM], device)));
+            t.chunks(EVAL_DIM).map(|v| v.to_vec()).collect::<Vec<_>>()
+        })
+        .collect()
 }
 
 /// The semantic check for a validation clip's generated motion: its skill's check for

@@ -21,7 +21,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{T2mConfig, VqConfig};
+use crate::config::{GptConfig, T2mConfig, VqConfig};
 use crate::data::{Data, EmbeddingCache};
 use crate::error::{Error, Result};
 use crate::gpt::Gpt;
@@ -134,6 +134,31 @@ fn reconstruction_losses(recon: Tensor<3>, x: Tensor<3>) -> (Tensor<1>, Tensor<1
     (rec, v)
 }
 
+/// Steps timed since the last progress report, for the seconds-per-step mean.
+#[derive(Default)]
+struct StepTimes {
+    steps: usize,
+    seconds: f64,
+}
+
+impl StepTimes {
+    fn add(&mut self, t0: Instant) {
+        self.steps += 1;
+        self.seconds += t0.elapsed().as_secs_f64();
+    }
+    /// Mean seconds per step since the last call.
+    fn take_mean(&mut self) -> f64 {
+        let mean = self.seconds / self.steps as f64;
+        *self = StepTimes::default();
+        mean
+    }
+}
+
+/// Whether training step `step` reports progress (loss history, progress bar).
+fn reports(step: usize, opts: &RunOptions) -> bool {
+    step.is_multiple_of(10) || step == opts.steps
+}
+
 /// Trains (or continues training) the VQ-VAE.
 pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result<VqState> {
     let c = &config.vqvae;
@@ -150,10 +175,9 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
     }
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ state.step as u64);
     let mut optim = AdamConfig::new().init();
-    let (k, dim) = (c.codes, c.code_dim);
     let pb = bar(opts.steps, state.step, "vqvae");
     let start = Instant::now();
-    let mut recent = (0usize, 0f64);
+    let mut times = StepTimes::default();
     while state.step < opts.steps {
         let t0 = Instant::now();
         let x = vq_batch(data, c, &mut rng, &device);
@@ -165,17 +189,54 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
         let lr = c.lr * (state.step as f64 / 200.0).clamp(0.05, 1.0);
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(lr, model, grads);
-
-        // EMA codebook update with dead-code reset (T2M-GPT's QuantizeEMAReset).
         let z = to_vec(out.latents.inner());
         let codes = to_ivec(out.codes.inner());
+        let (cb, used) = state.update_codebook(c, &z, &codes, &mut rng);
+        model.set_codebook(tensor(cb, [c.codes, c.code_dim], &device));
+
+        state.step += 1;
+        times.add(t0);
+        if reports(state.step, opts) {
+            let losses = (
+                to_vec(loss.inner())[0],
+                to_vec(rec.inner())[0],
+                to_vec(out.commit.inner())[0],
+            );
+            state.record(losses, used, c.codes, times.take_mean(), &pb);
+        }
+        pb.set_position(state.step as u64);
+        let out_of_time = checkpoint_if_due(opts, start, state.step, || {
+            save_weights(&model.valid(), &wpath)?;
+            write_json(&spath, &state)?;
+            state.plot_losses(&opts.dir)
+        })?;
+        if out_of_time {
+            break;
+        }
+    }
+    pb.finish();
+    Ok(state)
+}
+
+impl VqState {
+    /// EMA codebook update with dead-code reset (T2M-GPT's QuantizeEMAReset) from a
+    /// batch's latents `z` (one `code_dim` row per code) and their nearest codes: the new
+    /// codebook, K × D, and how many codes are in use.
+    fn update_codebook(
+        &mut self,
+        c: &VqConfig,
+        z: &[f32],
+        codes: &[i64],
+        rng: &mut impl Rng,
+    ) -> (Vec<f32>, usize) {
+        let (k, dim) = (c.codes, c.code_dim);
         let n = codes.len();
-        if state.code_count.is_empty() {
+        if self.code_count.is_empty() {
             // Initialise the codebook from encoder outputs.
-            state.code_sum = (0..k)
+            self.code_sum = (0..k)
                 .flat_map(|i| z[(i % n) * dim..(i % n + 1) * dim].to_vec())
                 .collect();
-            state.code_count = vec![1.0; k];
+            self.code_count = vec![1.0; k];
         }
         let mut cnt = vec![0f32; k];
         let mut sum = vec![0f32; k * dim];
@@ -190,75 +251,71 @@ pub fn train_vqvae(config: &T2mConfig, data: &Data, opts: &RunOptions) -> Result
         let mut cb = vec![0f32; k * dim];
         let mut used = 0;
         for j in 0..k {
-            state.code_count[j] = g * state.code_count[j] + (1.0 - g) * cnt[j];
+            self.code_count[j] = g * self.code_count[j] + (1.0 - g) * cnt[j];
             for d in 0..dim {
-                state.code_sum[j * dim + d] =
-                    g * state.code_sum[j * dim + d] + (1.0 - g) * sum[j * dim + d];
+                self.code_sum[j * dim + d] =
+                    g * self.code_sum[j * dim + d] + (1.0 - g) * sum[j * dim + d];
             }
-            if state.code_count[j] >= 1.0 {
+            if self.code_count[j] >= 1.0 {
                 used += 1;
                 for d in 0..dim {
-                    cb[j * dim + d] = state.code_sum[j * dim + d] / state.code_count[j];
+                    cb[j * dim + d] = self.code_sum[j * dim + d] / self.code_count[j];
                 }
             } else {
                 // Dead code: restart at a random latent of this batch.
                 let r = rng.random_range(0..n);
                 cb[j * dim..(j + 1) * dim].copy_from_slice(&z[r * dim..(r + 1) * dim]);
-                state.code_sum[j * dim..(j + 1) * dim].copy_from_slice(&z[r * dim..(r + 1) * dim]);
-                state.code_count[j] = 1.0;
+                self.code_sum[j * dim..(j + 1) * dim].copy_from_slice(&z[r * dim..(r + 1) * dim]);
+                self.code_count[j] = 1.0;
             }
         }
-        model.set_codebook(tensor(cb, [k, dim], &device));
+        (cb, used)
+    }
 
-        state.step += 1;
-        let dt = t0.elapsed().as_secs_f64();
-        recent = (recent.0 + 1, recent.1 + dt);
-        if state.step % 10 == 0 || state.step == opts.steps {
-            let total = to_vec(loss.inner())[0];
-            let r = to_vec(rec.inner())[0];
-            let cm = to_vec(out.commit.inner())[0];
-            state.losses.push((state.step, total, r, cm, used));
-            state.seconds_per_step = recent.1 / recent.0 as f64;
-            recent = (0, 0.0);
-            pb.set_message(format!(
-                "loss {total:.4} rec {r:.4} commit {cm:.4} used {used}/{k}"
-            ));
-            if state.step % 100 == 0 {
-                tracing::info!(
-                    step = state.step,
-                    loss = total,
-                    rec = r,
-                    commit = cm,
-                    used,
-                    s_per_step = state.seconds_per_step,
-                    "vqvae"
-                );
-            }
-        }
-        pb.set_position(state.step as u64);
-        let out_of_time = checkpoint_if_due(opts, start, state.step, || {
-            save_weights(&model.valid(), &wpath)?;
-            write_json(&spath, &state)?;
-            let at = |k: fn(&(usize, f32, f32, f32, usize)) -> f32| -> Vec<(f32, f32)> {
-                state.losses.iter().map(|l| (l.0 as f32, k(l))).collect()
-            };
-            let (total, rec, commit) = (at(|l| l.1), at(|l| l.2), at(|l| l.3));
-            crate::plot::loss_curve(
-                &opts.dir.join("vqvae_loss.png"),
-                &format!("VQ-VAE training losses: {}", opts.dir.display()),
-                &[
-                    ("total", &total),
-                    ("reconstruction", &rec),
-                    ("commitment", &commit),
-                ],
-            )
-        })?;
-        if out_of_time {
-            break;
+    /// Adds the (total, reconstruction, commitment) losses of this step to the history
+    /// and the progress bar (and the log every 100 steps).
+    fn record(
+        &mut self,
+        (total, r, cm): (f32, f32, f32),
+        used: usize,
+        k: usize,
+        seconds_per_step: f64,
+        pb: &ProgressBar,
+    ) {
+        self.losses.push((self.step, total, r, cm, used));
+        self.seconds_per_step = seconds_per_step;
+        pb.set_message(format!(
+            "loss {total:.4} rec {r:.4} commit {cm:.4} used {used}/{k}"
+        ));
+        if self.step.is_multiple_of(100) {
+            tracing::info!(
+                step = self.step,
+                loss = total,
+                rec = r,
+                commit = cm,
+                used,
+                s_per_step = self.seconds_per_step,
+                "vqvae"
+            );
         }
     }
-    pb.finish();
-    Ok(state)
+
+    /// `vqvae_loss.png` in the run directory.
+    fn plot_losses(&self, dir: &Path) -> Result<()> {
+        let at = |k: fn(&(usize, f32, f32, f32, usize)) -> f32| -> Vec<(f32, f32)> {
+            self.losses.iter().map(|l| (l.0 as f32, k(l))).collect()
+        };
+        let (total, rec, commit) = (at(|l| l.1), at(|l| l.2), at(|l| l.3));
+        crate::plot::loss_curve(
+            &dir.join("vqvae_loss.png"),
+            &format!("VQ-VAE training losses: {}", dir.display()),
+            &[
+                ("total", &total),
+                ("reconstruction", &rec),
+                ("commitment", &commit),
+            ],
+        )
+    }
 }
 
 /// Runs `save` (weights, state, loss curve) when a checkpoint is due after training step
@@ -324,15 +381,7 @@ pub fn train_gpt(
     let c = &config.gpt;
     let k = config.vqvae.codes;
     prepare_run_dir(&opts.dir, config, data)?;
-    let plain = Device::flex();
-    let mut vq = VqVae::new(&config.vqvae, &plain);
-    load_weights(&mut vq, &opts.dir.join("vqvae.safetensors"))?;
-    tracing::info!("tokenising the training motions");
-    let seqs = tokenize(&vq, data, config.vqvae.downsample(), c.block - 1, &plain);
-    let epath = opts.dir.join("embeddings.bin");
-    let mut cache = EmbeddingCache::load(&epath)?;
-    cache.fill(text, data.train.iter().flat_map(|it| it.captions.clone()))?;
-    cache.save(&epath)?;
+    let (seqs, cache) = gpt_inputs(config, data, text, &opts.dir)?;
 
     let device = Device::flex().autodiff();
     let wpath = opts.dir.join("gpt.safetensors");
@@ -348,11 +397,103 @@ pub fn train_gpt(
     let mut optim = AdamConfig::new().init();
     let pb = bar(opts.steps, state.step, "gpt");
     let start = Instant::now();
-    let mut recent = (0usize, 0f64);
-    let (end, pad) = (k as i64, (k + 1) as i64);
+    let mut times = StepTimes::default();
     while state.step < opts.steps {
         let t0 = Instant::now();
-        let batch: Vec<&(usize, Vec<usize>)> = (0..c.batch)
+        let batch = GptBatch::draw(&seqs, data, &cache, c, k, &mut rng);
+        let (b, lmax, s) = (c.batch, batch.lmax, batch.lmax + 1);
+        let logits = model.forward(
+            tensor(batch.emb, [b, crate::text::EMBED_DIM], &device),
+            int_tensor(batch.inp, [b, lmax], &device),
+        );
+        let targets = int_tensor(batch.tgt.clone(), [b, s], &device);
+        let w = batch.weight;
+        let loss = Gpt::loss(logits.clone(), targets, tensor(w.clone(), [b, s], &device));
+        let lr = c.lr * (state.step as f64 / 200.0).clamp(0.05, 1.0);
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optim.step(lr, model, grads);
+        state.step += 1;
+        times.add(t0);
+        if reports(state.step, opts) {
+            let l = to_vec(loss.inner())[0];
+            let acc = accuracy(&to_ivec(logits.inner().argmax(2)), &batch.tgt, &w);
+            state.record(l, acc, times.take_mean(), &pb);
+        }
+        pb.set_position(state.step as u64);
+        let out_of_time = checkpoint_if_due(opts, start, state.step, || {
+            save_weights(&model.valid(), &wpath)?;
+            write_json(&spath, &state)?;
+            let pts: Vec<(f32, f32)> = state.losses.iter().map(|l| (l.0 as f32, l.1)).collect();
+            crate::plot::loss_curve(
+                &opts.dir.join("gpt_loss.png"),
+                &format!("GPT training loss: {}", opts.dir.display()),
+                &[("cross-entropy of the next code", &pts)],
+            )
+        })?;
+        if out_of_time {
+            break;
+        }
+    }
+    pb.finish();
+    Ok(state)
+}
+
+/// A training motion's code sequence, with the motion's index.
+type Tokenized = (usize, Vec<usize>);
+
+/// What the transformer trains on: the training motions as code sequences (through the
+/// run's VQ-VAE) and their captions' embeddings (cached in the run directory).
+fn gpt_inputs(
+    config: &T2mConfig,
+    data: &Data,
+    text: &TextEncoder,
+    dir: &Path,
+) -> Result<(Vec<Tokenized>, EmbeddingCache)> {
+    let plain = Device::flex();
+    let mut vq = VqVae::new(&config.vqvae, &plain);
+    load_weights(&mut vq, &dir.join("vqvae.safetensors"))?;
+    tracing::info!("tokenising the training motions");
+    let seqs = tokenize(
+        &vq,
+        data,
+        config.vqvae.downsample(),
+        config.gpt.block - 1,
+        &plain,
+    );
+    let epath = dir.join("embeddings.bin");
+    let mut cache = EmbeddingCache::load(&epath)?;
+    cache.fill(text, data.train.iter().flat_map(|it| it.captions.clone()))?;
+    cache.save(&epath)?;
+    Ok((seqs, cache))
+}
+
+/// A transformer training batch, flattened row by row.
+struct GptBatch {
+    /// Caption embeddings, B × 384.
+    emb: Vec<f32>,
+    /// Input codes (corrupted, padded), B × `lmax`.
+    inp: Vec<i64>,
+    /// Target codes (the sequence, then its end), B × (`lmax` + 1).
+    tgt: Vec<i64>,
+    /// Loss weight of each target: 1, or 0 past the end.
+    weight: Vec<f32>,
+    /// Longest code sequence in the batch.
+    lmax: usize,
+}
+
+impl GptBatch {
+    /// Random sequences, each with one of its motion's captions. Codes `k` (end) and
+    /// `k + 1` (padding) follow the codebook's.
+    fn draw(
+        seqs: &[Tokenized],
+        data: &Data,
+        cache: &EmbeddingCache,
+        c: &GptConfig,
+        k: usize,
+        rng: &mut impl Rng,
+    ) -> GptBatch {
+        let (end, pad) = (k as i64, (k + 1) as i64);
+        let batch: Vec<&Tokenized> = (0..c.batch)
             .map(|_| &seqs[rng.random_range(0..seqs.len())])
             .collect();
         let lmax = batch.iter().map(|s| s.1.len()).max().unwrap_or(1);
@@ -384,60 +525,45 @@ pub fn train_gpt(
                 w.push(wt);
             }
         }
-        let b = c.batch;
-        let logits = model.forward(
-            tensor(emb, [b, crate::text::EMBED_DIM], &device),
-            int_tensor(inp, [b, lmax], &device),
-        );
-        let targets = int_tensor(tgt.clone(), [b, s], &device);
-        let loss = Gpt::loss(logits.clone(), targets, tensor(w.clone(), [b, s], &device));
-        let lr = c.lr * (state.step as f64 / 200.0).clamp(0.05, 1.0);
-        let grads = GradientsParams::from_grads(loss.backward(), &model);
-        model = optim.step(lr, model, grads);
-        state.step += 1;
-        let dt = t0.elapsed().as_secs_f64();
-        recent = (recent.0 + 1, recent.1 + dt);
-        if state.step % 10 == 0 || state.step == opts.steps {
-            let l = to_vec(loss.inner())[0];
-            let pred = to_ivec(logits.inner().argmax(2));
-            let (mut hit, mut tot) = (0f32, 0f32);
-            for i in 0..pred.len() {
-                if w[i] > 0.0 {
-                    tot += 1.0;
-                    hit += (pred[i] == tgt[i]) as i32 as f32;
-                }
-            }
-            state.losses.push((state.step, l, hit / tot));
-            state.seconds_per_step = recent.1 / recent.0 as f64;
-            recent = (0, 0.0);
-            pb.set_message(format!("ce {l:.3} acc {:.3}", hit / tot));
-            if state.step % 100 == 0 {
-                tracing::info!(
-                    step = state.step,
-                    ce = l,
-                    acc = hit / tot,
-                    s_per_step = state.seconds_per_step,
-                    "gpt"
-                );
-            }
-        }
-        pb.set_position(state.step as u64);
-        let out_of_time = checkpoint_if_due(opts, start, state.step, || {
-            save_weights(&model.valid(), &wpath)?;
-            write_json(&spath, &state)?;
-            let pts: Vec<(f32, f32)> = state.losses.iter().map(|l| (l.0 as f32, l.1)).collect();
-            crate::plot::loss_curve(
-                &opts.dir.join("gpt_loss.png"),
-                &format!("GPT training loss: {}", opts.dir.display()),
-                &[("cross-entropy of the next code", &pts)],
-            )
-        })?;
-        if out_of_time {
-            break;
+        GptBatch {
+            emb,
+            inp,
+            tgt,
+            weight: w,
+            lmax,
         }
     }
-    pb.finish();
-    Ok(state)
+}
+
+/// Share of the weighted targets that the predictions hit.
+fn accuracy(pred: &[i64], tgt: &[i64], w: &[f32]) -> f32 {
+    let (mut hit, mut tot) = (0f32, 0f32);
+    for i in 0..pred.len() {
+        if w[i] > 0.0 {
+            tot += 1.0;
+            hit += (pred[i] == tgt[i]) as i32 as f32;
+        }
+    }
+    hit / tot
+}
+
+impl GptState {
+    /// Adds this step's cross-entropy and accuracy to the history and the progress bar
+    /// (and the log every 100 steps).
+    fn record(&mut self, l: f32, acc: f32, seconds_per_step: f64, pb: &ProgressBar) {
+        self.losses.push((self.step, l, acc));
+        self.seconds_per_step = seconds_per_step;
+        pb.set_message(format!("ce {l:.3} acc {acc:.3}"));
+        if self.step.is_multiple_of(100) {
+            tracing::info!(
+                step = self.step,
+                ce = l,
+                acc,
+                s_per_step = self.seconds_per_step,
+                "gpt"
+            );
+        }
+    }
 }
 
 /// Settings of [`finetune_decoder`].

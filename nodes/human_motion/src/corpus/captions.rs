@@ -198,283 +198,315 @@ fn number(n: usize) -> &'static str {
 /// Verb phrases and modifiers for an action.
 fn phrases(a: &Action) -> (Vec<Vp>, Vec<Md>) {
     match *a {
-        Action::WalkForward { speed, steps, .. } => {
-            let mut v = vec![
-                vp(WALK, "forward", false),
-                vp(WALK, "forwards", false),
-                vp(WALK, "ahead", false),
-                vp(MOVE, "forward", false),
-                vp(WALK, "straight ahead", true),
-                vp(("paces", "pace", "pacing"), "forward", true),
-            ];
-            if speed < 1.1 {
-                v.push(vp(("strolls", "stroll", "strolling"), "forward", false));
-                v.push(vp(("ambles", "amble", "ambling"), "ahead", true));
-            }
-            if steps <= 5 {
-                v.push(vp(
-                    ("takes", "take", "taking"),
-                    &format!("{} steps forward", number(steps + 1)),
-                    false,
-                ));
-            }
-            (v, speed_words(speed, 0.9, 1.45))
-        }
-        Action::WalkBackward { speed, .. } => (
-            vec![
-                vp(WALK, "backward", false),
-                vp(WALK, "backwards", false),
-                vp(MOVE, "backward", false),
-                vp(STEP, "backward", false),
-                vp(WALK, "in reverse", true),
-                vp(("backs up", "back up", "backing up"), "", true),
-                vp(("retreats", "retreat", "retreating"), "backward", true),
-            ],
-            speed_words(speed, 0.6, 0.85),
-        ),
-        Action::Run { speed, .. } => {
-            let mut v = vec![
-                vp(RUN, "forward", false),
-                vp(RUN, "ahead", false),
-                vp(("jogs", "jog", "jogging"), "forward", false),
-            ];
-            v.push(vp(("dashes", "dash", "dashing"), "forward", true));
-            if speed > 3.0 {
-                v.push(vp(("sprints", "sprint", "sprinting"), "ahead", true));
-            }
-            (v, speed_words(speed, 2.7, 3.2))
-        }
-        Action::HopForward { hops, .. } => (
-            vec![
-                vp(HOP, "forward", false),
-                vp(JUMP, "forward", false),
-                vp(HOP, "forward with both feet", false),
-                vp(("bounces", "bounce", "bouncing"), "forward", true),
-                vp(("leaps", "leap", "leaping"), "forward", true),
-            ],
-            count_words(hops),
-        ),
-        Action::JumpInPlace { jumps, height } => {
-            let mut m = count_words(jumps);
-            if height > 0.22 {
-                m.push(md("high", false));
-            }
-            (
-                vec![
-                    vp(JUMP, "in place", false),
-                    vp(JUMP, "up and down", false),
-                    vp(JUMP, "straight up", false),
-                    vp(HOP, "in place", false),
-                    vp(JUMP, "on the spot", true),
-                    vp(("leaps", "leap", "leaping"), "straight up", true),
-                ],
-                m,
-            )
-        }
-        Action::Celebrate { .. } => (
-            vec![
-                vp(("celebrates", "celebrate", "celebrating"), "", false),
-                vp(("cheers", "cheer", "cheering"), "", false),
-                vp(("cheers", "cheer", "cheering"), "with both arms up", false),
-                vp(
-                    ("celebrates", "celebrate", "celebrating"),
-                    "by hopping with the arms up",
-                    false,
-                ),
-                vp(JUMP, "for joy", true),
-                vp(DO, "a little victory dance", true),
-                vp(
-                    ("cheers", "cheer", "cheering"),
-                    "with the arms in the air",
-                    true,
-                ),
-            ],
-            vec![md("", false), md("happily", false), md("excitedly", false)],
-        ),
-        Action::RaiseHand { side, raise_s, .. } => {
-            let s = side.word();
-            (
-                vec![
-                    vp(RAISE, &format!("the {s} hand"), false),
-                    vp(RAISE, &format!("the {s} arm"), false),
-                    vp(LIFT, &format!("the {s} hand up"), false),
-                    vp(RAISE, &format!("the {s} hand above the head"), false),
-                    vp(
-                        ("puts up", "put up", "putting up"),
-                        &format!("the {s} hand"),
-                        true,
-                    ),
-                    vp(
-                        ("holds up", "hold up", "holding up"),
-                        &format!("the {s} arm"),
-                        true,
-                    ),
-                    vp(
-                        ("reaches up", "reach up", "reaching up"),
-                        &format!("with the {s} hand"),
-                        true,
-                    ),
-                ],
-                speed_words(1.0 / raise_s, 1.0, 1.0 / 0.65),
-            )
-        }
-        Action::BothHandsUp { .. } => (
-            vec![
-                vp(RAISE, "both hands", false),
-                vp(RAISE, "both arms above the head", false),
-                vp(LIFT, "both hands up", false),
-                vp(("puts", "put", "putting"), "both hands up", false),
-                vp(RAISE, "both arms overhead", true),
-                vp(
-                    ("holds", "hold", "holding"),
-                    "both hands up in the air",
-                    true,
-                ),
-            ],
-            vec![md("", false)],
-        ),
-        Action::Wave { side, .. } => {
-            let s = side.word();
-            (
-                vec![
-                    vp(WAVE, &format!("the {s} hand"), false),
-                    vp(WAVE, &format!("with the {s} hand"), false),
-                    vp(WAVE, &format!("hello with the {s} hand"), false),
-                    vp(WAVE, &format!("to a friend with the {s} hand"), false),
-                    vp(WAVE, &format!("goodbye with the {s} hand"), true),
-                    vp(
-                        ("greets", "greet", "greeting"),
-                        &format!("someone by waving the {s} hand"),
-                        true,
-                    ),
-                ],
-                vec![md("", false), md("happily", false)],
-            )
-        }
-        Action::SideStep { side, step_s, .. } => {
-            let s = side.word();
-            let mut m = vec![
-                md("gradually", false),
-                md("", false),
-                md("little by little", true),
-            ];
-            m.extend(speed_words(1.0 / step_s, 1.0 / 0.7, 1.0 / 0.5));
-            (
-                vec![
-                    vp(STEP, &format!("to the {s}"), false),
-                    vp(
-                        ("sidesteps", "sidestep", "sidestepping"),
-                        &format!("to the {s}"),
-                        false,
-                    ),
-                    vp(MOVE, &format!("sideways to the {s}"), false),
-                    vp(
-                        ("shuffles", "shuffle", "shuffling"),
-                        &format!("to the {s}"),
-                        true,
-                    ),
-                    vp(STEP, &format!("sideways toward the {s}"), false),
-                ],
-                m,
-            )
-        }
+        Action::WalkForward { speed, steps, .. } => walk_forward(speed, steps),
+        Action::WalkBackward { speed, .. } => walk_backward(speed),
+        Action::Run { speed, .. } => run(speed),
+        Action::HopForward { hops, .. } => hop_forward(hops),
+        Action::JumpInPlace { jumps, height } => jump_in_place(jumps, height),
+        Action::Celebrate { .. } => celebrate(),
+        Action::RaiseHand { side, raise_s, .. } => raise_hand(side, raise_s),
+        Action::BothHandsUp { .. } => both_hands_up(),
+        Action::Wave { side, .. } => wave(side),
+        Action::SideStep { side, step_s, .. } => side_step(side, step_s),
         Action::Kick {
             side, duration_s, ..
-        } => {
-            let s = side.word();
-            (
-                vec![
-                    vp(KICK, &format!("with the {s} leg"), false),
-                    vp(KICK, &format!("with the {s} foot"), false),
-                    vp(KICK, &format!("the {s} leg forward"), false),
-                    vp(PERFORM, &format!("a kick with the {s} leg"), true),
-                    vp(KICK, &format!("out with the {s} foot"), false),
-                ],
-                if duration_s < 1.0 {
-                    vec![
-                        md("quickly", false),
-                        md("fast", false),
-                        md("rapidly", true),
-                        md("with speed", true),
-                    ]
-                } else {
-                    vec![
-                        md("slowly", false),
-                        md("gently", false),
-                        md("with care", true),
-                        md("unhurriedly", true),
-                    ]
-                },
-            )
-        }
-        Action::TurnAround { side, .. } => {
-            let s = side.word();
-            let spin = if side == Side::Left {
-                "counterclockwise"
-            } else {
-                "clockwise"
-            };
-            (
-                vec![
-                    vp(TURN, "around", false),
-                    vp(TURN, &format!("around to the {s}"), false),
-                    vp(TURN, &format!("around over the {s} shoulder"), false),
-                    vp(TURN, "around to face the other way", false),
-                    vp(TURN, &format!("around {spin}"), true),
-                    vp(("spins", "spin", "spinning"), "around", true),
-                    vp(DO, "an about-face", true),
-                ],
-                vec![md("", false), md("slowly", false)],
-            )
-        }
-        Action::Squat { reps, .. } => {
-            let fixed = |v3: &str, vb: &str, vg: &str, held: bool| Vp {
-                v3: v3.into(),
-                vb: vb.into(),
-                vg: vg.into(),
-                held,
-            };
-            let mut v = vec![
-                vp(SQUAT, "", false),
-                fixed(
-                    "squats down and stands up",
-                    "squat down and stand up",
-                    "squatting down and standing up",
-                    false,
-                ),
-                fixed(
-                    "crouches down and rises",
-                    "crouch down and rise",
-                    "crouching down and rising",
-                    true,
-                ),
-            ];
-            let what = if reps == 1 {
-                "a squat".to_string()
-            } else {
-                format!("{} squats", number(reps))
-            };
-            v.push(vp(DO, &what, false));
-            v.push(vp(PERFORM, &what, true));
-            let mods = if reps > 1 {
-                count_words(reps)
-            } else {
-                vec![md("", false)]
-            };
-            (v, mods)
-        }
-        Action::StandStill { .. } => (
-            vec![
-                vp(STAND, "still", false),
-                vp(STAND, "in place", false),
-                vp(STAND, "without moving", false),
-                vp(("remains", "remain", "remaining"), "standing", true),
-                vp(("stays", "stay", "staying"), "still", true),
-                vp(STAND, "motionless", true),
-            ],
-            vec![md("", false), md("quietly", false)],
-        ),
+        } => kick(side, duration_s),
+        Action::TurnAround { side, .. } => turn_around(side),
+        Action::Squat { reps, .. } => squat(reps),
+        Action::StandStill { .. } => stand_still(),
     }
+}
+
+fn walk_forward(speed: f64, steps: usize) -> (Vec<Vp>, Vec<Md>) {
+    let mut v = vec![
+        vp(WALK, "forward", false),
+        vp(WALK, "forwards", false),
+        vp(WALK, "ahead", false),
+        vp(MOVE, "forward", false),
+        vp(WALK, "straight ahead", true),
+        vp(("paces", "pace", "pacing"), "forward", true),
+    ];
+    if speed < 1.1 {
+        v.push(vp(("strolls", "stroll", "strolling"), "forward", false));
+        v.push(vp(("ambles", "amble", "ambling"), "ahead", true));
+    }
+    if steps <= 5 {
+        v.push(vp(
+            ("takes", "take", "taking"),
+            &format!("{} steps forward", number(steps + 1)),
+            false,
+        ));
+    }
+    (v, speed_words(speed, 0.9, 1.45))
+}
+
+fn walk_backward(speed: f64) -> (Vec<Vp>, Vec<Md>) {
+    (
+        vec![
+            vp(WALK, "backward", false),
+            vp(WALK, "backwards", false),
+            vp(MOVE, "backward", false),
+            vp(STEP, "backward", false),
+            vp(WALK, "in reverse", true),
+            vp(("backs up", "back up", "backing up"), "", true),
+            vp(("retreats", "retreat", "retreating"), "backward", true),
+        ],
+        speed_words(speed, 0.6, 0.85),
+    )
+}
+
+fn run(speed: f64) -> (Vec<Vp>, Vec<Md>) {
+    let mut v = vec![
+        vp(RUN, "forward", false),
+        vp(RUN, "ahead", false),
+        vp(("jogs", "jog", "jogging"), "forward", false),
+    ];
+    v.push(vp(("dashes", "dash", "dashing"), "forward", true));
+    if speed > 3.0 {
+        v.push(vp(("sprints", "sprint", "sprinting"), "ahead", true));
+    }
+    (v, speed_words(speed, 2.7, 3.2))
+}
+
+fn hop_forward(hops: usize) -> (Vec<Vp>, Vec<Md>) {
+    (
+        vec![
+            vp(HOP, "forward", false),
+            vp(JUMP, "forward", false),
+            vp(HOP, "forward with both feet", false),
+            vp(("bounces", "bounce", "bouncing"), "forward", true),
+            vp(("leaps", "leap", "leaping"), "forward", true),
+        ],
+        count_words(hops),
+    )
+}
+
+fn jump_in_place(jumps: usize, height: f64) -> (Vec<Vp>, Vec<Md>) {
+    let mut m = count_words(jumps);
+    if height > 0.22 {
+        m.push(md("high", false));
+    }
+    (
+        vec![
+            vp(JUMP, "in place", false),
+            vp(JUMP, "up and down", false),
+            vp(JUMP, "straight up", false),
+            vp(HOP, "in place", false),
+            vp(JUMP, "on the spot", true),
+            vp(("leaps", "leap", "leaping"), "straight up", true),
+        ],
+        m,
+    )
+}
+
+fn celebrate() -> (Vec<Vp>, Vec<Md>) {
+    const CELEBRATE: (&str, &str, &str) = ("celebrates", "celebrate", "celebrating");
+    const CHEER: (&str, &str, &str) = ("cheers", "cheer", "cheering");
+    (
+        vec![
+            vp(CELEBRATE, "", false),
+            vp(CHEER, "", false),
+            vp(CHEER, "with both arms up", false),
+            vp(CELEBRATE, "by hopping with the arms up", false),
+            vp(JUMP, "for joy", true),
+            vp(DO, "a little victory dance", true),
+            vp(CHEER, "with the arms in the air", true),
+        ],
+        vec![md("", false), md("happily", false), md("excitedly", false)],
+    )
+}
+
+fn raise_hand(side: Side, raise_s: f64) -> (Vec<Vp>, Vec<Md>) {
+    let s = side.word();
+    (
+        vec![
+            vp(RAISE, &format!("the {s} hand"), false),
+            vp(RAISE, &format!("the {s} arm"), false),
+            vp(LIFT, &format!("the {s} hand up"), false),
+            vp(RAISE, &format!("the {s} hand above the head"), false),
+            vp(
+                ("puts up", "put up", "putting up"),
+                &format!("the {s} hand"),
+                true,
+            ),
+            vp(
+                ("holds up", "hold up", "holding up"),
+                &format!("the {s} arm"),
+                true,
+            ),
+            vp(
+                ("reaches up", "reach up", "reaching up"),
+                &format!("with the {s} hand"),
+                true,
+            ),
+        ],
+        speed_words(1.0 / raise_s, 1.0, 1.0 / 0.65),
+    )
+}
+
+fn both_hands_up() -> (Vec<Vp>, Vec<Md>) {
+    (
+        vec![
+            vp(RAISE, "both hands", false),
+            vp(RAISE, "both arms above the head", false),
+            vp(LIFT, "both hands up", false),
+            vp(("puts", "put", "putting"), "both hands up", false),
+            vp(RAISE, "both arms overhead", true),
+            vp(
+                ("holds", "hold", "holding"),
+                "both hands up in the air",
+                true,
+            ),
+        ],
+        vec![md("", false)],
+    )
+}
+
+fn wave(side: Side) -> (Vec<Vp>, Vec<Md>) {
+    let s = side.word();
+    (
+        vec![
+            vp(WAVE, &format!("the {s} hand"), false),
+            vp(WAVE, &format!("with the {s} hand"), false),
+            vp(WAVE, &format!("hello with the {s} hand"), false),
+            vp(WAVE, &format!("to a friend with the {s} hand"), false),
+            vp(WAVE, &format!("goodbye with the {s} hand"), true),
+            vp(
+                ("greets", "greet", "greeting"),
+                &format!("someone by waving the {s} hand"),
+                true,
+            ),
+        ],
+        vec![md("", false), md("happily", false)],
+    )
+}
+
+fn side_step(side: Side, step_s: f64) -> (Vec<Vp>, Vec<Md>) {
+    let s = side.word();
+    let mut m = vec![
+        md("gradually", false),
+        md("", false),
+        md("little by little", true),
+    ];
+    m.extend(speed_words(1.0 / step_s, 1.0 / 0.7, 1.0 / 0.5));
+    (
+        vec![
+            vp(STEP, &format!("to the {s}"), false),
+            vp(
+                ("sidesteps", "sidestep", "sidestepping"),
+                &format!("to the {s}"),
+                false,
+            ),
+            vp(MOVE, &format!("sideways to the {s}"), false),
+            vp(
+                ("shuffles", "shuffle", "shuffling"),
+                &format!("to the {s}"),
+                true,
+            ),
+            vp(STEP, &format!("sideways toward the {s}"), false),
+        ],
+        m,
+    )
+}
+
+fn kick(side: Side, duration_s: f64) -> (Vec<Vp>, Vec<Md>) {
+    let s = side.word();
+    let quick = [
+        md("quickly", false),
+        md("fast", false),
+        md("rapidly", true),
+        md("with speed", true),
+    ];
+    let slow = [
+        md("slowly", false),
+        md("gently", false),
+        md("with care", true),
+        md("unhurriedly", true),
+    ];
+    let mods = if duration_s < 1.0 { quick } else { slow };
+    (
+        vec![
+            vp(KICK, &format!("with the {s} leg"), false),
+            vp(KICK, &format!("with the {s} foot"), false),
+            vp(KICK, &format!("the {s} leg forward"), false),
+            vp(PERFORM, &format!("a kick with the {s} leg"), true),
+            vp(KICK, &format!("out with the {s} foot"), false),
+        ],
+        mods.to_vec(),
+    )
+}
+
+fn turn_around(side: Side) -> (Vec<Vp>, Vec<Md>) {
+    let s = side.word();
+    let spin = if side == Side::Left {
+        "counterclockwise"
+    } else {
+        "clockwise"
+    };
+    (
+        vec![
+            vp(TURN, "around", false),
+            vp(TURN, &format!("around to the {s}"), false),
+            vp(TURN, &format!("around over the {s} shoulder"), false),
+            vp(TURN, "around to face the other way", false),
+            vp(TURN, &format!("around {spin}"), true),
+            vp(("spins", "spin", "spinning"), "around", true),
+            vp(DO, "an about-face", true),
+        ],
+        vec![md("", false), md("slowly", false)],
+    )
+}
+
+fn squat(reps: usize) -> (Vec<Vp>, Vec<Md>) {
+    // Whole phrases whose verb forms differ in more than the first word.
+    let fixed = |v3: &str, vb: &str, vg: &str, held: bool| Vp {
+        v3: v3.into(),
+        vb: vb.into(),
+        vg: vg.into(),
+        held,
+    };
+    let mut v = vec![
+        vp(SQUAT, "", false),
+        fixed(
+            "squats down and stands up",
+            "squat down and stand up",
+            "squatting down and standing up",
+            false,
+        ),
+        fixed(
+            "crouches down and rises",
+            "crouch down and rise",
+            "crouching down and rising",
+            true,
+        ),
+    ];
+    let what = if reps == 1 {
+        "a squat".to_string()
+    } else {
+        format!("{} squats", number(reps))
+    };
+    v.push(vp(DO, &what, false));
+    v.push(vp(PERFORM, &what, true));
+    let mods = if reps > 1 {
+        count_words(reps)
+    } else {
+        vec![md("", false)]
+    };
+    (v, mods)
+}
+
+fn stand_still() -> (Vec<Vp>, Vec<Md>) {
+    (
+        vec![
+            vp(STAND, "still", false),
+            vp(STAND, "in place", false),
+            vp(STAND, "without moving", false),
+            vp(("remains", "remain", "remaining"), "standing", true),
+            vp(("stays", "stay", "staying"), "still", true),
+            vp(STAND, "motionless", true),
+        ],
+        vec![md("", false), md("quietly", false)],
+    )
 }
 
 const SUBJECTS: &[Md] = &[

@@ -193,36 +193,103 @@ pub(crate) fn generate(action: &Action, body: &Body, style: &Style, rng: &mut Ch
 fn series(body: &Body, style: &Style, rng: &mut ChaCha8Rng, jumps: &[Jump], arms: Arms) -> Take {
     let w = style.width;
     let stand = Controls::standing(body, w);
-    let zs = stand.pelvis.z;
     let lead_in = rng.random_range(0.4..0.8);
-    let mut z = Path1 {
-        pieces: vec![],
-        start: zs,
-    };
-    let mut x = Path1 {
-        pieces: vec![],
-        start: 0.0,
-    };
-    let mut flights: Vec<Flight> = Vec::new();
-    let mut stances: Vec<(f64, [Print; 2])> = vec![(0.0, stance(body, Vector2::zeros(), 0.0, w))];
-    // Arm phase keys: -1 = swung back (crouch), 1 = forward/up (flight), 0 = rest.
-    let mut arm = Track::new().key(0.0, 0.0).key(lead_in, 0.0);
-    let mut t = lead_in;
-    let mut centre = 0.0;
-    // When rebounding: (depth, pelvis x relative to the prints, x velocity, landing time).
-    let mut crouched: Option<(f64, f64, f64, f64)> = None;
+    let mut plan = Plan::new(body, w, stand.pelvis.z, lead_in);
     for (i, j) in jumps.iter().enumerate() {
+        plan.jump(body, w, j, i + 1 < jumps.len(), rng);
+    }
+    let t = plan.t;
+    let lead_out = rng.random_range(0.6..1.0);
+    let end = t + lead_out;
+    let n = frames_for(end);
+
+    let cheer = match arms {
+        Arms::Cheer(a) => Some(cheer_tracks(lead_in, &plan.flights, t, a)),
+        Arms::Swing => None,
+    };
+    let frames = (0..n)
+        .map(|i| pose(i as f64 / FPS as f64, stand, &plan, cheer.as_ref(), style))
+        .collect();
+    Take {
+        lead_in: frames_for((lead_in - 0.05).max(0.0)),
+        lead_out: frames_for((lead_out - 0.1).max(0.0)),
+        frames,
+    }
+}
+
+/// A jump series laid out in time: the pelvis height and forward paths, the flights,
+/// the stance prints and the arm phase.
+struct Plan {
+    /// Standing pelvis height.
+    zs: f64,
+    z: Path1,
+    x: Path1,
+    flights: Vec<Flight>,
+    /// The prints the feet stand on from each time on.
+    stances: Vec<(f64, [Print; 2])>,
+    /// Arm phase keys: -1 = swung back (crouch), 1 = forward/up (flight), 0 = rest.
+    arm: Track,
+    /// End of what is planned so far.
+    t: f64,
+    /// Forward position of the current prints.
+    centre: f64,
+    /// When rebounding: (depth, pelvis x relative to the prints, x velocity, landing time).
+    crouched: Option<(f64, f64, f64, f64)>,
+}
+
+/// A jump's take-off: vertical speed, flight time, forward lean of the pelvis over the
+/// prints at take-off (and back at landing) and forward speed in flight.
+struct Takeoff {
+    v0: f64,
+    tf: f64,
+    lean: f64,
+    u: f64,
+}
+
+impl Plan {
+    fn new(body: &Body, w: f64, zs: f64, lead_in: f64) -> Plan {
+        Plan {
+            zs,
+            z: Path1 {
+                pieces: vec![],
+                start: zs,
+            },
+            x: Path1 {
+                pieces: vec![],
+                start: 0.0,
+            },
+            flights: Vec::new(),
+            stances: vec![(0.0, stance(body, Vector2::zeros(), 0.0, w))],
+            arm: Track::new().key(0.0, 0.0).key(lead_in, 0.0),
+            t: lead_in,
+            centre: 0.0,
+            crouched: None,
+        }
+    }
+
+    /// Adds a jump: crouch (unless rebounding), push off, fly, land; `more` when another
+    /// jump follows.
+    fn jump(&mut self, body: &Body, w: f64, j: &Jump, more: bool, rng: &mut ChaCha8Rng) {
         let v0 = (2.0 * G * j.height).sqrt();
         let tf = 2.0 * v0 / G;
         let lean = (0.25 * j.distance.abs()).min(0.1) * j.distance.signum();
         let u = (j.distance - 2.0 * lean) / tf;
-        let tp = (2.0 * j.crouch / v0).clamp(0.15, 0.35);
-        let (depth, x_from, vx_from, t_stance_start) = match crouched {
-            Some((d, xr, vx, t_land)) => (d, centre + xr, vx, t_land),
+        let off = Takeoff { v0, tf, lean, u };
+        let stance_start = self.crouch(j, rng);
+        self.push_off(j, &off, stance_start);
+        self.fly(body, w, j, &off);
+        self.land(j, &off, more, rng);
+    }
+
+    /// Where the push-off's stance starts: (crouch depth, pelvis x, x velocity, time);
+    /// from standing, crouches first.
+    fn crouch(&mut self, j: &Jump, rng: &mut ChaCha8Rng) -> (f64, f64, f64, f64) {
+        match self.crouched {
+            Some((d, xr, vx, t_land)) => (d, self.centre + xr, vx, t_land),
             None => {
-                // Crouch from standing.
+                let (t, zs) = (self.t, self.zs);
                 let tc = rng.random_range(0.35..0.6);
-                z.pieces.push(Piece::Hermite {
+                self.z.pieces.push(Piece::Hermite {
                     t0: t,
                     t1: t + tc,
                     p0: zs,
@@ -230,48 +297,55 @@ fn series(body: &Body, style: &Style, rng: &mut ChaCha8Rng, jumps: &[Jump], arms
                     v0: 0.0,
                     v1: 0.0,
                 });
-                arm.push(t + tc, -1.0);
-                let start = t;
-                t += tc;
-                (j.crouch, centre, 0.0, start)
+                self.arm.push(t + tc, -1.0);
+                self.t += tc;
+                (j.crouch, self.centre, 0.0, t)
             }
-        };
-        // Push off.
-        z.pieces.push(Piece::Hermite {
+        }
+    }
+
+    fn push_off(&mut self, j: &Jump, off: &Takeoff, stance: (f64, f64, f64, f64)) {
+        let (depth, x_from, vx_from, t_stance_start) = stance;
+        let (t, zs) = (self.t, self.zs);
+        let tp = (2.0 * j.crouch / off.v0).clamp(0.15, 0.35);
+        self.z.pieces.push(Piece::Hermite {
             t0: t,
             t1: t + tp,
             p0: zs - depth,
             p1: zs,
             v0: 0.0,
-            v1: v0,
+            v1: off.v0,
         });
-        x.pieces.push(Piece::Hermite {
+        self.x.pieces.push(Piece::Hermite {
             t0: t_stance_start,
             t1: t + tp,
             p0: x_from,
-            p1: centre + lean,
+            p1: self.centre + off.lean,
             v0: vx_from,
-            v1: u,
+            v1: off.u,
         });
-        t += tp;
-        // Fly.
-        let from = stances.last().expect("a stance").1;
-        let to = stance(body, Vector2::new(centre + j.distance, 0.0), 0.0, w);
-        z.pieces.push(Piece::Ballistic {
+        self.t += tp;
+    }
+
+    fn fly(&mut self, body: &Body, w: f64, j: &Jump, off: &Takeoff) {
+        let (t, zs, tf) = (self.t, self.zs, off.tf);
+        let from = self.stances.last().expect("a stance").1;
+        let to = stance(body, Vector2::new(self.centre + j.distance, 0.0), 0.0, w);
+        self.z.pieces.push(Piece::Ballistic {
             t0: t,
             t1: t + tf,
             p0: zs,
-            v0,
+            v0: off.v0,
             g: G,
         });
-        x.pieces.push(Piece::Ballistic {
+        self.x.pieces.push(Piece::Ballistic {
             t0: t,
             t1: t + tf,
-            p0: centre + lean,
-            v0: u,
+            p0: self.centre + off.lean,
+            v0: off.u,
             g: 0.0,
         });
-        flights.push(Flight {
+        self.flights.push(Flight {
             t0: t,
             t1: t + tf,
             from,
@@ -279,104 +353,105 @@ fn series(body: &Body, style: &Style, rng: &mut ChaCha8Rng, jumps: &[Jump], arms
             z_takeoff: zs,
             tuck: 0.08 + 0.5 * j.height,
         });
-        arm.push(t + 0.5 * tf, 1.0);
-        t += tf;
-        centre += j.distance;
-        stances.push((t, to));
-        // Land and absorb.
+        self.arm.push(t + 0.5 * tf, 1.0);
+        self.t += tf;
+        self.centre += j.distance;
+        self.stances.push((self.t, to));
+    }
+
+    /// Lands and absorbs; then either stays crouched for a rebound or stands up (and
+    /// pauses before a next jump).
+    fn land(&mut self, j: &Jump, off: &Takeoff, more: bool, rng: &mut ChaCha8Rng) {
+        let (zs, lean, u) = (self.zs, off.lean, off.u);
         let land_depth = j.crouch * rng.random_range(0.7..1.0);
-        let tl = (2.0 * land_depth / v0).clamp(0.15, 0.4);
-        z.pieces.push(Piece::Hermite {
-            t0: t,
-            t1: t + tl,
+        let tl = (2.0 * land_depth / off.v0).clamp(0.15, 0.4);
+        let land_t = self.t;
+        self.z.pieces.push(Piece::Hermite {
+            t0: land_t,
+            t1: land_t + tl,
             p0: zs,
             p1: zs - land_depth,
-            v0: -v0,
+            v0: -off.v0,
             v1: 0.0,
         });
-        let land_t = t;
-        t += tl;
-        if j.rebound && i + 1 < jumps.len() {
+        self.t += tl;
+        if j.rebound && more {
             // Straight into the next push: its stance starts at this landing.
-            arm.push(t, -0.6);
-            crouched = Some((land_depth, -lean, u, land_t));
-        } else {
-            let tr = rng.random_range(0.45..0.75);
-            z.pieces.push(Piece::Hermite {
-                t0: t,
-                t1: t + tr,
-                p0: zs - land_depth,
-                p1: zs,
-                v0: 0.0,
-                v1: 0.0,
-            });
-            x.pieces.push(Piece::Hermite {
-                t0: land_t,
-                t1: t + tr,
-                p0: centre - lean,
-                p1: centre,
-                v0: u,
-                v1: 0.0,
-            });
-            arm.push(t, 0.3);
-            t += tr;
-            arm.push(t, 0.0);
-            crouched = None;
-            if i + 1 < jumps.len() {
-                t += rng.random_range(0.15..0.5);
-                arm.push(t, 0.0);
-            }
+            self.arm.push(self.t, -0.6);
+            self.crouched = Some((land_depth, -lean, u, land_t));
+            return;
+        }
+        let t = self.t;
+        let tr = rng.random_range(0.45..0.75);
+        self.z.pieces.push(Piece::Hermite {
+            t0: t,
+            t1: t + tr,
+            p0: zs - land_depth,
+            p1: zs,
+            v0: 0.0,
+            v1: 0.0,
+        });
+        self.x.pieces.push(Piece::Hermite {
+            t0: land_t,
+            t1: t + tr,
+            p0: self.centre - lean,
+            p1: self.centre,
+            v0: u,
+            v1: 0.0,
+        });
+        self.arm.push(t, 0.3);
+        self.t += tr;
+        self.arm.push(self.t, 0.0);
+        self.crouched = None;
+        if more {
+            self.t += rng.random_range(0.15..0.5);
+            self.arm.push(self.t, 0.0);
         }
     }
-    let lead_out = rng.random_range(0.6..1.0);
-    let end = t + lead_out;
-    let n = frames_for(end);
+}
 
-    let cheer = match arms {
-        Arms::Cheer(a) => Some((a, cheer_tracks(lead_in, &flights, t, a))),
-        Arms::Swing => None,
-    };
-    let mut frames = Vec::with_capacity(n);
-    for i in 0..n {
-        let tt = i as f64 / FPS as f64;
-        let mut c = stand;
-        c.pelvis = Vector3::new(x.eval(tt), 0.0, z.eval(tt));
-        c.feet = feet_at(tt, &stances, &flights, c.pelvis, &x, &z);
-        let crouch = ((zs - c.pelvis.z) / 0.2).clamp(0.0, 1.5);
-        c.pitch = 0.3 * crouch;
-        c.spine_flex = 0.15 * crouch;
-        c.neck_pitch = -0.1 * crouch;
-        match &cheer {
-            None => {
-                let phase = arm.eval(tt);
-                let phi = if phase >= 0.0 {
-                    0.0 + 1.9 * phase
-                } else {
-                    0.9 * phase
-                } * style.arm_swing.min(1.1);
-                for s in [Side::Left, Side::Right] {
-                    c.arms[s.index()] = swung_arm(s, phi, 0.25 + 0.3 * phase.abs());
-                }
-            }
-            Some((_, (elev, elbow))) => {
-                let (e, b) = (elev.eval(tt), elbow.eval(tt));
-                for s in [Side::Left, Side::Right] {
-                    let upper = arm_dir(s, e, 0.5 + 0.6 * (e / 3.0).min(1.0) * 0.5);
-                    let toward = Vector3::new(0.3, -s.sign() * 0.3, 1.0);
-                    c.arms[s.index()] = Arm {
-                        upper,
-                        fore: bend(upper, toward, b),
-                    };
-                }
+/// The body at time `tt` of a planned series: pelvis on its paths, feet on the prints
+/// or in flight, crouch in the trunk, arms swinging with the jumps or cheering.
+fn pose(
+    tt: f64,
+    stand: Controls,
+    plan: &Plan,
+    cheer: Option<&(Track, Track)>,
+    style: &Style,
+) -> Controls {
+    let (x, z) = (&plan.x, &plan.z);
+    let mut c = stand;
+    c.pelvis = Vector3::new(x.eval(tt), 0.0, z.eval(tt));
+    c.feet = feet_at(tt, &plan.stances, &plan.flights, c.pelvis, x, z);
+    let crouch = ((plan.zs - c.pelvis.z) / 0.2).clamp(0.0, 1.5);
+    c.pitch = 0.3 * crouch;
+    c.spine_flex = 0.15 * crouch;
+    c.neck_pitch = -0.1 * crouch;
+    match cheer {
+        None => {
+            let phase = plan.arm.eval(tt);
+            let phi = if phase >= 0.0 {
+                0.0 + 1.9 * phase
+            } else {
+                0.9 * phase
+            } * style.arm_swing.min(1.1);
+            for s in [Side::Left, Side::Right] {
+                c.arms[s.index()] = swung_arm(s, phi, 0.25 + 0.3 * phase.abs());
             }
         }
-        frames.push(c);
+        Some((elev, elbow)) => {
+            let (e, b) = (elev.eval(tt), elbow.eval(tt));
+            for s in [Side::Left, Side::Right] {
+                let upper = arm_dir(s, e, 0.5 + 0.6 * (e / 3.0).min(1.0) * 0.5);
+                let toward = Vector3::new(0.3, -s.sign() * 0.3, 1.0);
+                c.arms[s.index()] = Arm {
+                    upper,
+                    fore: bend(upper, toward, b),
+                };
+            }
+        }
     }
-    Take {
-        lead_in: frames_for((lead_in - 0.05).max(0.0)),
-        lead_out: frames_for((lead_out - 0.1).max(0.0)),
-        frames,
-    }
+    c
 }
 
 /// Cheering arms: up overhead from the first crouch, pumping with each hop, down after.

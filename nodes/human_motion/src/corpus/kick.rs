@@ -41,19 +41,57 @@ pub(crate) fn generate(action: &Action, body: &Body, style: &Style, rng: &mut Ch
     let t2 = t1 + d; // touch-down
     let end = t2 + shift + lead_out;
     let mut frames = idle(body, style, rng, frames_for(end));
-    let support = side.other();
+    let timing = Timing {
+        lead_in,
+        shift,
+        t1,
+        t2,
+        d,
+    };
     let planted = frames[0].feet[side.index()];
+    shift_weight(&mut frames, side, height, &timing, rng);
+    swing_leg(&mut frames, body, side, height, planted, &timing);
+    Take {
+        lead_in: frames_for(lead_in),
+        lead_out: frames_for(lead_out),
+        frames,
+    }
+}
+
+/// When the kick happens, s.
+struct Timing {
+    lead_in: f64,
+    /// Time to shift the weight onto the support leg (and back).
+    shift: f64,
+    /// Lift-off of the kicking foot.
+    t1: f64,
+    /// Its touch-down.
+    t2: f64,
+    /// The kick, lift-off to touch-down.
+    d: f64,
+}
+
+/// The body over the support foot for the whole kick, leaning back as the leg swings
+/// up, the arms countering the leg.
+fn shift_weight(
+    frames: &mut [Controls],
+    side: Side,
+    height: f64,
+    k: &Timing,
+    rng: &mut ChaCha8Rng,
+) {
+    let support = side.other();
     let over = frames[0].feet[support.index()].ankle.y * rng.random_range(0.75..0.9);
     // Weight over the support foot for the whole kick; still at lift-off and touch-down.
     let weight = Track::new()
-        .key(lead_in, 0.0)
-        .key(t1, 1.0)
-        .key(t2, 1.0)
-        .key(t2 + shift, 0.0);
+        .key(k.lead_in, 0.0)
+        .key(k.t1, 1.0)
+        .key(k.t2, 1.0)
+        .key(k.t2 + k.shift, 0.0);
     let lean = Track::new()
-        .key(t1 + 0.15 * d, 0.0)
-        .key(t1 + 0.55 * d, 1.0)
-        .key(t2 - 0.15 * d, 0.0);
+        .key(k.t1 + 0.15 * k.d, 0.0)
+        .key(k.t1 + 0.55 * k.d, 1.0)
+        .key(k.t2 - 0.15 * k.d, 0.0);
     for (i, c) in frames.iter_mut().enumerate() {
         let t = i as f64 / FPS as f64;
         let w = weight.eval(t);
@@ -66,7 +104,19 @@ pub(crate) fn generate(action: &Action, body: &Body, style: &Style, rng: &mut Ch
         c.arms[support.index()] = swung_arm(support, 0.45 * l, 0.4);
         c.arms[side.index()] = swung_arm(side, -0.3 * l, 0.3);
     }
-    // The kicking foot, in polar coordinates about the moving hip (sagittal plane).
+}
+
+/// The kicking foot from `planted`: drawn back, swung forward and up to `height`, brought
+/// back and set down, in polar coordinates about the moving hip (sagittal plane).
+fn swing_leg(
+    frames: &mut [Controls],
+    body: &Body,
+    side: Side,
+    height: f64,
+    planted: Foot,
+    k: &Timing,
+) {
+    let (t1, t2, d) = (k.t1, k.t2, k.d);
     let polar = |c: &Controls| {
         let rel = planted.ankle - body.hip(c, side);
         (
@@ -116,10 +166,5 @@ pub(crate) fn generate(action: &Action, body: &Body, style: &Style, rng: &mut Ch
             yaw: 0.0,
             pitch: 0.35 * bump(s),
         };
-    }
-    Take {
-        lead_in: frames_for(lead_in),
-        lead_out: frames_for(lead_out),
-        frames,
     }
 }

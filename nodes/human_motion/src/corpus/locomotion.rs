@@ -4,7 +4,7 @@ use nalgebra::{Rotation3, Vector2, Vector3};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use super::body::{Arm, Body, bend};
+use super::body::{Arm, Body, Controls, bend};
 use super::curves::{Track, smooth};
 use super::gait::{Follow, FootPlan, LIFT_FRACTION, Print, Step, follow_plan, leg_spread, stance};
 use super::{Action, Side, Skill, Style, Take, frames_for};
@@ -67,12 +67,24 @@ pub(crate) fn sample(skill: Skill, rng: &mut impl Rng, max_s: f64) -> Action {
 }
 
 pub(crate) fn generate(action: &Action, body: &Body, style: &Style, rng: &mut ChaCha8Rng) -> Take {
+    let straight_ahead = |gait, dir, speed, step_length, steps| Straight {
+        gait,
+        dir,
+        speed,
+        step_length,
+        steps,
+    };
     match *action {
         Action::WalkForward {
             speed,
             step_length,
             steps,
-        } => straight(body, style, rng, Gait::Walk, 1.0, speed, step_length, steps),
+        } => straight(
+            body,
+            style,
+            rng,
+            straight_ahead(Gait::Walk, 1.0, speed, step_length, steps),
+        ),
         Action::WalkBackward {
             speed,
             step_length,
@@ -81,17 +93,18 @@ pub(crate) fn generate(action: &Action, body: &Body, style: &Style, rng: &mut Ch
             body,
             style,
             rng,
-            Gait::Walk,
-            -1.0,
-            speed,
-            step_length,
-            steps,
+            straight_ahead(Gait::Walk, -1.0, speed, step_length, steps),
         ),
         Action::Run {
             speed,
             step_length,
             steps,
-        } => straight(body, style, rng, Gait::Run, 1.0, speed, step_length, steps),
+        } => straight(
+            body,
+            style,
+            rng,
+            straight_ahead(Gait::Run, 1.0, speed, step_length, steps),
+        ),
         Action::SideStep {
             side,
             step_width,
@@ -132,99 +145,137 @@ fn activity(start: f64, end: f64) -> Track {
         .key(end + 0.4, 0.0)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn straight(
-    body: &Body,
-    style: &Style,
-    rng: &mut ChaCha8Rng,
+/// A walk or run along a straight line.
+#[derive(Clone, Copy)]
+struct Straight {
     gait: Gait,
+    /// 1 forward, −1 backward.
     dir: f64,
+    /// m/s.
     speed: f64,
+    /// m.
     step_length: f64,
     steps: usize,
-) -> Take {
-    let w = style.width;
-    let mut plan = FootPlan::new(stance(body, Vector2::zeros(), 0.0, w));
-    let lead_in = rng.random_range(0.5..0.9);
-    let period = step_length / speed;
-    let flight = if gait == Gait::Run {
-        rng.random_range(0.32..0.42)
-    } else {
-        0.0
-    };
-    let mut side = Side::random(rng);
-    let mut x = [0.0f64; 2]; // forward position of each foot's print
-    let mut last_land = 0.0;
-    for k in 0..=steps {
-        let closing = k == steps;
-        // Runs build up and slow down over their first and last steps.
-        let ramp =
-            match gait {
-                Gait::Walk => {
-                    if k == 0 {
-                        0.6
-                    } else {
-                        1.0
-                    }
+}
+
+impl Straight {
+    /// Fraction of the full step length at step `k`: walks start with a short step; runs
+    /// build up and slow down over their first and last steps.
+    fn ramp(&self, k: usize) -> f64 {
+        let steps = self.steps;
+        match self.gait {
+            Gait::Walk => {
+                if k == 0 {
+                    0.6
+                } else {
+                    1.0
                 }
-                Gait::Run => [0.45f64, 0.7, 0.9].get(k).copied().unwrap_or(1.0).min(
-                    match steps - k.min(steps) {
+            }
+            Gait::Run => {
+                [0.45f64, 0.7, 0.9]
+                    .get(k)
+                    .copied()
+                    .unwrap_or(1.0)
+                    .min(match steps - k.min(steps) {
                         0 | 1 => 0.55,
                         2 => 0.8,
                         _ => 1.0,
-                    },
-                ),
-            };
-        let other = x[side.other().index()];
-        let target = if closing {
-            other
-        } else {
-            other + dir * step_length * ramp
-        };
-        let (ds, swing) = match gait {
+                    })
+            }
+        }
+    }
+
+    /// Double support before step `k` (negative: flight) and its swing time, s.
+    fn step_timing(&self, k: usize, period: f64, flight: f64) -> (f64, f64) {
+        let steps = self.steps;
+        match self.gait {
             Gait::Walk => (0.2 * period, 0.8 * period),
             Gait::Run if k < 2 || steps - k < 2 => (0.1 * period, 0.9 * period),
             Gait::Run => (-flight * period, (1.0 + flight) * period),
-        };
-        let lift = if k == 0 { lead_in } else { last_land + ds };
-        let land = lift + swing;
-        let height = match gait {
-            Gait::Walk if dir > 0.0 => 0.07 + 0.03 * speed,
+        }
+    }
+
+    /// Foot clearance of a swing, m (lower for the closing step).
+    fn swing_height(&self, closing: bool) -> f64 {
+        let speed = self.speed;
+        let full = match self.gait {
+            Gait::Walk if self.dir > 0.0 => 0.07 + 0.03 * speed,
             Gait::Walk => 0.07,
             Gait::Run => 0.16 + 0.04 * speed,
-        } * if closing { 0.7 } else { 1.0 };
-        let lateral = side.sign() * w / 2.0 + rng.random_range(-0.012..0.012);
-        plan.steps.push(Step {
-            side,
-            lift,
-            land,
-            to: Print {
-                xy: Vector2::new(target - body.ankle_back, lateral),
-                yaw: 0.0,
-            },
-            height,
-            lift_fraction: if gait == Gait::Run {
-                0.06
-            } else {
-                LIFT_FRACTION
-            },
-            push_off: gait == Gait::Run,
-            pitch: match gait {
-                Gait::Run => 0.4,
-                Gait::Walk if dir > 0.0 => 0.25,
-                Gait::Walk => 0.05,
-            },
-        });
-        x[side.index()] = target;
-        last_land = land;
-        side = side.other();
+        };
+        full * if closing { 0.7 } else { 1.0 }
     }
+
+    /// Toe pitch of the swinging foot, rad.
+    fn swing_pitch(&self) -> f64 {
+        match self.gait {
+            Gait::Run => 0.4,
+            Gait::Walk if self.dir > 0.0 => 0.25,
+            Gait::Walk => 0.05,
+        }
+    }
+
+    /// The footsteps after `lead_in`: alternating feet, the last one closing beside the other.
+    fn footsteps(&self, body: &Body, w: f64, lead_in: f64, rng: &mut ChaCha8Rng) -> FootPlan {
+        let (gait, dir, steps) = (self.gait, self.dir, self.steps);
+        let mut plan = FootPlan::new(stance(body, Vector2::zeros(), 0.0, w));
+        let period = self.step_length / self.speed;
+        let flight = if gait == Gait::Run {
+            rng.random_range(0.32..0.42)
+        } else {
+            0.0
+        };
+        let mut side = Side::random(rng);
+        let mut x = [0.0f64; 2]; // forward position of each foot's print
+        let mut last_land = 0.0;
+        for k in 0..=steps {
+            let closing = k == steps;
+            let other = x[side.other().index()];
+            let target = if closing {
+                other
+            } else {
+                other + dir * self.step_length * self.ramp(k)
+            };
+            let (ds, swing) = self.step_timing(k, period, flight);
+            let lift = if k == 0 { lead_in } else { last_land + ds };
+            let land = lift + swing;
+            let lateral = side.sign() * w / 2.0 + rng.random_range(-0.012..0.012);
+            plan.steps.push(Step {
+                side,
+                lift,
+                land,
+                to: Print {
+                    xy: Vector2::new(target - body.ankle_back, lateral),
+                    yaw: 0.0,
+                },
+                height: self.swing_height(closing),
+                lift_fraction: if gait == Gait::Run {
+                    0.06
+                } else {
+                    LIFT_FRACTION
+                },
+                push_off: gait == Gait::Run,
+                pitch: self.swing_pitch(),
+            });
+            x[side.index()] = target;
+            last_land = land;
+            side = side.other();
+        }
+        plan
+    }
+}
+
+fn straight(body: &Body, style: &Style, rng: &mut ChaCha8Rng, s: Straight) -> Take {
+    let w = style.width;
+    let lead_in = rng.random_range(0.5..0.9);
+    let plan = s.footsteps(body, w, lead_in, rng);
+    let period = s.step_length / s.speed;
     let lead_out = rng.random_range(0.7..1.1);
     let end = plan.end_time();
     let n = frames_for(end + lead_out);
-    let sigma = if gait == Gait::Run { 0.35 } else { 0.3 } * period;
+    let sigma = if s.gait == Gait::Run { 0.35 } else { 0.3 } * period;
     // A runner's weight is on the stance foot alone.
-    let swing_weight = if gait == Gait::Run { 0.05 } else { 0.5 };
+    let swing_weight = if s.gait == Gait::Run { 0.05 } else { 0.5 };
     let mut frames = follow_plan(
         body,
         &plan,
@@ -236,7 +287,25 @@ fn straight(
             lead_s: 0.0,
         },
     );
-    let act = activity(lead_in, end);
+    carry_upper_body(&mut frames, &plan, s, style, activity(lead_in, end));
+    Take {
+        lead_in: frames_for((lead_in - 0.45).max(0.0)),
+        lead_out: frames_for((lead_out - 0.5).max(0.0)),
+        frames,
+    }
+}
+
+/// Pelvis height, lean, twist and arm swing over frames that follow a straight walk's or
+/// run's footsteps, scaled by `act` (0 standing, 1 under way).
+fn carry_upper_body(
+    frames: &mut [Controls],
+    plan: &FootPlan,
+    s: Straight,
+    style: &Style,
+    act: Track,
+) {
+    let (gait, dir, speed) = (s.gait, s.dir, s.speed);
+    let n = frames.len();
     let base_z = frames[0].pelvis.z;
     let lean = match gait {
         Gait::Walk if dir > 0.0 => 0.03 + 0.03 * speed,
@@ -262,7 +331,7 @@ fn straight(
     for (i, f) in frames.iter_mut().enumerate() {
         let t = i as f64 / FPS as f64;
         let a = act.eval(t);
-        let s = (leg_spread(f) / step_length).clamp(-1.5, 1.5);
+        let spread = (leg_spread(f) / s.step_length).clamp(-1.5, 1.5);
         let airborne = air[i];
         let crouch = match gait {
             Gait::Walk => 0.01 + 0.01 * speed,
@@ -270,19 +339,14 @@ fn straight(
         };
         f.pelvis.z = base_z - a * crouch + 0.05 * airborne;
         f.pitch = a * lean;
-        f.yaw += 0.08 * s * a;
-        f.spine_twist = -0.18 * s * a;
+        f.yaw += 0.08 * spread * a;
+        f.spine_twist = -0.18 * spread * a;
         let elbow_active = if gait == Gait::Run { 1.45 } else { 0.2 };
         for side in [Side::Left, Side::Right] {
-            let phi = -side.sign() * swing_amp * s * a;
+            let phi = -side.sign() * swing_amp * spread * a;
             let elbow = 0.2 + a * (elbow_active - 0.2) + 0.25 * phi.max(0.0);
             f.arms[side.index()] = swung_arm(side, phi, elbow);
         }
-    }
-    Take {
-        lead_in: frames_for((lead_in - 0.45).max(0.0)),
-        lead_out: frames_for((lead_out - 0.5).max(0.0)),
-        frames,
     }
 }
 

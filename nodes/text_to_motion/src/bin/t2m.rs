@@ -9,13 +9,15 @@
 //! t2m bench --model models/t2m                # generation latency, one thread
 //! ```
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use text_to_motion::data::{DEFAULT_CORPUS, Data, Source};
 use text_to_motion::model::{Manifest, default_model_dir};
-use text_to_motion::train::{GptState, RunOptions, VqState, train_gpt, train_vqvae};
+use text_to_motion::train::{
+    DecoderFinetune, GptState, RunOptions, VqState, finetune_decoder, train_gpt, train_vqvae,
+};
 use text_to_motion::util::{read_json, write_json};
 use text_to_motion::{T2mConfig, TextEncoder, text};
 
@@ -192,114 +194,23 @@ fn main() -> Result<()> {
         .with_writer(std::io::stderr)
         .init();
     match Cli::parse().command {
-        Cmd::Vqvae(run) => {
-            let config = run.config()?;
-            let data = Data::load(&run.data.source(), None)?;
-            tracing::info!(
-                train = data.train.len(),
-                validation = data.validation.len(),
-                "data"
-            );
-            let st = train_vqvae(&config, &data, &run.options())?;
-            tracing::info!(
-                step = st.step,
-                s_per_step = st.seconds_per_step,
-                "vqvae done"
-            );
-        }
-        Cmd::Gpt { run, text_encoder } => {
-            let config = run.config()?;
-            let data = Data::load(&run.data.source(), None)?;
-            let dir = text_encoder.unwrap_or_else(text::default_dir);
-            let enc = TextEncoder::load(&dir, &burn::tensor::Device::flex())?;
-            let st = train_gpt(&config, &data, &enc, &run.options())?;
-            tracing::info!(step = st.step, s_per_step = st.seconds_per_step, "gpt done");
-        }
+        Cmd::Vqvae(run) => vqvae(&run),
+        Cmd::Gpt { run, text_encoder } => gpt(&run, text_encoder),
         Cmd::Decoder {
             model,
             steps,
             lr,
             vel_weight,
             seed,
-        } => {
-            let stats = text_to_motion::human_motion::FeatureStats::load(
-                &model.join("mean.npy"),
-                &model.join("std.npy"),
-            )?;
-            let data = Data::load(&DEFAULT_CORPUS, Some(stats))?;
-            let (rec, vel) = text_to_motion::train::finetune_decoder(
-                &data,
-                &text_to_motion::train::DecoderFinetune {
-                    model_dir: model.clone(),
-                    steps,
-                    lr,
-                    vel_weight,
-                    checkpoint_every: 200,
-                    seed,
-                },
-            )?;
-            let mpath = model.join("manifest.json");
-            let mut manifest: text_to_motion::model::Manifest = read_json(&mpath)?;
-            manifest.decoder_finetune_steps += steps;
-            if let Some(m) = manifest.metrics.as_object_mut() {
-                m.insert(
-                    "decoder_finetune_last".into(),
-                    serde_json::json!({"steps": steps, "lr": lr, "vel_weight": vel_weight,
-                        "rec": rec, "vel": vel}),
-                );
-            }
-            write_json(&mpath, &manifest)?;
-            println!(
-                "{}",
-                serde_json::json!({"steps": steps, "rec": rec, "vel": vel})
-            );
-        }
-        Cmd::Ship { dir, to } => {
-            let to = to.unwrap_or_else(default_model_dir);
-            std::fs::create_dir_all(&to)?;
-            for f in [
-                "config.json",
-                "mean.npy",
-                "std.npy",
-                "vqvae.safetensors",
-                "gpt.safetensors",
-                "vqvae_loss.png",
-                "gpt_loss.png",
-            ] {
-                let src = dir.join(f);
-                if !src.is_file() {
-                    bail!("{} is missing: train both stages first", src.display());
-                }
-                let bytes = std::fs::read(&src)?;
-                text_to_motion::util::write_atomic(&to.join(f), &bytes)?;
-            }
-            let vq: VqState = read_json(&dir.join("vqvae_state.json"))?;
-            let gpt: GptState = read_json(&dir.join("gpt_state.json"))?;
-            let source = if DEFAULT_CORPUS
-                == (Source::Corpus {
-                    seed: 1,
-                    count: 2000,
-                }) {
-                "procedural corpus (human_motion::corpus), seed 1, 2000 clips".to_string()
-            } else {
-                format!("{DEFAULT_CORPUS:?}")
-            };
-            let m = Manifest {
-                schema: 1,
-                data: source,
-                vqvae_steps: vq.step,
-                gpt_steps: gpt.step,
-                decoder_finetune_steps: 0,
-                metrics: serde_json::json!({
-                    "vqvae_final": vq.losses.last(),
-                    "vqvae_seconds_per_step": vq.seconds_per_step,
-                    "gpt_final": gpt.losses.last(),
-                    "gpt_seconds_per_step": gpt.seconds_per_step,
-                }),
-            };
-            write_json(&to.join("manifest.json"), &m)?;
-            println!("shipped {} → {}", dir.display(), to.display());
-        }
+        } => decoder(DecoderFinetune {
+            model_dir: model,
+            steps,
+            lr,
+            vel_weight,
+            checkpoint_every: 200,
+            seed,
+        }),
+        Cmd::Ship { dir, to } => ship(&dir, &to.unwrap_or_else(default_model_dir)),
         Cmd::Eval {
             model,
             text_encoder,
@@ -321,6 +232,7 @@ fn main() -> Result<()> {
             })
             .context("evaluation")?;
             println!("{}", serde_json::to_string_pretty(&r)?);
+            Ok(())
         }
         Cmd::Bench {
             model,
@@ -333,7 +245,115 @@ fn main() -> Result<()> {
                 prompts,
             )?;
             println!("{}", serde_json::to_string_pretty(&r)?);
+            Ok(())
         }
     }
+}
+
+/// Stage 1: the motion VQ-VAE.
+fn vqvae(run: &RunArgs) -> Result<()> {
+    let config = run.config()?;
+    let data = Data::load(&run.data.source(), None)?;
+    tracing::info!(
+        train = data.train.len(),
+        validation = data.validation.len(),
+        "data"
+    );
+    let st = train_vqvae(&config, &data, &run.options())?;
+    tracing::info!(
+        step = st.step,
+        s_per_step = st.seconds_per_step,
+        "vqvae done"
+    );
+    Ok(())
+}
+
+/// Stage 2: the text-conditioned transformer over the run's VQ-VAE codes.
+fn gpt(run: &RunArgs, text_encoder: Option<PathBuf>) -> Result<()> {
+    let config = run.config()?;
+    let data = Data::load(&run.data.source(), None)?;
+    let dir = text_encoder.unwrap_or_else(text::default_dir);
+    let enc = TextEncoder::load(&dir, &burn::tensor::Device::flex())?;
+    let st = train_gpt(&config, &data, &enc, &run.options())?;
+    tracing::info!(step = st.step, s_per_step = st.seconds_per_step, "gpt done");
+    Ok(())
+}
+
+/// Fine-tunes a model directory's decoder and records it in the manifest.
+fn decoder(opts: DecoderFinetune) -> Result<()> {
+    let model = &opts.model_dir;
+    let stats = text_to_motion::human_motion::FeatureStats::load(
+        &model.join("mean.npy"),
+        &model.join("std.npy"),
+    )?;
+    let data = Data::load(&DEFAULT_CORPUS, Some(stats))?;
+    let (rec, vel) = finetune_decoder(&data, &opts)?;
+    let (steps, lr, vel_weight) = (opts.steps, opts.lr, opts.vel_weight);
+    let mpath = model.join("manifest.json");
+    let mut manifest: Manifest = read_json(&mpath)?;
+    manifest.decoder_finetune_steps += steps;
+    if let Some(m) = manifest.metrics.as_object_mut() {
+        m.insert(
+            "decoder_finetune_last".into(),
+            serde_json::json!({"steps": steps, "lr": lr, "vel_weight": vel_weight,
+                "rec": rec, "vel": vel}),
+        );
+    }
+    write_json(&mpath, &manifest)?;
+    println!(
+        "{}",
+        serde_json::json!({"steps": steps, "rec": rec, "vel": vel})
+    );
+    Ok(())
+}
+
+/// The files a model directory ships, copied from a finished run.
+const SHIPPED: [&str; 7] = [
+    "config.json",
+    "mean.npy",
+    "std.npy",
+    "vqvae.safetensors",
+    "gpt.safetensors",
+    "vqvae_loss.png",
+    "gpt_loss.png",
+];
+
+/// Copies a finished run's model files to `to` and writes its manifest.
+fn ship(dir: &Path, to: &Path) -> Result<()> {
+    std::fs::create_dir_all(to)?;
+    for f in SHIPPED {
+        let src = dir.join(f);
+        if !src.is_file() {
+            bail!("{} is missing: train both stages first", src.display());
+        }
+        let bytes = std::fs::read(&src)?;
+        text_to_motion::util::write_atomic(&to.join(f), &bytes)?;
+    }
+    let vq: VqState = read_json(&dir.join("vqvae_state.json"))?;
+    let gpt: GptState = read_json(&dir.join("gpt_state.json"))?;
+    let source = if DEFAULT_CORPUS
+        == (Source::Corpus {
+            seed: 1,
+            count: 2000,
+        }) {
+        "procedural corpus (human_motion::corpus), seed 1, 2000 clips".to_string()
+    } else {
+        format!("{DEFAULT_CORPUS:?}")
+    };
+    let m = Manifest {
+        schema: 1,
+        data: source,
+        vqvae_steps: vq.step,
+        gpt_steps: gpt.step,
+        decoder_finetune_steps: 0,
+        metrics: serde_json::json!({
+            "vqvae_final": vq.losses.last(),
+            "vqvae_seconds_per_step": vq.seconds_per_step,
+            "gpt_final": gpt.losses.last(),
+            "gpt_seconds_per_step": gpt.seconds_per_step,
+        }),
+    };
+    write_json(&to.join("manifest.json"), &m)?;
+    println!("shipped {} → {}", dir.display(), to.display());
     Ok(())
 }
