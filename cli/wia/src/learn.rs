@@ -28,8 +28,8 @@ use trainer::eval::EvalResult;
 use trainer::reference::PreparedReference;
 use trainer::{TrainConfig, Trainer};
 use wia_runtime::bag::BagWriter;
-use wia_runtime::qos;
 use wia_runtime::raw::SerializedMessage;
+use wia_runtime::topics::{self, Topic};
 
 /// `wia learn` arguments.
 #[derive(Args)]
@@ -87,41 +87,30 @@ struct Session {
 
 impl Session {
     fn new(path: &Path) -> anyhow::Result<Self> {
-        let mut bag = BagWriter::create(path)?;
-        for (topic, ty, q) in [
-            (
-                "/command",
-                msgs::std_msgs::String::TYPE_NAME,
-                qos::reliable(),
-            ),
-            (
-                "/motion_prompt",
-                msgs::wia_msgs::MotionPrompt::TYPE_NAME,
-                qos::reliable(),
-            ),
-            ("/refine_status", RefineResult::TYPE_NAME, qos::reliable()),
-            (
-                "/human_motion",
-                msgs::wia_msgs::HumanMotion::TYPE_NAME,
-                qos::reliable(),
-            ),
-            (
-                "/reference_trajectory",
-                msgs::trajectory_msgs::JointTrajectory::TYPE_NAME,
-                qos::reliable(),
-            ),
-            ("/train_progress", TrainProgress::TYPE_NAME, qos::reliable()),
-            ("/skill_ready", SkillReady::TYPE_NAME, qos::latched()),
-        ] {
-            bag.add_topic(topic, &msgs::TypeName::parse(ty)?, &q)?;
-        }
-        Ok(Self { bag })
+        let mut session = Self {
+            bag: BagWriter::create(path)?,
+        };
+        session.add(&topics::COMMAND)?;
+        session.add(&topics::MOTION_PROMPT)?;
+        session.add(&topics::REFINE_STATUS)?;
+        session.add(&topics::HUMAN_MOTION)?;
+        session.add(&topics::REFERENCE_TRAJECTORY)?;
+        session.add(&topics::TRAIN_PROGRESS)?;
+        session.add(&topics::SKILL_READY)?;
+        Ok(session)
     }
 
-    fn write<M: Message>(&mut self, topic: &str, m: &M) -> anyhow::Result<()> {
+    /// Declares a topic of the table with its type and QoS, as the nodes publish it.
+    fn add<M: Message>(&mut self, topic: &Topic<M>) -> anyhow::Result<()> {
+        let ty = msgs::TypeName::parse(topic.type_name())?;
+        self.bag.add_topic(&topic.absolute(), &ty, &topic.qos())?;
+        Ok(())
+    }
+
+    fn write<M: Message>(&mut self, topic: &Topic<M>, m: &M) -> anyhow::Result<()> {
         let t = Time::now().as_nanos();
-        self.bag
-            .write(topic, &SerializedMessage(msgs::cdr::to_bytes(m)?), t, t)?;
+        let bytes = SerializedMessage(msgs::cdr::to_bytes(m)?);
+        self.bag.write(&topic.absolute(), &bytes, t, t)?;
         Ok(())
     }
 }
@@ -343,13 +332,13 @@ fn refine_prompt(
 fn record_refinement(bag: &mut Session, command: &str, job: &Job) -> anyhow::Result<()> {
     let r = &job.outcome.refinement;
     bag.write(
-        "/command",
+        &topics::COMMAND,
         &msgs::std_msgs::String {
             data: command.to_string(),
         },
     )?;
     bag.write(
-        "/motion_prompt",
+        &topics::MOTION_PROMPT,
         &msgs::wia_msgs::MotionPrompt {
             header: header(),
             request_id: LEARN_REQUEST_ID.into(),
@@ -357,7 +346,7 @@ fn record_refinement(bag: &mut Session, command: &str, job: &Job) -> anyhow::Res
         },
     )?;
     bag.write(
-        "/refine_status",
+        &topics::REFINE_STATUS,
         &RefineResult {
             header: header(),
             request_id: LEARN_REQUEST_ID.into(),
@@ -412,7 +401,7 @@ fn generate_motion(p: &Pipeline, job: &Job, bag: &mut Session) -> anyhow::Result
     };
     human.motion.save_npy(&job.out.join("human_motion.npy"))?;
     bag.write(
-        "/human_motion",
+        &topics::HUMAN_MOTION,
         &text_to_motion::node::to_message(
             LEARN_REQUEST_ID,
             job.prompt(),
@@ -471,7 +460,7 @@ fn retarget_onto_digit(
     rt.reference.save(&path)?;
     retarget::draw::draw_frames(&model, &rt, 5, &job.out.join("motion_frames.png"))?;
     bag.write(
-        "/reference_trajectory",
+        &topics::REFERENCE_TRAJECTORY,
         &retarget::ros::joint_trajectory(&rt.reference, Time::now()),
     )?;
     Ok(Reference { model, rt, path })
@@ -569,12 +558,12 @@ fn train_recording_progress(
             m.steps, m.steps_per_s, m.task_reward, m.fall_frac, m.assist_scale
         ));
         if let Err(e) = bag.write(
-            "/train_progress",
+            &topics::TRAIN_PROGRESS,
             &TrainProgress {
                 header: header(),
                 request_id: LEARN_REQUEST_ID.into(),
                 skill_name: job.name.clone(),
-                state: "running".into(),
+                state: trainer::node::TrainState::Running.as_str().into(),
                 steps: m.steps,
                 budget_steps: budget,
                 mean_reward: m.task_reward,
@@ -672,7 +661,7 @@ fn add_to_library(
         session::record(&job.conversation, &job.outcome)?;
     }
     bag.write(
-        "/skill_ready",
+        &topics::SKILL_READY,
         &SkillReady {
             header: header(),
             request_id: LEARN_REQUEST_ID.into(),
