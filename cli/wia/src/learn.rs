@@ -589,13 +589,17 @@ fn evaluate_skill(
     trained: &Trained,
 ) -> anyhow::Result<EvalResult> {
     p.stage(4, "evaluating");
-    Ok(trainer::eval::evaluate(
+    let opts = trainer::eval::EvalOptions {
+        episodes: 4,
+        seconds: reference.seconds(),
+        threads: p.a.threads,
+        seed: p.a.seed,
+        ..Default::default()
+    };
+    Ok(trainer::eval::evaluate_with(
         &trained.checkpoint,
         Some(&reference.path),
-        4,
-        reference.seconds(),
-        p.a.threads,
-        p.a.seed,
+        &opts,
     )?)
 }
 

@@ -146,26 +146,6 @@ pub struct EpisodeResult {
     pub fell: bool,
 }
 
-/// Runs `episodes` deterministic episodes of at most `seconds` from frame 0, without domain
-/// randomisation, on the simulation the run trained on ([`evaluate_with`] for the rest).
-pub fn evaluate(
-    ckpt: &Path,
-    reference: Option<&Path>,
-    episodes: usize,
-    seconds: f64,
-    threads: usize,
-    seed: u64,
-) -> Result<EvalResult> {
-    let opts = EvalOptions {
-        episodes,
-        seconds,
-        threads,
-        seed,
-        ..EvalOptions::default()
-    };
-    evaluate_with(ckpt, reference, &opts)
-}
-
 /// Stores an evaluation in the manifest of the checkpoint `ckpt` resolves to (its `eval`
 /// field), replacing the file atomically; what `wia eval --save` and the trainer node do.
 pub fn save_in_manifest(ckpt: &Path, result: &EvalResult) -> Result<()> {

@@ -508,7 +508,7 @@ fn spawn_worker(
             Ok(Ok(report)) => report,
             Ok(Err(why)) => {
                 tracing::error!(request = %job.request_id, "training request failed: {why}");
-                progress(&job, TrainState::Failed, 0, why).into()
+                progress(&job, TrainState::Failed, 0, why.to_string()).into()
             }
             Err(panic) => {
                 let why = panic
@@ -977,6 +977,38 @@ fn absolute(p: &Path) -> PathBuf {
         .unwrap_or_else(|_| p.to_path_buf())
 }
 
+/// Why a training job failed (its `failed` report carries the message).
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// The request names something that is not there or not allowed.
+    #[error("{0}")]
+    Request(String),
+    /// An input file the request names cannot be used.
+    #[error("{what}: {source}")]
+    Input {
+        /// The input, e.g. `reference motion /path`.
+        what: String,
+        /// Why.
+        #[source]
+        source: crate::TrainError,
+    },
+    /// Training failed.
+    #[error(transparent)]
+    Train(#[from] crate::TrainError),
+    /// The simulation could not be built.
+    #[error(transparent)]
+    Sim(#[from] digit_sim::SimError),
+    /// Training finished but its evaluation failed.
+    #[error("trained to {checkpoint} but evaluation failed: {source}")]
+    Evaluation {
+        /// The trained checkpoint.
+        checkpoint: String,
+        /// Why the evaluation failed.
+        #[source]
+        source: crate::TrainError,
+    },
+}
+
 /// Runs one job on the worker thread: resolves its inputs, trains with progress and cancel,
 /// evaluates and announces the skill. Returns the final (terminal) progress message.
 fn execute(
@@ -984,7 +1016,7 @@ fn execute(
     p: &TrainerParams,
     skills_dir: &Path,
     tx: &mpsc::Sender<Event>,
-) -> Result<Report, String> {
+) -> Result<Report, JobError> {
     let send = |e: Event| {
         let _ = tx.send(e);
     };
@@ -1015,7 +1047,7 @@ fn execute(
             ControlFlow::Continue(())
         }
     };
-    let outcome = t.train_with(true, &mut hook).map_err(|e| e.to_string())?;
+    let outcome = t.train_with(true, &mut hook)?;
     let checkpoint = absolute(&outcome.checkpoint);
     let last = t.manifest.history.last().cloned().unwrap_or_default();
     let steps = t.steps();
@@ -1029,23 +1061,23 @@ fn execute(
 }
 
 /// The job's reference motion: the one it names, or the retarget node's for its prompt.
-fn resolve_reference(job: &Job, p: &TrainerParams) -> Result<PathBuf, String> {
+fn resolve_reference(job: &Job, p: &TrainerParams) -> Result<PathBuf, JobError> {
     let ref_path = if job.reference_path.is_empty() {
-        find_reference(Path::new(&p.reference_dir), &job.prompt)?
+        find_reference(Path::new(&p.reference_dir), &job.prompt).map_err(JobError::Request)?
     } else {
         PathBuf::from(&job.reference_path)
     };
     if !ref_path.is_file() {
-        return Err(format!(
+        return Err(JobError::Request(format!(
             "reference motion {} does not exist",
             ref_path.display()
-        ));
+        )));
     }
     Ok(absolute(&ref_path))
 }
 
 /// The job's warm-start checkpoint (a path, or a skill of the library), checked loadable.
-fn resolve_init(job: &Job, skills_dir: &Path) -> Result<Option<PathBuf>, String> {
+fn resolve_init(job: &Job, skills_dir: &Path) -> Result<Option<PathBuf>, JobError> {
     if job.init_checkpoint.is_empty() {
         return Ok(None);
     }
@@ -1056,14 +1088,16 @@ fn resolve_init(job: &Job, skills_dir: &Path) -> Result<Option<PathBuf>, String>
     } else if check_skill_name(&job.init_checkpoint).is_ok() && by_name.exists() {
         by_name
     } else {
-        return Err(format!(
+        return Err(JobError::Request(format!(
             "init checkpoint {} does not exist (nor as a skill in {})",
             job.init_checkpoint,
             skills_dir.display()
-        ));
+        )));
     };
-    crate::checkpoint::load(&found)
-        .map_err(|e| format!("init checkpoint {}: {e}", found.display()))?;
+    crate::checkpoint::load(&found).map_err(|source| JobError::Input {
+        what: format!("init checkpoint {}", found.display()),
+        source,
+    })?;
     Ok(Some(absolute(&found)))
 }
 
@@ -1075,14 +1109,16 @@ fn start_trainer(
     ref_path: &Path,
     init: Option<&Path>,
     run_dir: &Path,
-) -> Result<(Trainer, String), String> {
+) -> Result<(Trainer, String), JobError> {
     let shared = digit_sim::SimShared::new(
         robot_model::RobotModel::digit(),
         digit_sim::SimConfig::default(),
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let reference = PreparedReference::load(ref_path, &shared.model, &shared.motors.state_index)
-        .map_err(|e| format!("reference motion {}: {e}", ref_path.display()))?;
+        .map_err(|source| JobError::Input {
+            what: format!("reference motion {}", ref_path.display()),
+            source,
+        })?;
     drop(shared);
     let resuming = crate::checkpoint::resolve(run_dir).is_ok();
     let mut t = Trainer::new(
@@ -1092,8 +1128,7 @@ fn start_trainer(
         run_dir,
         init,
         &job.skill_name,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     if !job.prompt.is_empty() {
         t.manifest.prompt = Some(job.prompt.clone());
     }
@@ -1115,20 +1150,19 @@ fn evaluate_trained(
     checkpoint: &Path,
     ref_path: &Path,
     p: &TrainerParams,
-) -> Result<crate::eval::EvalResult, String> {
-    let eval = crate::eval::evaluate(
-        checkpoint,
-        Some(ref_path),
-        p.eval_episodes as usize,
-        p.eval_seconds,
-        p.threads as usize,
-        p.seed as u64,
-    )
-    .map_err(|e| {
-        format!(
-            "trained to {} but evaluation failed: {e}",
-            checkpoint.display()
-        )
+) -> Result<crate::eval::EvalResult, JobError> {
+    let opts = crate::eval::EvalOptions {
+        episodes: p.eval_episodes as usize,
+        seconds: p.eval_seconds,
+        threads: p.threads as usize,
+        seed: p.seed as u64,
+        ..Default::default()
+    };
+    let eval = crate::eval::evaluate_with(checkpoint, Some(ref_path), &opts).map_err(|source| {
+        JobError::Evaluation {
+            checkpoint: checkpoint.display().to_string(),
+            source,
+        }
     })?;
     if let Err(e) = crate::eval::save_in_manifest(checkpoint, &eval) {
         tracing::warn!("could not store the evaluation in the manifest: {e}");
