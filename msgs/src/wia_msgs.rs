@@ -7,6 +7,97 @@ use crate::ros_message;
 use crate::std_msgs::Header;
 use serde::{Deserialize, Serialize};
 
+/// An enum whose values travel as words in a string field of a message: each variant's
+/// word, `as_str`, `from_wire` and `Display` from one table.
+macro_rules! wire_words {
+    ($(#[$doc:meta])* $name:ident { $($(#[$vdoc:meta])* $variant:ident => $word:literal,)+ }) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $($(#[$vdoc])* $variant,)+
+        }
+
+        impl $name {
+            /// Every value, in declaration order.
+            pub const ALL: &'static [$name] = &[$($name::$variant,)+];
+
+            /// The word on the wire.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($name::$variant => $word,)+
+                }
+            }
+
+            /// The value a wire word names, if any.
+            pub fn from_wire(word: &str) -> Option<$name> {
+                $name::ALL.iter().copied().find(|v| v.as_str() == word)
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+wire_words! {
+    /// The state of a training job (`TrainProgress::state`, `TrainSkillResult::state`).
+    TrainState {
+        /// Accepted, waiting for the worker.
+        Queued => "queued",
+        /// Training (one message per iteration).
+        Running => "running",
+        /// Trained, evaluated, announced on `skill_ready`.
+        Done => "done",
+        /// Stopped by `train_cancel` (or shutdown); a checkpoint was written if training had
+        /// begun.
+        Cancelled => "cancelled",
+        /// Could not run or failed while running; `message` says why.
+        Failed => "failed",
+    }
+}
+
+impl TrainState {
+    /// Whether a job in this state is over.
+    pub fn is_terminal(self) -> bool {
+        matches!(
+            self,
+            TrainState::Done | TrainState::Cancelled | TrainState::Failed
+        )
+    }
+
+    /// Whether a wire word names a state in which a job is over.
+    pub fn is_terminal_word(word: &str) -> bool {
+        TrainState::from_wire(word).is_some_and(TrainState::is_terminal)
+    }
+}
+
+wire_words! {
+    /// What refine_chat says of a request (`RefineResult::status`).
+    RefineStatus {
+        /// Refined; the motion prompt is out and the reference awaited.
+        Refined => "refined",
+        /// A repeat of the previous command within the window: nothing new.
+        Repeat => "repeat",
+        /// Reference ready; waiting for the running job to finish.
+        Queued => "queued",
+        /// The train request is out.
+        Training => "training",
+        /// Replaced by a newer request before it trained.
+        Superseded => "superseded",
+        /// The trainer announced the skill.
+        Done => "done",
+        /// Training was cancelled (`/train_cancel` or a trainer shutdown).
+        Cancelled => "cancelled",
+        /// Something failed; the message says what.
+        Failed => "failed",
+        /// Refused: more new commands in the last minute than `max_commands_per_minute`.
+        RateLimited => "rate_limited",
+    }
+}
+
 /// wia_msgs/msg/HumanMotion: a human motion clip on the 22-joint skeleton, frame-major.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct HumanMotion {

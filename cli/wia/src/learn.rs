@@ -350,7 +350,7 @@ fn record_refinement(bag: &mut Session, command: &str, job: &Job) -> anyhow::Res
         &RefineResult {
             header: header(),
             request_id: LEARN_REQUEST_ID.into(),
-            status: refine_chat::pipeline::status::REFINED.into(),
+            status: msgs::wia_msgs::RefineStatus::Refined.as_str().into(),
             message: String::new(),
             command: command.to_string(),
             prompt: r.prompt.clone(),
@@ -563,7 +563,7 @@ fn train_recording_progress(
                 header: header(),
                 request_id: LEARN_REQUEST_ID.into(),
                 skill_name: job.name.clone(),
-                state: trainer::node::TrainState::Running.as_str().into(),
+                state: msgs::wia_msgs::TrainState::Running.as_str().into(),
                 steps: m.steps,
                 budget_steps: budget,
                 mean_reward: m.task_reward,

@@ -94,21 +94,33 @@ pub struct SkillInfo {
     pub metrics: serde_json::Value,
 }
 
-/// The skill roots: `$WIA_SKILLS` or `./skills` (shipped with the repository),
-/// `$WIA_LOCAL_SKILLS` or `~/.local/share/wia/skills` (trained locally).
+/// The user's home directory (`$HOME`, or the current directory when it is unset).
+pub fn home() -> PathBuf {
+    std::env::var_os("HOME")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// Where the project keeps the user's data: `~/.local/share/wia` (local skills, the
+/// conversation).
+pub fn data_dir() -> PathBuf {
+    home().join(".local/share/wia")
+}
+
+/// The root of locally trained skills: `$WIA_LOCAL_SKILLS` or `~/.local/share/wia/skills`.
+pub fn local_root() -> PathBuf {
+    std::env::var_os("WIA_LOCAL_SKILLS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| data_dir().join("skills"))
+}
+
+/// The skill roots: `$WIA_SKILLS` or `./skills` (shipped with the repository), and
+/// [`local_root`] (trained locally).
 pub fn default_roots() -> Vec<(PathBuf, &'static str)> {
     let shipped = std::env::var_os("WIA_SKILLS")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("skills"));
-    let local = std::env::var_os("WIA_LOCAL_SKILLS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            std::env::var_os("HOME")
-                .map(PathBuf::from)
-                .unwrap_or_default()
-                .join(".local/share/wia/skills")
-        });
-    vec![(shipped, "shipped"), (local, "local")]
+    vec![(shipped, "shipped"), (local_root(), "local")]
 }
 
 /// Lists skills under each root (a skill: a directory with a checkpoint manifest, or a run

@@ -19,7 +19,7 @@ pub const CONVERSATION_ENV: &str = "WIA_CONVERSATION";
 pub fn default_path() -> PathBuf {
     std::env::var_os(CONVERSATION_ENV)
         .map(PathBuf::from)
-        .unwrap_or_else(|| crate::library::home().join(".local/share/wia/conversation.json"))
+        .unwrap_or_else(|| skill_catalogue::data_dir().join("conversation.json"))
 }
 
 /// One command and its answer.

@@ -7,12 +7,6 @@ use skill_catalogue::SkillInfo;
 
 pub use skill_catalogue::default_roots;
 
-pub(crate) fn home() -> PathBuf {
-    std::env::var_os("HOME")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
 /// One history entry: a trained skill's prompt and checkpoint directory.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct HistoryEntry {

@@ -26,7 +26,7 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{Node, RosArgs, params::Parameters, topics};
 
-use crate::pipeline::{Action, Pipeline, PipelineConfig, Status, status};
+use crate::pipeline::{Action, Pipeline, PipelineConfig, RefineStatus, Status};
 
 use crate::chat::{ChatConfig, ChatRefiner};
 use crate::conversation::Conversation;
@@ -276,7 +276,7 @@ pub fn messages(
         RefineResult {
             header: header(stamp),
             request_id: request_id.to_string(),
-            status: status::REFINED.into(),
+            status: RefineStatus::Refined.as_str().into(),
             message: "motion prompt sent; waiting for its reference motion".into(),
             command: o.command.clone(),
             prompt: r.prompt.clone(),
@@ -294,7 +294,7 @@ pub fn status_message(s: &Status, stamp: Time) -> RefineResult {
     RefineResult {
         header: header(stamp),
         request_id: s.request_id.clone(),
-        status: s.status.into(),
+        status: s.status.as_str().into(),
         message: s.message.clone(),
         command: s.command.clone(),
         prompt: s.prompt.clone(),
@@ -348,12 +348,15 @@ fn act(
                     .map_err(|e| NodeError::Publish("train_request", format!("{e:?}")))?;
             }
             Action::Status(s) => {
-                if s.status == status::FAILED {
+                if s.status == RefineStatus::Failed {
                     tracing::error!(request = s.request_id, "{}", s.message);
                 } else {
-                    tracing::info!(request = s.request_id, status = s.status, "{}", s.message);
+                    tracing::info!(request = s.request_id, status = %s.status, "{}", s.message);
                 }
-                if !matches!(s.status, status::QUEUED | status::TRAINING | status::REPEAT) {
+                if !matches!(
+                    s.status,
+                    RefineStatus::Queued | RefineStatus::Training | RefineStatus::Repeat
+                ) {
                     pending.remove(&s.request_id);
                 }
                 out.status

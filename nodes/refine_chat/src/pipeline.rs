@@ -18,27 +18,7 @@
 //! - **The trainer answers.** A train request with no `/train_progress` for it within
 //!   `trainer_ack_timeout_s` is `failed` (no trainer running), and the next one may go.
 
-/// `RefineResult::status` values.
-pub mod status {
-    /// Refined; the motion prompt is out and the reference awaited.
-    pub const REFINED: &str = "refined";
-    /// A repeat of the previous command within the window: nothing new.
-    pub const REPEAT: &str = "repeat";
-    /// Reference ready; waiting for the running job to finish.
-    pub const QUEUED: &str = "queued";
-    /// The train request is out.
-    pub const TRAINING: &str = "training";
-    /// Replaced by a newer request before it trained.
-    pub const SUPERSEDED: &str = "superseded";
-    /// The trainer announced the skill.
-    pub const DONE: &str = "done";
-    /// Training was cancelled (`/train_cancel` or a trainer shutdown).
-    pub const CANCELLED: &str = "cancelled";
-    /// Something failed; the message says what.
-    pub const FAILED: &str = "failed";
-    /// Refused: more new commands in the last minute than `max_commands_per_minute`.
-    pub const RATE_LIMITED: &str = "rate_limited";
-}
+pub use msgs::wia_msgs::{RefineStatus, TrainState};
 
 /// Timing rules of the pipeline.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,8 +77,8 @@ pub struct Status {
     pub command: String,
     /// Its refined prompt ("" before refinement).
     pub prompt: String,
-    /// One of [`status`].
-    pub status: &'static str,
+    /// What is said of it.
+    pub status: RefineStatus,
     /// Why, in words.
     pub message: String,
 }
@@ -172,7 +152,7 @@ impl Pipeline {
         self.jobs.iter_mut().find(|j| j.id == id)
     }
 
-    fn status(j: &Job, status: &'static str, message: impl Into<String>) -> Action {
+    fn status(j: &Job, status: RefineStatus, message: impl Into<String>) -> Action {
         Action::Status(Status {
             request_id: j.id.clone(),
             command: j.command.clone(),
@@ -220,7 +200,7 @@ impl Pipeline {
                 request_id: id,
                 command: command.to_string(),
                 prompt,
-                status: status::REPEAT,
+                status: RefineStatus::Repeat,
                 message: format!(
                     "the same command {gap:.1} s after its last copy (repeat_window_s {}): one command",
                     self.cfg.repeat_window_s
@@ -238,7 +218,7 @@ impl Pipeline {
                 request_id: id,
                 command: command.to_string(),
                 prompt: String::new(),
-                status: status::RATE_LIMITED,
+                status: RefineStatus::RateLimited,
                 message: format!(
                     "refused: {limit} new commands in the last minute (max_commands_per_minute); send it again later"
                 ),
@@ -271,7 +251,7 @@ impl Pipeline {
         let Some(j) = self.job(id).filter(|j| j.stage == Stage::Refining) else {
             return Vec::new();
         };
-        let a = Self::status(j, status::FAILED, format!("refinement failed: {why}"));
+        let a = Self::status(j, RefineStatus::Failed, format!("refinement failed: {why}"));
         self.finish(id);
         vec![a]
     }
@@ -286,7 +266,11 @@ impl Pipeline {
         };
         match path {
             Err(why) => {
-                let a = Self::status(j, status::FAILED, format!("no reference motion: {why}"));
+                let a = Self::status(
+                    j,
+                    RefineStatus::Failed,
+                    format!("no reference motion: {why}"),
+                );
                 self.finish(id);
                 vec![a]
             }
@@ -307,10 +291,10 @@ impl Pipeline {
         else {
             return Vec::new();
         };
-        let terminal = match state {
-            "done" => Some(status::DONE),
-            "failed" => Some(status::FAILED),
-            "cancelled" => Some(status::CANCELLED),
+        let terminal = match TrainState::from_wire(state) {
+            Some(TrainState::Done) => Some(RefineStatus::Done),
+            Some(TrainState::Failed) => Some(RefineStatus::Failed),
+            Some(TrainState::Cancelled) => Some(RefineStatus::Cancelled),
             _ => None,
         };
         let Some(st) = terminal else {
@@ -338,7 +322,7 @@ impl Pipeline {
                 ),
                 _ => continue,
             };
-            out.push(Self::status(j, status::FAILED, why));
+            out.push(Self::status(j, RefineStatus::Failed, why));
             over.push(j.id.clone());
         }
         for id in &over {
@@ -362,7 +346,7 @@ impl Pipeline {
         let newest_id = self.jobs[newest].id.clone();
         for &k in &ready[..ready.len() - 1] {
             let msg = format!("replaced by the newer request {newest_id} before it trained");
-            out.push(Self::status(&self.jobs[k], status::SUPERSEDED, msg));
+            out.push(Self::status(&self.jobs[k], RefineStatus::Superseded, msg));
             self.jobs[k].stage = Stage::Over;
         }
         if let Some(running) = self.busy() {
@@ -370,7 +354,7 @@ impl Pipeline {
                 "reference ready; waiting for request {} to finish training",
                 running.id
             );
-            out.push(Self::status(&self.jobs[newest], status::QUEUED, msg));
+            out.push(Self::status(&self.jobs[newest], RefineStatus::Queued, msg));
             return out;
         }
         let j = &mut self.jobs[newest];
@@ -380,7 +364,7 @@ impl Pipeline {
             unreachable!("filtered on Ready");
         };
         let msg = format!("train request sent with reference {reference_path}");
-        out.push(Self::status(j, status::TRAINING, msg));
+        out.push(Self::status(j, RefineStatus::Training, msg));
         out.push(Action::Train {
             request_id: newest_id,
             reference_path,
@@ -405,10 +389,12 @@ mod tests {
             assert!(matches!(p.command(c, k as f64), Action::Refine { .. }));
         }
         // A repeat within the window is not a new command.
-        assert!(matches!(p.command("kick", 2.5), Action::Status(s) if s.status == status::REPEAT));
+        assert!(
+            matches!(p.command("kick", 2.5), Action::Status(s) if s.status == RefineStatus::Repeat)
+        );
         match p.command("hop", 10.0) {
             Action::Status(s) => {
-                assert_eq!(s.status, status::RATE_LIMITED);
+                assert_eq!(s.status, RefineStatus::RateLimited);
                 assert!(
                     s.message.contains("max_commands_per_minute"),
                     "{}",
@@ -444,7 +430,7 @@ mod tests {
         }
     }
 
-    fn statuses(actions: &[Action]) -> Vec<(&str, &'static str)> {
+    fn statuses(actions: &[Action]) -> Vec<(&str, RefineStatus)> {
         actions
             .iter()
             .filter_map(|a| match a {
@@ -484,7 +470,7 @@ mod tests {
         for k in 1..20 {
             match p.command(" Slow  down ", k as f64) {
                 Action::Status(s) => {
-                    assert_eq!(s.status, status::REPEAT);
+                    assert_eq!(s.status, RefineStatus::Repeat);
                     assert_eq!(s.request_id, first);
                 }
                 other => panic!("copy {k} became {other:?}"),
@@ -528,7 +514,7 @@ mod tests {
         assert!(p.reference("other", Ok("/x.ref.json"), 5.0).is_empty());
         let a = p.reference(&id, Ok("/refs/left.ref.json"), 6.0);
         assert_eq!(trains(&a), vec![(id.as_str(), "/refs/left.ref.json")]);
-        assert_eq!(statuses(&a), vec![(id.as_str(), status::TRAINING)]);
+        assert_eq!(statuses(&a), vec![(id.as_str(), RefineStatus::Training)]);
     }
 
     #[test]
@@ -538,7 +524,7 @@ mod tests {
         p.refined(&id, "a person kicks", 0.0);
         assert!(p.tick(59.0).is_empty());
         let a = p.tick(61.0);
-        assert_eq!(statuses(&a), vec![(id.as_str(), status::FAILED)]);
+        assert_eq!(statuses(&a), vec![(id.as_str(), RefineStatus::Failed)]);
         // A late reference is ignored.
         assert!(p.reference(&id, Ok("/late.ref.json"), 62.0).is_empty());
     }
@@ -549,7 +535,7 @@ mod tests {
         let id = refine_id(p.command("kick", 0.0));
         p.refined(&id, "a person kicks", 0.0);
         let a = p.reference(&id, Err("clip too short"), 1.0);
-        assert_eq!(statuses(&a), vec![(id.as_str(), status::FAILED)]);
+        assert_eq!(statuses(&a), vec![(id.as_str(), RefineStatus::Failed)]);
     }
 
     #[test]
@@ -559,14 +545,14 @@ mod tests {
         assert!(p.progress(&a, "queued", "", 1.2).is_empty());
         assert!(p.progress(&a, "running", "", 1.5).is_empty());
         let (b, out_b) = to_reference(&mut p, "slow down", 2.0);
-        assert_eq!(statuses(&out_b), vec![(b.as_str(), status::QUEUED)]);
+        assert_eq!(statuses(&out_b), vec![(b.as_str(), RefineStatus::Queued)]);
         assert!(trains(&out_b).is_empty());
         let (c, out_c) = to_reference(&mut p, "now with the left hand", 4.0);
         assert_eq!(
             statuses(&out_c),
             vec![
-                (b.as_str(), status::SUPERSEDED),
-                (c.as_str(), status::QUEUED)
+                (b.as_str(), RefineStatus::Superseded),
+                (c.as_str(), RefineStatus::Queued)
             ]
         );
         // Long training is not a timeout.
@@ -574,7 +560,10 @@ mod tests {
         let done = p.progress(&a, "done", "checkpoint x", 600.0);
         assert_eq!(
             statuses(&done),
-            vec![(a.as_str(), status::DONE), (c.as_str(), status::TRAINING)]
+            vec![
+                (a.as_str(), RefineStatus::Done),
+                (c.as_str(), RefineStatus::Training)
+            ]
         );
         assert_eq!(trains(&done).len(), 1);
         assert_eq!(trains(&done)[0].0, c);
@@ -586,11 +575,14 @@ mod tests {
         let (a, out) = to_reference(&mut p, "wave", 0.0);
         assert_eq!(trains(&out).len(), 1);
         let (b, out_b) = to_reference(&mut p, "hop", 2.0);
-        assert_eq!(statuses(&out_b), vec![(b.as_str(), status::QUEUED)]);
+        assert_eq!(statuses(&out_b), vec![(b.as_str(), RefineStatus::Queued)]);
         let t = p.tick(11.5);
         assert_eq!(
             statuses(&t),
-            vec![(a.as_str(), status::FAILED), (b.as_str(), status::TRAINING)]
+            vec![
+                (a.as_str(), RefineStatus::Failed),
+                (b.as_str(), RefineStatus::Training)
+            ]
         );
     }
 
@@ -599,10 +591,10 @@ mod tests {
         let mut p = pipeline();
         let (a, _) = to_reference(&mut p, "wave", 0.0);
         let f = p.progress(&a, "failed", "bad reference", 2.0);
-        assert_eq!(statuses(&f), vec![(a.as_str(), status::FAILED)]);
+        assert_eq!(statuses(&f), vec![(a.as_str(), RefineStatus::Failed)]);
         let (b, _) = to_reference(&mut p, "hop", 3.0);
         let c = p.progress(&b, "cancelled", "by request", 4.0);
-        assert_eq!(statuses(&c), vec![(b.as_str(), status::CANCELLED)]);
+        assert_eq!(statuses(&c), vec![(b.as_str(), RefineStatus::Cancelled)]);
         // Progress about a request that is over, or unknown, changes nothing.
         assert!(p.progress(&b, "done", "", 5.0).is_empty());
         assert!(p.progress("nobody", "done", "", 5.0).is_empty());

@@ -58,66 +58,7 @@ pub const ACTION_NAME: &str = "train_skill";
 /// The training action's type.
 pub const ACTION_TYPE: &str = "wia_msgs/action/TrainSkill";
 
-/// The state of a training job, as `TrainProgress::state` carries it on the wire.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TrainState {
-    /// Accepted, waiting for the worker.
-    Queued,
-    /// Training (one message per iteration).
-    Running,
-    /// Trained, evaluated, announced on `skill_ready`.
-    Done,
-    /// Stopped by `train_cancel` (or shutdown); a checkpoint was written if training had begun.
-    Cancelled,
-    /// Could not run or failed while running; `message` says why.
-    Failed,
-}
-
-impl std::fmt::Display for TrainState {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl TrainState {
-    /// Every state, in the order a job passes through them.
-    pub const ALL: [TrainState; 5] = [
-        TrainState::Queued,
-        TrainState::Running,
-        TrainState::Done,
-        TrainState::Cancelled,
-        TrainState::Failed,
-    ];
-
-    /// The word on the wire (`queued`, `running`, `done`, `cancelled`, `failed`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TrainState::Queued => "queued",
-            TrainState::Running => "running",
-            TrainState::Done => "done",
-            TrainState::Cancelled => "cancelled",
-            TrainState::Failed => "failed",
-        }
-    }
-
-    /// The state a wire word names, if any.
-    pub fn from_wire(word: &str) -> Option<TrainState> {
-        TrainState::ALL.into_iter().find(|s| s.as_str() == word)
-    }
-
-    /// Whether a job in this state is over.
-    pub fn is_terminal(self) -> bool {
-        matches!(
-            self,
-            TrainState::Done | TrainState::Cancelled | TrainState::Failed
-        )
-    }
-
-    /// Whether a wire word names a state in which a job is over.
-    pub fn is_terminal_word(word: &str) -> bool {
-        TrainState::from_wire(word).is_some_and(TrainState::is_terminal)
-    }
-}
+pub use msgs::wia_msgs::TrainState;
 
 /// Parameters of the `trainer` node (`params/trainer.yaml`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -228,20 +169,13 @@ impl TrainerParams {
     /// The skills directory these parameters select: `skills_dir` (a leading `~/` is the
     /// home directory), or `$WIA_LOCAL_SKILLS`, or `~/.local/share/wia/skills`.
     pub fn skills_root(&self) -> PathBuf {
-        let home = || {
-            std::env::var_os("HOME")
-                .map(PathBuf::from)
-                .unwrap_or_default()
-        };
-        if !self.skills_dir.is_empty() {
-            return match self.skills_dir.strip_prefix("~/") {
-                Some(rest) => home().join(rest),
-                None => PathBuf::from(&self.skills_dir),
-            };
+        if self.skills_dir.is_empty() {
+            return skill_catalogue::local_root();
         }
-        std::env::var_os("WIA_LOCAL_SKILLS")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| home().join(".local/share/wia/skills"))
+        match self.skills_dir.strip_prefix("~/") {
+            Some(rest) => skill_catalogue::home().join(rest),
+            None => PathBuf::from(&self.skills_dir),
+        }
     }
 
     /// Where paths named in requests must lie: `reference_dir`, the skills directory, the
