@@ -88,7 +88,12 @@ impl Default for RefineChatParams {
             max_retries: 2,
             budget_steps: 409_600,
             conversation: String::new(),
-            similarity_threshold: crate::DEFAULT_THRESHOLD as f64,
+            // The decimal the f32 constant was written as (0.24), not its binary widening
+            // (0.23999999…): what params/refine_chat.yaml says, read back as the same f32.
+            similarity_threshold: crate::DEFAULT_THRESHOLD
+                .to_string()
+                .parse()
+                .expect("a float's decimal form parses"),
             text_encoder_dir: String::new(),
             skills_dir: String::new(),
             local_skills_dir: String::new(),
