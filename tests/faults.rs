@@ -52,12 +52,14 @@ fn a_training_run_killed_during_its_checkpoints_resumes_each_time() {
         std::thread::sleep(Duration::from_millis(delay));
         p.kill_hard();
         drop(p);
-        if !run.join("checkpoints").is_dir() {
-            continue; // killed before its first checkpoint
-        }
+        let dir = match trainer::checkpoint::resolve(&run) {
+            Ok(dir) => dir,
+            // Killed before its first checkpoint was complete (`checkpoints/` holds only the
+            // temporary one): there was nothing to lose yet.
+            Err(_) if steps == 0 => continue,
+            Err(e) => panic!("no checkpoint to resume after a kill at {delay} ms: {e}"),
+        };
         kills += 1;
-        let dir = trainer::checkpoint::resolve(&run)
-            .unwrap_or_else(|e| panic!("no checkpoint to resume after a kill at {delay} ms: {e}"));
         let loaded = trainer::checkpoint::load(&dir)
             .unwrap_or_else(|e| panic!("{} does not load: {e}", dir.display()));
         assert!(
