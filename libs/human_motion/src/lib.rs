@@ -17,6 +17,7 @@ pub mod features;
 pub mod humanml3d;
 pub mod import;
 pub mod imported;
+pub mod message;
 pub mod motion;
 pub mod npy;
 pub mod skeleton;

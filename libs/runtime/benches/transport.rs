@@ -27,10 +27,6 @@ fn trajectory(seq: u64) -> JointTrajectory {
     }
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
-}
-
 /// Sends `count` messages at `rate_hz` (0: as fast as possible) and returns
 /// (latencies in µs of those received, received count, wall seconds).
 fn run(count: u64, rate_hz: f64, qos: ros2_client::QosProfile) -> (Vec<f64>, u64, f64) {
@@ -112,8 +108,8 @@ fn dds() {
         println!(
             "transport {label}: sent {count}, received {received} in {wall:.2} s = {:.0} msg/s; latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs",
             received as f64 / wall,
-            percentile(&lat, 0.5),
-            percentile(&lat, 0.99),
+            wia_runtime::timing::percentile(&lat, 50.0),
+            wia_runtime::timing::percentile(&lat, 99.0),
             lat[lat.len() - 1]
         );
     }

@@ -29,6 +29,7 @@ pub mod qos;
 pub mod raw;
 pub mod ros_args;
 pub mod shutdown;
+pub mod timing;
 pub mod topic;
 pub mod topics;
 pub mod worker;

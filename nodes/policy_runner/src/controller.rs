@@ -12,7 +12,7 @@ use trainer::policy::Policy;
 
 use crate::safety::SafetyFilter;
 use crate::state::StateError;
-use crate::timing::push_sample;
+use wia_runtime::timing::push_sample;
 
 /// What the runner is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,7 +6,6 @@
 //! - [`local`]: policy and simulation in one process (`wia run`) and bag replay;
 //! - [`export`]: the policy as safetensors + JSON with a recorded rollout, for other stacks;
 //! - [`tf`]: `/tf` of every link and `/robot_description`, as robot_state_publisher has them;
-//! - [`timing`]: timing samples and their percentiles;
 //! - [`node`]: the ROS 2 node; [`topics`]: its topic names.
 
 pub mod controller;
@@ -17,7 +16,6 @@ pub mod node;
 pub mod safety;
 pub mod state;
 pub mod tf;
-pub mod timing;
 pub mod topics;
 
 pub use controller::{Controller, ControllerConfig, Mode};

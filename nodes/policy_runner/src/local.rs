@@ -22,8 +22,8 @@ use wia_runtime::raw::SerializedMessage;
 use crate::controller::{Controller, ControllerConfig, joint_targets};
 use crate::error::{Result, RunnerError};
 use crate::state::StateAssembler;
-use crate::timing::percentile;
 use crate::topics;
+use wia_runtime::timing::percentile;
 
 /// What `wia run --json` prints.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

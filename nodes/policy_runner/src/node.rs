@@ -32,8 +32,8 @@ use wia_runtime::{Node, RosArgs, params::Parameters, qos, topics as table};
 use crate::controller::{Controller, ControllerConfig, joint_order, trajectory_command};
 use crate::error::{Result, RunnerError};
 use crate::state::StateAssembler;
-use crate::timing::{percentile, push_sample};
 use crate::topics;
+use wia_runtime::timing::{percentile, push_sample};
 
 /// Parameters of the node (`--ros-args -p name:=value`, `params/policy_runner.yaml`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -114,26 +114,3 @@ pub fn motion_from_msg(msg: &HumanMotion) -> Result<Motion, RetargetError> {
     validate_motion(&motion)?;
     Ok(motion)
 }
-
-/// The message for a motion (HumanML3D joint order), e.g. for tests and tools.
-pub fn msg_from_motion(motion: &Motion, prompt: &str) -> HumanMotion {
-    HumanMotion {
-        header: Default::default(),
-        request_id: String::new(),
-        prompt: prompt.to_string(),
-        fps: motion.fps,
-        frame_count: motion.frames.len() as u32,
-        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-        positions: motion
-            .frames
-            .iter()
-            .flat_map(|f| {
-                f.iter().map(|p| msgs::geometry_msgs::Point {
-                    x: p[0] as f64,
-                    y: p[1] as f64,
-                    z: p[2] as f64,
-                })
-            })
-            .collect(),
-    }
-}

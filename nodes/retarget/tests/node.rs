@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 use human_motion::corpus::Skill;
 use msgs::trajectory_msgs::{JointTrajectory, MultiDOFJointTrajectory};
 use msgs::wia_msgs::{HumanMotion, ReferenceReady};
-use retarget::input::msg_from_motion;
 use retarget::skill_motion;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{Node, RosArgs, qos};
@@ -42,10 +41,11 @@ wia_runtime::dds_test!(
         let ready = node
             .subscription::<ReferenceReady>("/reference_ready", qos::reliable())
             .unwrap();
-        let mut bad = msg_from_motion(&skill_motion(Skill::Wave, 0), "broken");
+        let mut bad = skill_motion(Skill::Wave, 0).to_message("", "broken", Default::default());
         bad.joint_names[0] = "tail".into();
         bad.request_id = "bad-1".into();
-        let mut good = msg_from_motion(&skill_motion(Skill::Wave, 0), "wave hello");
+        let mut good =
+            skill_motion(Skill::Wave, 0).to_message("", "wave hello", Default::default());
         good.request_id = "good-1".into();
         let start = Instant::now();
         let (mut got_j, mut got_b) = (None, None);
@@ -127,7 +127,8 @@ wia_runtime::dds_test!(
             .subscription::<ReferenceReady>("/reference_ready", qos::reliable())
             .unwrap();
         let clip = |id: &str| {
-            let mut m = msg_from_motion(&skill_motion(Skill::RaiseHand, 0), "raise");
+            let mut m =
+                skill_motion(Skill::RaiseHand, 0).to_message("", "raise", Default::default());
             m.request_id = id.into();
             m
         };

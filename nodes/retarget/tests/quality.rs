@@ -4,7 +4,7 @@
 use human_motion::Motion;
 use human_motion::corpus::Skill;
 use human_motion::skeleton::NUM_JOINTS;
-use retarget::input::{motion_from_msg, msg_from_motion};
+use retarget::input::motion_from_msg;
 use retarget::ros::{BASE_JOINT, base_trajectory, joint_trajectory};
 use retarget::{RetargetError, Retargeter, skill_motion};
 use robot_model::reference::ReferenceMotion;
@@ -102,7 +102,7 @@ fn bad_input_is_refused_with_the_reason() {
         .to_string();
     assert!(e.contains("at least 2 frames"), "{e}");
 
-    let msg = msg_from_motion(&walk(), "walk");
+    let msg = walk().to_message("", "walk", Default::default());
     assert_eq!(motion_from_msg(&msg).unwrap().frames, walk().frames);
     let mut wrong_count = msg.clone();
     wrong_count.joint_names.pop();
@@ -145,7 +145,7 @@ fn bad_input_is_refused_with_the_reason() {
 struct HumanMotionEmpty;
 impl HumanMotionEmpty {
     fn msg() -> msgs::wia_msgs::HumanMotion {
-        let mut m = msg_from_motion(&walk(), "");
+        let mut m = walk().to_message("", "", Default::default());
         m.frame_count = 0;
         m.positions.clear();
         m

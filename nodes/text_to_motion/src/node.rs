@@ -12,8 +12,6 @@ use std::time::Duration;
 
 use burn::tensor::Device;
 use human_motion::Motion;
-use human_motion::skeleton::JOINT_NAMES;
-use msgs::geometry_msgs::Point;
 use msgs::std_msgs;
 use msgs::wia_msgs::HumanMotion;
 use serde::{Deserialize, Serialize};
@@ -125,35 +123,18 @@ pub fn check_prompt(prompt: &str) -> Result<&str, crate::Error> {
     }
 }
 
-/// The message for a motion of request `request_id`, stamped `stamp`.
+/// The message for a motion of request `request_id`, stamped `stamp` in the world frame.
 pub fn to_message(
     request_id: &str,
     prompt: &str,
     motion: &Motion,
     stamp: msgs::builtin_interfaces::Time,
 ) -> HumanMotion {
-    HumanMotion {
-        header: std_msgs::Header {
-            stamp,
-            frame_id: "world".into(),
-        },
-        request_id: request_id.into(),
-        prompt: prompt.into(),
-        fps: motion.fps,
-        frame_count: motion.num_frames() as u32,
-        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-        positions: motion
-            .frames
-            .iter()
-            .flat_map(|f| {
-                f.iter().map(|p| Point {
-                    x: p[0] as f64,
-                    y: p[1] as f64,
-                    z: p[2] as f64,
-                })
-            })
-            .collect(),
-    }
+    let header = std_msgs::Header {
+        stamp,
+        frame_id: "world".into(),
+    };
+    motion.to_message(request_id, prompt, header)
 }
 
 struct Job {

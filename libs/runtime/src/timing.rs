@@ -1,5 +1,5 @@
-//! Timing samples and their percentiles, shared by the controller (inference time), the node
-//! (latency) and the local run (their reports).
+//! Timing samples and their percentiles: the one convention for every latency figure the
+//! project reports (policy_runner's inference time and latency, the transport benchmark).
 
 /// Percentile `p` (0..100) of `v` (sorted copy; NaN when empty).
 pub fn percentile(v: &[f64], p: f64) -> f64 {
