@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use digit_sim::scenarios::{StandOptions, bench_single_cpu, stand};
-use digit_sim::{DigitEnv, SimConfig, SimShared};
+use digit_sim::{Articulation, DigitEnv, SimConfig, SimShared};
 use nalgebra::Vector3;
 use robot_model::RobotModel;
 use robot_model::reference::ReferenceMotion;
@@ -58,21 +58,43 @@ fn playback(
 
 type Error = Box<dyn std::error::Error>;
 
-/// One configuration of the sweep: (dt, solver substeps, PGS iterations, joint warm start).
-type Config = (f64, usize, usize, bool);
+/// One configuration of the sweep.
+#[derive(Clone, Copy)]
+struct Config {
+    /// Physics step (s).
+    dt: f64,
+    /// Solver substeps per physics step.
+    substeps: usize,
+    /// PGS iterations per substep.
+    pgs: usize,
+    /// rapier's joint warm start.
+    warmstart_joints: bool,
+    /// Impulse joints or one multibody for the tree.
+    articulation: Articulation,
+}
+
+const fn impulse(dt: f64, substeps: usize, pgs: usize) -> Config {
+    Config {
+        dt,
+        substeps,
+        pgs,
+        warmstart_joints: false,
+        articulation: Articulation::ImpulseJoints,
+    }
+}
 
 /// At 50 Hz control.
 const DEFAULT_CONFIGS: &[Config] = &[
-    (0.002, 2, 4, false),
-    (0.004, 2, 4, false),
-    (0.005, 1, 4, false),
-    (0.005, 2, 4, false),
-    (0.005, 2, 2, false),
-    (0.010, 1, 4, false),
-    (0.010, 2, 4, false),
-    (0.010, 4, 4, false),
-    (0.010, 5, 4, false),
-    (0.020, 4, 4, false),
+    impulse(0.002, 2, 4),
+    impulse(0.004, 2, 4),
+    impulse(0.005, 1, 4),
+    impulse(0.005, 2, 4),
+    impulse(0.005, 2, 2),
+    impulse(0.010, 1, 4),
+    impulse(0.010, 2, 4),
+    impulse(0.010, 4, 4),
+    impulse(0.010, 5, 4),
+    impulse(0.020, 4, 4),
 ];
 
 fn main() -> Result<(), Error> {
@@ -117,7 +139,8 @@ fn main() -> Result<(), Error> {
     Ok(())
 }
 
-/// `--configs DT:SUBSTEPS:PGS[:w],…` replaces the default list (`w`: joint warm start).
+/// `--configs DT:SUBSTEPS:PGS[:w][:m],…` replaces the default list (`w`: joint warm start,
+/// `m`: the tree as a multibody).
 fn custom_configs(args: &[String]) -> Option<Vec<Config>> {
     args.iter()
         .position(|a| a == "--configs")
@@ -126,12 +149,18 @@ fn custom_configs(args: &[String]) -> Option<Vec<Config>> {
             list.split(',')
                 .filter_map(|c| {
                     let v: Vec<&str> = c.split(':').collect();
-                    Some((
-                        v.first()?.parse().ok()?,
-                        v.get(1)?.parse().ok()?,
-                        v.get(2)?.parse().ok()?,
-                        v.get(3) == Some(&"w"),
-                    ))
+                    let flag = |f: &str| v.iter().skip(3).any(|x| *x == f);
+                    Some(Config {
+                        dt: v.first()?.parse().ok()?,
+                        substeps: v.get(1)?.parse().ok()?,
+                        pgs: v.get(2)?.parse().ok()?,
+                        warmstart_joints: flag("w"),
+                        articulation: if flag("m") {
+                            Articulation::Multibody
+                        } else {
+                            Articulation::ImpulseJoints
+                        },
+                    })
                 })
                 .collect()
         })
@@ -140,19 +169,20 @@ fn custom_configs(args: &[String]) -> Option<Vec<Config>> {
 /// The checks and the speed of one configuration, as its JSON line.
 fn sweep_one(
     model: &RobotModel,
-    (dt, iters, pgs, warmstart_joints): Config,
+    c: Config,
     motions: &[(String, ReferenceMotion)],
     fine_playback: &[Playback],
 ) -> Result<serde_json::Value, Error> {
     let cfg = SimConfig {
-        dt,
-        control_decimation: (0.02 / dt).round() as usize,
+        dt: c.dt,
+        control_decimation: (0.02 / c.dt).round() as usize,
         solver: digit_sim::SolverConfig {
-            num_solver_iterations: iters,
-            num_internal_pgs_iterations: pgs,
-            warmstart_joints,
+            num_solver_iterations: c.substeps,
+            num_internal_pgs_iterations: c.pgs,
+            warmstart_joints: c.warmstart_joints,
             ..Default::default()
         },
+        articulation: c.articulation,
         ..SimConfig::default()
     };
     let shared = SimShared::new(model.clone(), cfg)?;
@@ -176,12 +206,13 @@ fn sweep_one(
         }));
     }
     Ok(serde_json::json!({
-        "dt": dt,
+        "dt": c.dt,
         "control_decimation": shared.config.control_decimation,
-        "substeps": iters,
-        "pgs": pgs,
-        "warmstart_joints": warmstart_joints,
-        "solver_substeps_per_control_step": iters * shared.config.control_decimation,
+        "substeps": c.substeps,
+        "pgs": c.pgs,
+        "warmstart_joints": c.warmstart_joints,
+        "articulation": c.articulation,
+        "solver_substeps_per_control_step": c.substeps * shared.config.control_decimation,
         "stands_10s": !st.fell,
         "pelvis_drop_m": st.pelvis_drop_m,
         "max_loop_error_m": st.max_loop_error_m,

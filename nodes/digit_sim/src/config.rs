@@ -125,6 +125,20 @@ pub enum RodModel {
     Coupled,
 }
 
+/// How the tree joints are solved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Articulation {
+    /// Maximal coordinates: one rigid body per link group and an impulse joint per hinge
+    /// (five locked rows and a motor row, solved every substep; hinges can drift).
+    #[default]
+    ImpulseJoints,
+    /// Reduced coordinates: the tree as one rapier multibody whose coordinates are the
+    /// floating base and the joint angles (hinges cannot drift); the loop-closing rows (the
+    /// achilles angle locks) stay impulse joints between its links.
+    Multibody,
+}
+
 /// When an episode ends.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -175,6 +189,8 @@ pub struct SimConfig {
     pub motor_joint_limits: bool,
     /// Enforce the position limits of passive joints (tarsus, toe pitch and roll).
     pub passive_joint_limits: bool,
+    /// Maximal or reduced coordinates for the tree joints.
+    pub articulation: Articulation,
     /// Passive spring model.
     pub springs: SpringModel,
     /// Loop-closing rod model.
@@ -231,6 +247,7 @@ impl Default for SimConfig {
             pd_mode: PdMode::ImplicitMotor,
             motor_joint_limits: false,
             passive_joint_limits: true,
+            articulation: Articulation::default(),
             springs: SpringModel::Locked,
             rods: RodModel::Coupled,
             armature_inertia: 0.1,

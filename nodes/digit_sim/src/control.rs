@@ -10,7 +10,7 @@ use rapier3d::prelude::*;
 use crate::config::{Gains, SimConfig};
 use crate::error::SimError;
 use crate::mechanism::{JointDrive, Mechanism};
-use crate::model::DigitWorld;
+use crate::model::{DigitWorld, JointHandle};
 
 /// Per-motor control data, in motor order.
 #[derive(Clone, Debug)]
@@ -164,18 +164,31 @@ impl DigitWorld {
             let (Some(ji), None) = (motors.joint[m], &self.explicit_pd) else {
                 continue;
             };
-            let h = self.joints[ji].handle;
-            if let Some(j) = self.physics.impulse_joints.get_mut(h, false) {
-                j.data.motors[JointAxis::AngX as usize].target_vel =
+            if let Some(j) = self.joint_data_mut(ji) {
+                j.motors[JointAxis::AngX as usize].target_vel =
                     if v.is_finite() { v as f32 } else { 0.0 };
             }
         }
     }
 
     fn set_joint_target(&mut self, joint: usize, target: f64) {
-        let h = self.joints[joint].handle;
-        if let Some(j) = self.physics.impulse_joints.get_mut(h, false) {
-            j.data.motors[JointAxis::AngX as usize].target_pos = target as f32;
+        if let Some(j) = self.joint_data_mut(joint) {
+            j.motors[JointAxis::AngX as usize].target_pos = target as f32;
+        }
+    }
+
+    /// The rapier description (motors, limits) of a tree joint, impulse or multibody.
+    fn joint_data_mut(&mut self, joint: usize) -> Option<&mut GenericJoint> {
+        match self.joints[joint].handle {
+            JointHandle::Impulse(h) => self
+                .physics
+                .impulse_joints
+                .get_mut(h, false)
+                .map(|j| &mut j.data),
+            JointHandle::Multibody(h) => {
+                let (mb, link) = self.physics.multibody_joints.get_mut(h)?;
+                mb.link_mut(link).map(|l| &mut l.joint.data)
+            }
         }
     }
 }

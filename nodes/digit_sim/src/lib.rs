@@ -32,7 +32,8 @@ pub mod state;
 
 pub use batch::{BatchEnv, BatchStep, EnvHooks, NoHooks};
 pub use config::{
-    Gains, PdConfig, RodModel, SimConfig, SolverConfig, SpringModel, TerminationConfig,
+    Articulation, Gains, PdConfig, RodModel, SimConfig, SolverConfig, SpringModel,
+    TerminationConfig,
 };
 pub use env::{DigitEnv, EnvCounters, SimShared, StepOutcome};
 pub use error::SimError;

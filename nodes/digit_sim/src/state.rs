@@ -6,7 +6,7 @@ use rapier3d::prelude::*;
 
 use crate::frames::{from_pose, from_vec, joint_angle, rod_pose, to_pose, to_vec};
 use crate::mechanism::Mechanism;
-use crate::model::DigitWorld;
+use crate::model::{DigitWorld, JointHandle};
 
 /// Spatial velocity of a link: angular velocity and the velocity of the link frame's origin,
 /// both in world axes.
@@ -83,10 +83,57 @@ impl DigitWorld {
         for (_, j) in self.physics.impulse_joints.iter_mut() {
             j.impulses = Default::default();
         }
+        self.place_multibodies();
         // Linkage solves start from the standing pose again, so an episode does not depend on
         // the previous one's last targets (bit for bit).
         for (t, l) in self.linkage_targets.iter_mut().zip(&self.linkages) {
             t.clone_from(&l.rest_passive);
+        }
+    }
+
+    /// Moves each multibody to the placed bodies: its joint coordinates and velocities are read
+    /// from the bodies' relative poses and velocities (as [`DigitWorld::read_joints`] does), its
+    /// floating base from the root body, and the link bodies are then placed from them.
+    fn place_multibodies(&mut self) {
+        let mut moved = Vec::new();
+        for j in &self.joints {
+            let JointHandle::Multibody(h) = j.handle else {
+                continue;
+            };
+            let b1 = &self.physics.bodies[self.bodies[j.body1]];
+            let b2 = &self.physics.bodies[self.bodies[j.body2]];
+            let (p1, p2) = (from_pose(b1.position()), from_pose(b2.position()));
+            let q = joint_angle(&p1, &j.frame1, &p2, &j.frame2);
+            let axis = (p1 * j.frame1).rotation * Vector3::x();
+            let qd = (from_vec(b2.angvel()) - from_vec(b1.angvel())).dot(&axis);
+            let root_vels = *self.physics.bodies[self.bodies[self.root_body]].vels();
+            let Some((mb, link)) = self.physics.multibody_joints.get_mut(h) else {
+                continue;
+            };
+            let l = mb.link(link).expect("a joint's link is in its multibody");
+            if l.joint().ndofs() != 1 {
+                continue; // welded
+            }
+            let dof = l.assembly_id();
+            let mut disp = vec![0.0; mb.ndofs()];
+            // The hinge's coordinate is its rotation about x (the first angular slot).
+            disp[dof] = q as f32 - l.joint().coords()[3];
+            mb.apply_displacements(&disp);
+            let mut v = mb.generalized_velocity_mut();
+            v[dof] = qd as f32;
+            for k in 0..3 {
+                v[k] = root_vels.linvel[k];
+                v[3 + k] = root_vels.angvel[k];
+            }
+            if !moved.contains(&h) {
+                moved.push(h);
+            }
+        }
+        for h in moved {
+            if let Some((mb, _)) = self.physics.multibody_joints.get_mut(h) {
+                mb.forward_kinematics(&self.physics.bodies, true);
+                mb.update_rigid_bodies(&mut self.physics.bodies, true);
+            }
         }
     }
 

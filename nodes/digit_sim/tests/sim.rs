@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use digit_sim::scenarios::{StandOptions, stand};
 use digit_sim::{
-    BatchEnv, DigitEnv, DomainRandomization, NoHooks, RodModel, SimConfig, SimShared, SolverConfig,
+    Articulation, BatchEnv, DigitEnv, DomainRandomization, NoHooks, RodModel, SimConfig, SimShared,
+    SolverConfig,
 };
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -185,7 +186,20 @@ fn same_seed_same_run_bit_for_bit() {
 
 #[test]
 fn reset_to_a_state_reads_back_the_same_state() {
-    let sh = shared(SimConfig::default());
+    reset_reads_back(SimConfig::default());
+}
+
+#[test]
+fn the_multibody_digit_resets_and_reads_back_the_same_state() {
+    reset_reads_back(SimConfig {
+        articulation: Articulation::Multibody,
+        ..SimConfig::default()
+    });
+}
+
+/// A random state of the coupled Digit: motors off the standing pose, random velocities, the
+/// loops closed, the root moving in the air.
+fn random_state(sh: &SimShared) -> KinematicState {
     let model = &sh.model;
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut s = sh.standing.clone();
@@ -216,6 +230,14 @@ fn reset_to_a_state_reads_back_the_same_state() {
         nalgebra::Isometry3::new(Vector3::new(0.3, -0.2, 1.1), Vector3::new(0.1, -0.05, 0.7));
     s.root_linear_velocity = Vector3::new(0.4, -0.3, 0.2);
     s.root_angular_velocity = Vector3::new(-0.5, 0.2, 0.8);
+    s
+}
+
+/// `reset_to` a random state, then reading it back, gives that state.
+fn reset_reads_back(cfg: SimConfig) {
+    let sh = shared(cfg);
+    let model = &sh.model;
+    let s = random_state(&sh);
     let mut env = DigitEnv::new(sh.clone(), 0).unwrap();
     env.reset_to(&s).unwrap();
     env.read_state();
@@ -242,6 +264,58 @@ fn reset_to_a_state_reads_back_the_same_state() {
         );
     }
     assert!(env.world().max_loop_error() < 1e-4);
+}
+
+#[test]
+fn the_multibody_digit_stands_with_exact_hinges_and_moves_like_the_impulse_one() {
+    let multibody = SimConfig {
+        articulation: Articulation::Multibody,
+        ..SimConfig::training()
+    };
+    let r = stand(
+        shared(multibody.clone()),
+        &StandOptions {
+            seconds: 4.0,
+            push_newtons: 100.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!r.fell && !r.nan, "{r:?}");
+    // Reduced coordinates: the hinges cannot open (impulse joints: ~1 mm on this model).
+    assert!(
+        r.max_joint_error_m < 1e-4,
+        "hinge error {} m",
+        r.max_joint_error_m
+    );
+    // From the same moving state, a tenth of a second of both formulations: the multibody
+    // carried the root's and the joints' velocities over from the reset (a lost root velocity
+    // would put it 5 cm off; the two formulations' internal dynamics differ by about 1 cm).
+    let root_after = |cfg: SimConfig| {
+        let sh = shared(cfg);
+        let s = random_state(&sh);
+        let mut env = DigitEnv::new(sh.clone(), 0).unwrap();
+        env.reset_to(&s).unwrap();
+        let targets = sh.motor_positions(&s);
+        for _ in 0..5 {
+            env.step(&targets).unwrap();
+        }
+        (
+            s.root_pose.translation.vector,
+            env.state().root_pose.translation.vector,
+        )
+    };
+    let (start, impulse) = root_after(SimConfig::training());
+    let (_, reduced) = root_after(multibody);
+    assert!(
+        (impulse - start).norm() > 0.04,
+        "the root moved {:?}",
+        impulse - start
+    );
+    assert!(
+        (reduced - impulse).norm() < 0.02,
+        "multibody {reduced:?} vs impulse joints {impulse:?}"
+    );
 }
 
 #[test]

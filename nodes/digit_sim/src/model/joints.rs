@@ -4,8 +4,8 @@
 use nalgebra::{Isometry3, Translation3};
 use rapier3d::prelude::*;
 
-use super::{Build, SimJoint};
-use crate::config::{PdMode, SimConfig, SpringModel};
+use super::{Build, JointHandle, SimJoint};
+use crate::config::{Articulation, PdMode, SimConfig, SpringModel};
 use crate::frames::{to_pose, x_to};
 use crate::mechanism::{JointDrive, MechJoint, Mechanism};
 
@@ -20,12 +20,21 @@ impl Build<'_> {
             let align = Isometry3::from_parts(Translation3::identity(), x_to(&j.axis));
             let frame1 = p1 * j.origin * align;
             let frame2 = p2 * align;
-            let builder = tree_joint(j, &frame1, &frame2, mech, self.cfg);
-            let handle = self.physics.insert_impulse_joint(
-                self.bodies[b1],
-                self.bodies[b2],
-                builder.build(),
-            );
+            let joint = tree_joint(j, &frame1, &frame2, mech, self.cfg).build();
+            let (h1, h2) = (self.bodies[b1], self.bodies[b2]);
+            let handle = match self.cfg.articulation {
+                Articulation::ImpulseJoints => {
+                    JointHandle::Impulse(self.physics.insert_impulse_joint(h1, h2, joint))
+                }
+                // The mechanism's joints form a tree rooted at the pelvis, so every child body
+                // gets exactly one parent and the insertion cannot close a loop.
+                Articulation::Multibody => JointHandle::Multibody(
+                    self.physics
+                        .multibody_joints
+                        .insert(h1, h2, joint, true)
+                        .expect("the mechanism's joints form a tree"),
+                ),
+            };
             joints.push(SimJoint {
                 handle,
                 body1: b1,

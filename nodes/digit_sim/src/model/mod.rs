@@ -25,11 +25,21 @@ use crate::frames::from_pose;
 use crate::linkage::CrankLinkage;
 use crate::mechanism::Mechanism;
 
+/// A tree joint's rapier handle: an impulse joint or a link of the multibody
+/// ([`crate::config::Articulation`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointHandle {
+    /// Maximal coordinates.
+    Impulse(ImpulseJointHandle),
+    /// Reduced coordinates.
+    Multibody(MultibodyJointHandle),
+}
+
 /// One tree joint as built in rapier.
 #[derive(Clone, Debug)]
 pub struct SimJoint {
     /// rapier handle.
-    pub handle: ImpulseJointHandle,
+    pub handle: JointHandle,
     /// Body index of the parent side.
     pub body1: usize,
     /// Body index of the child side.
