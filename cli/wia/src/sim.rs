@@ -21,6 +21,12 @@ pub enum SimCommand {
         /// Push force on the pelvis (N, forward), for 0.1 s at half time.
         #[arg(long, default_value_t = 0.0)]
         push_newtons: f64,
+        /// Gravity tilted forward by this angle (degrees): standing on a slope.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        forward_tilt_deg: f64,
+        /// Gravity tilted toward the robot's left by this angle (degrees).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        lateral_tilt_deg: f64,
         /// Simulation settings as JSON (a `digit_sim::SimConfig`; missing fields take defaults).
         #[arg(long)]
         config: Option<PathBuf>,
@@ -65,14 +71,22 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
         SimCommand::Stand {
             seconds,
             push_newtons,
+            forward_tilt_deg,
+            lateral_tilt_deg,
             config,
             json,
         } => {
             anyhow::ensure!(seconds > 0.0, "--seconds must be positive");
+            anyhow::ensure!(
+                forward_tilt_deg.abs() < 90.0 && lateral_tilt_deg.abs() < 90.0,
+                "--forward-tilt-deg and --lateral-tilt-deg must be within ±90°"
+            );
             let shared = SimShared::new(RobotModel::digit(), load_config(&config)?)?;
             let opts = StandOptions {
                 seconds,
                 push_newtons,
+                forward_tilt_deg,
+                lateral_tilt_deg,
                 ..Default::default()
             };
             let r = stand(shared, &opts)?;
@@ -80,13 +94,15 @@ pub fn run(cmd: SimCommand) -> anyhow::Result<()> {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
                 println!(
-                    "{} after {seconds} s{}: pelvis drop {:.1} mm, max loop error {:.3} mm, max hinge error {:.3} mm, {:.0} steps/s{}",
+                    "{} after {seconds} s{}{}: pelvis drop {:.1} mm, max loop error {:.3} mm, max hinge error {:.3} mm, {:.0} steps/s{}",
                     if r.fell { "fell" } else { "standing" },
                     if push_newtons != 0.0 {
                         format!(" (pushed {push_newtons} N for 0.1 s)")
                     } else {
                         String::new()
                     },
+                    r.fell_at_s
+                        .map_or(String::new(), |t| format!(" (fell at {t:.2} s)")),
                     r.pelvis_drop_m * 1e3,
                     r.max_loop_error_m * 1e3,
                     r.max_joint_error_m * 1e3,

@@ -5,6 +5,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::Vector3;
+use rapier3d::prelude::Vector;
 use serde::Serialize;
 
 use crate::batch::{BatchEnv, NoHooks};
@@ -32,6 +33,11 @@ pub struct StandOptions {
     pub push_seconds: f64,
     /// Random seed of the environment.
     pub seed: u64,
+    /// Gravity tilted toward +x (forward) by this angle (degrees): standing on a slope of
+    /// that angle, as a randomised gravity makes the robot do.
+    pub forward_tilt_deg: f64,
+    /// Gravity tilted toward +y (the robot's left) by this angle (degrees).
+    pub lateral_tilt_deg: f64,
 }
 
 impl Default for StandOptions {
@@ -42,6 +48,8 @@ impl Default for StandOptions {
             push_direction: Vector3::x(),
             push_seconds: 0.1,
             seed: 0,
+            forward_tilt_deg: 0.0,
+            lateral_tilt_deg: 0.0,
         }
     }
 }
@@ -69,6 +77,18 @@ pub struct StandReport {
     pub end_height_m: f64,
     /// Largest horizontal travel of the pelvis (m).
     pub max_travel_m: f64,
+    /// When the robot was first seen fallen (s), if it fell.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fell_at_s: Option<f64>,
+}
+
+/// The gravity vector of a stand test: `g` along −z, tilted by the options' angles.
+fn tilted_gravity(g: f64, opts: &StandOptions) -> Vector3<f64> {
+    let (f, l) = (
+        opts.forward_tilt_deg.to_radians(),
+        opts.lateral_tilt_deg.to_radians(),
+    );
+    Vector3::new(f.tan(), l.tan(), -1.0).normalize() * g
 }
 
 /// Stands the robot from the standing pose under PD for `opts.seconds`, holding the standing
@@ -91,6 +111,10 @@ pub fn stand(shared: Arc<SimShared>, opts: &StandOptions) -> Result<StandReport,
     let root = shared.mechanism.root;
     env.world_mut()
         .set_motor_targets(&shared.motors, &targets)?;
+    if opts.forward_tilt_deg != 0.0 || opts.lateral_tilt_deg != 0.0 {
+        let g = tilted_gravity(cfg.gravity, opts);
+        env.world_mut().physics.gravity = Vector::new(g.x as f32, g.y as f32, g.z as f32);
+    }
 
     let mut report = StandReport {
         fell: false,
@@ -103,6 +127,7 @@ pub fn stand(shared: Arc<SimShared>, opts: &StandOptions) -> Result<StandReport,
         start_height_m: start,
         end_height_m: start,
         max_travel_m: 0.0,
+        fell_at_s: None,
     };
     let t0 = Instant::now();
     let mut physics_time = 0.0;
@@ -121,6 +146,7 @@ pub fn stand(shared: Arc<SimShared>, opts: &StandOptions) -> Result<StandReport,
         if !sane {
             report.nan = true;
             report.fell = true;
+            report.fell_at_s = Some((k + 1) as f64 * dt);
             break;
         }
         if (k + 1) % decim as u64 == 0 || k + 1 == total {
@@ -132,8 +158,9 @@ pub fn stand(shared: Arc<SimShared>, opts: &StandOptions) -> Result<StandReport,
             report.max_travel_m = report.max_travel_m.max((xy - start_xy).norm());
             report.max_loop_error_m = report.max_loop_error_m.max(env.world().max_loop_error());
             report.max_joint_error_m = report.max_joint_error_m.max(env.world().max_joint_error());
-            if env.has_fallen() {
+            if env.has_fallen() && !report.fell {
                 report.fell = true;
+                report.fell_at_s = Some((k + 1) as f64 * dt);
             }
         }
     }

@@ -442,3 +442,24 @@ fn randomisation_scales_down_and_turns_off_per_environment() {
     env.observe_into(&mut a);
     assert_eq!(a, robot_model::observe(&sh.model, env.state()));
 }
+
+#[test]
+fn the_fixed_standing_pose_holds_a_gentle_sideways_slope_and_not_a_steep_one() {
+    // The randomised gravity of the paper (σ 0.4 m/s² per axis) tilts it by 2.3° (1σ)
+    // sideways: a policy has to lean into the larger tilts, the standing targets alone do not.
+    let on_slope = |deg: f64| {
+        stand(
+            shared(SimConfig::training()),
+            &StandOptions {
+                seconds: 5.0,
+                lateral_tilt_deg: deg,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let gentle = on_slope(2.0);
+    assert!(!gentle.fell, "{gentle:?}");
+    let steep = on_slope(6.0);
+    assert!(steep.fell && steep.fell_at_s.is_some(), "{steep:?}");
+}
