@@ -1,6 +1,6 @@
 # Parameters of the policy_runner node (nodes/policy_runner/src/node.rs): a trained skill in
 # closed loop on a Digit driver's topics.
-#   cargo run --release -p policy_runner -- --ros-args --params-file params/policy_runner.yaml -p skill:=raise_right_hand
+#   cargo run --release -p policy_runner --features node --bin policy_runner -- --ros-args --params-file params/policy_runner.yaml -p skill:=raise_right_hand
 policy_runner:
   ros__parameters:
     skill: ""                 # started at once (library name or directory); "" waits for 'start NAME' on /policy_command

@@ -7,19 +7,15 @@ use msgs::std_msgs;
 use msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use std::time::{Duration, Instant};
 use wia_runtime::raw::SerializedMessage;
-use wia_runtime::{Node, RosArgs, dds_test, qos};
+use wia_runtime::{Node, RosArgs, dds_test, qos, topics};
 
 const T: Duration = Duration::from_secs(60);
 
 /// Publishes `n` strings and `n` trajectories at `hz`, after the recorder has had time to
 /// discover the publishers.
 fn publish(node: &mut Node, n: usize, hz: f64) {
-    let s = node
-        .publisher::<std_msgs::String>("/command", qos::reliable())
-        .unwrap();
-    let t = node
-        .publisher::<JointTrajectory>("/joint_targets", qos::reliable())
-        .unwrap();
+    let s = node.publish_on(&topics::COMMAND).unwrap();
+    let t = node.publish_on(&topics::JOINT_TARGETS).unwrap();
     std::thread::sleep(Duration::from_secs(2));
     for i in 0..n {
         s.publish(std_msgs::String {
@@ -48,8 +44,8 @@ dds_test!(
             "record",
             "-o",
             out.to_str().unwrap(),
-            "/command",
-            "/joint_targets",
+            &topics::COMMAND.absolute(),
+            &topics::JOINT_TARGETS.absolute(),
         ]);
         let mut node = Node::new("talker", &RosArgs::default()).unwrap();
         publish(&mut node, 50, 100.0);
@@ -63,14 +59,14 @@ dds_test!(
         let messages = bag["messages"].as_array().unwrap();
         let commands: Vec<&str> = messages
             .iter()
-            .filter(|m| m["topic"] == "/command")
+            .filter(|m| m["topic"] == topics::COMMAND.absolute())
             .map(|m| m["data"]["data"].as_str().unwrap())
             .collect();
         let expected: Vec<String> = (0..50).map(|i| format!("command {i}")).collect();
         assert_eq!(commands, expected, "every command, in order");
         let targets: Vec<&serde_json::Value> = messages
             .iter()
-            .filter(|m| m["topic"] == "/joint_targets")
+            .filter(|m| m["topic"] == topics::JOINT_TARGETS.absolute())
             .collect();
         assert_eq!(targets.len(), 50);
         assert_eq!(
@@ -104,9 +100,7 @@ dds_test!(
         .finish(T);
         assert!(ok);
         let mut node = Node::new("listener", &RosArgs::default()).unwrap();
-        let sub = node
-            .subscription::<std_msgs::String>("/command", qos::reliable())
-            .unwrap();
+        let sub = node.subscribe_to(&topics::COMMAND).unwrap();
         let player = Process::wia(&["bag", "play", bag.to_str().unwrap(), "--delay", "2"]);
         let mut got = Vec::new();
         let mut times = Vec::new();
@@ -139,8 +133,8 @@ dds_test!(
             "record",
             "-o",
             out.to_str().unwrap(),
-            "/command",
-            "/joint_targets",
+            &topics::COMMAND.absolute(),
+            &topics::JOINT_TARGETS.absolute(),
         ]);
         let mut node = Node::new("talker", &RosArgs::default()).unwrap();
         publish(&mut node, 400, 100.0); // about 4 s
@@ -213,15 +207,15 @@ fn rollout_bags_carry_the_urdf_and_every_links_transform_for_foxglove() {
     let model = robot_model::RobotModel::digit();
 
     // The URDF, once, before anything else.
-    let description = on("/robot_description");
+    let description = on(&topics::ROBOT_DESCRIPTION.absolute());
     assert_eq!(description.len(), 1);
     assert_eq!(description[0]["type"], "std_msgs/msg/String");
     assert_eq!(description[0]["data"]["data"], model.urdf());
-    assert_eq!(messages[0]["topic"], "/robot_description");
+    assert_eq!(messages[0]["topic"], topics::ROBOT_DESCRIPTION.absolute());
 
     // One /tf per control step, one transform per link: the base from the odometry frame,
     // every other link from its URDF parent.
-    let (tf, odom) = (on("/tf"), on("/odom"));
+    let (tf, odom) = (on(&topics::TF.absolute()), on(&topics::ODOM.absolute()));
     assert_eq!(tf.len(), 50, "1 s at 50 Hz");
     assert_eq!(tf.len(), odom.len());
     let mut tree: Vec<(String, String)> = vec![("odom".into(), model.root().name.clone())];

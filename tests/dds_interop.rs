@@ -5,7 +5,7 @@ use end_to_end::Process;
 use msgs::std_msgs;
 use msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use std::time::{Duration, Instant};
-use wia_runtime::{Node, RosArgs, dds_test, qos};
+use wia_runtime::{Node, RosArgs, dds_test, qos, topics};
 
 const T: Duration = Duration::from_secs(30);
 
@@ -72,9 +72,10 @@ fn our_cdr_bytes_equal_cyclone_dds_bytes() {
 
 dds_test!(
     fn cyclone_receives_our_string_and_joint_trajectory() {
-        let mut listen_s = end_to_end::cyclone_listen("/command", "std_msgs/msg/String", 3, &[]);
+        let mut listen_s =
+            end_to_end::cyclone_listen(&topics::COMMAND.absolute(), "std_msgs/msg/String", 3, &[]);
         let mut listen_t = end_to_end::cyclone_listen(
-            "/reference_trajectory",
+            &topics::REFERENCE_TRAJECTORY.absolute(),
             "trajectory_msgs/msg/JointTrajectory",
             1,
             &[],
@@ -82,11 +83,9 @@ dds_test!(
         listen_s.wait_json(T, "ready");
         listen_t.wait_json(T, "ready");
         let mut node = Node::new("talker", &RosArgs::default()).unwrap();
-        let strings = node
-            .publisher::<std_msgs::String>("command", qos::reliable())
-            .unwrap();
+        let strings = node.publish_on(&topics::COMMAND).unwrap();
         let trajectories = node
-            .publisher::<JointTrajectory>("/reference_trajectory", qos::reliable())
+            .publisher::<JointTrajectory>(topics::REFERENCE_TRAJECTORY.name, qos::reliable())
             .unwrap();
         // Publish until both peers have what they need: volatile samples before a match are lost.
         let start = Instant::now();
@@ -123,20 +122,18 @@ dds_test!(
 dds_test!(
     fn our_subscriber_and_wia_topic_echo_receive_cyclone_string() {
         let mut node = Node::new("listener", &RosArgs::default()).unwrap();
-        let sub = node
-            .subscription::<std_msgs::String>("/command", qos::reliable())
-            .unwrap();
+        let sub = node.subscribe_to(&topics::COMMAND).unwrap();
         let mut echo = Process::wia(&[
             "topic",
             "echo",
-            "/command",
+            &topics::COMMAND.absolute(),
             "--count",
             "1",
             "--timeout",
             "20",
         ]);
         let _publisher = end_to_end::cyclone_publish(
-            "/command",
+            &topics::COMMAND.absolute(),
             "std_msgs/msg/String",
             r#"{"data": "from cyclone"}"#,
             100,
@@ -160,7 +157,8 @@ dds_test!(
 
 dds_test!(
     fn wia_topic_pub_reaches_cyclone() {
-        let mut listen = end_to_end::cyclone_listen("/command", "std_msgs/msg/String", 3, &[]);
+        let mut listen =
+            end_to_end::cyclone_listen(&topics::COMMAND.absolute(), "std_msgs/msg/String", 3, &[]);
         listen.wait_json(T, "ready");
         let publisher = Process::wia(&[
             "topic",
@@ -171,7 +169,7 @@ dds_test!(
             "10",
             "-w",
             "10",
-            "/command",
+            &topics::COMMAND.absolute(),
             "std_msgs/msg/String",
             "{data: 'walk forward'}",
         ]);
@@ -186,9 +184,7 @@ dds_test!(
 dds_test!(
     fn latched_topic_reaches_a_late_subscriber() {
         let mut a = Node::new("describer", &RosArgs::default()).unwrap();
-        let latched = a
-            .publisher::<std_msgs::String>("robot_description", qos::latched())
-            .unwrap();
+        let latched = a.publish_on(&topics::ROBOT_DESCRIPTION).unwrap();
         latched
             .publish(std_msgs::String {
                 data: "<robot name='digit'/>".into(),
@@ -196,9 +192,7 @@ dds_test!(
             .unwrap();
         std::thread::sleep(Duration::from_millis(300));
         let mut b = Node::new("late", &RosArgs::default()).unwrap();
-        let sub = b
-            .subscription::<std_msgs::String>("/robot_description", qos::latched())
-            .unwrap();
+        let sub = b.subscribe_to(&topics::ROBOT_DESCRIPTION).unwrap();
         let start = Instant::now();
         let mut got = None;
         while got.is_none() && start.elapsed() < T {
@@ -225,9 +219,7 @@ dds_test!(
         .unwrap();
         let mut node = Node::new("talker", &args).unwrap();
         assert_eq!(node.fully_qualified_name(), "/robot1/talker");
-        let p = node
-            .publisher::<std_msgs::String>("command", qos::reliable())
-            .unwrap();
+        let p = node.publish_on(&topics::COMMAND).unwrap();
         let mut listen = end_to_end::cyclone_listen("/robot1/cmd", "std_msgs/msg/String", 1, &[]);
         listen.wait_json(T, "ready");
         let start = Instant::now();
@@ -263,7 +255,7 @@ dds_test!(
         let sim = std::thread::spawn(move || digit_sim::node::run(&args, &sim_shutdown));
         // Cyclone reads /joint_states (best effort, as sensor data is offered) …
         let mut states = end_to_end::cyclone_listen(
-            "/joint_states",
+            &topics::JOINT_STATES.absolute(),
             "sensor_msgs/msg/JointState",
             100000,
             &["--best-effort", "--timeout", "40"],
@@ -282,7 +274,7 @@ dds_test!(
             "points": [{"positions": [0.5]}],
         });
         let _targets = end_to_end::cyclone_publish(
-            "/joint_targets",
+            &topics::JOINT_TARGETS.absolute(),
             "trajectory_msgs/msg/JointTrajectory",
             &target.to_string(),
             300,
@@ -327,13 +319,13 @@ dds_test!(
         .unwrap();
         let sim = std::thread::spawn(move || digit_sim::node::run(&args, &sim_shutdown));
         let mut reliable = end_to_end::cyclone_listen(
-            "/joint_states",
+            &topics::JOINT_STATES.absolute(),
             "sensor_msgs/msg/JointState",
             20,
             &["--depth", "10", "--timeout", "40"],
         );
         let mut best_effort = end_to_end::cyclone_listen(
-            "/joint_states",
+            &topics::JOINT_STATES.absolute(),
             "sensor_msgs/msg/JointState",
             20,
             &["--best-effort", "--timeout", "40"],
@@ -364,7 +356,7 @@ dds_test!(
 dds_test!(
     fn wia_topic_list_and_hz_see_a_cyclone_publisher() {
         let _publisher = end_to_end::cyclone_publish(
-            "/command",
+            &topics::COMMAND.absolute(),
             "std_msgs/msg/String",
             r#"{"data": "tick"}"#,
             400,
@@ -379,10 +371,17 @@ dds_test!(
             .as_array()
             .unwrap()
             .iter()
-            .find(|t| t["name"] == "/command")
+            .find(|t| t["name"] == topics::COMMAND.absolute())
             .expect("/command listed");
         assert_eq!(command["types"], serde_json::json!(["std_msgs/msg/String"]));
-        let hz = Process::wia(&["topic", "hz", "/command", "--duration", "4", "--json"]);
+        let hz = Process::wia(&[
+            "topic",
+            "hz",
+            &topics::COMMAND.absolute(),
+            "--duration",
+            "4",
+            "--json",
+        ]);
         let (ok, lines) = hz.finish(T);
         assert!(ok);
         let stats: serde_json::Value = serde_json::from_str(lines.last().unwrap()).unwrap();
@@ -441,15 +440,17 @@ dds_test!(
             p
         };
         let mut targets = listen(
-            "/joint_targets",
+            &topics::JOINT_TARGETS.absolute(),
             "trajectory_msgs/msg/JointTrajectory",
             false,
         );
-        let mut states = listen("/joint_states", "sensor_msgs/msg/JointState", true);
+        let mut states = listen(
+            &topics::JOINT_STATES.absolute(),
+            "sensor_msgs/msg/JointState",
+            true,
+        );
         let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
-        let odom = peer
-            .subscription::<msgs::nav_msgs::Odometry>("odom", qos::reliable())
-            .unwrap();
+        let odom = peer.subscribe_to(&topics::ODOM).unwrap();
         let forward = peer
             .subscription::<std_msgs::Float64MultiArray>(
                 "forward_position_controller/commands",
@@ -528,15 +529,9 @@ dds_test!(
             "25",
         ]);
         let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
-        let status = peer
-            .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
-            .unwrap();
-        let targets = peer
-            .subscription::<JointTrajectory>("joint_targets", qos::reliable())
-            .unwrap();
-        let odom = peer
-            .subscription::<msgs::nav_msgs::Odometry>("odom", qos::reliable())
-            .unwrap();
+        let status = peer.subscribe_to(&topics::DIAGNOSTICS).unwrap();
+        let targets = peer.subscribe_to(&topics::JOINT_TARGETS).unwrap();
+        let odom = peer.subscribe_to(&topics::ODOM).unwrap();
         let start = Instant::now();
         let (mut running, mut n_targets, mut height) = (false, 0usize, 0.0);
         while start.elapsed() < T && !(running && n_targets >= 100) {
@@ -590,14 +585,10 @@ dds_test!(
         .unwrap();
         let node = std::thread::spawn(move || refine_chat::node::run(&args, &node_shutdown));
         let mut peer = Node::new("observer", &RosArgs::default()).unwrap();
-        let prompts = peer
-            .subscription::<msgs::wia_msgs::MotionPrompt>("motion_prompt", qos::reliable())
-            .unwrap();
-        let status = peer
-            .subscription::<msgs::wia_msgs::RefineResult>("refine_status", qos::reliable())
-            .unwrap();
+        let prompts = peer.subscribe_to(&topics::MOTION_PROMPT).unwrap();
+        let status = peer.subscribe_to(&topics::REFINE_STATUS).unwrap();
         let _cyclone = end_to_end::cyclone_publish(
-            "/command",
+            &topics::COMMAND.absolute(),
             "std_msgs/msg/String",
             r#"{"data": "wave to a friend"}"#,
             100,
@@ -666,15 +657,15 @@ fn sim_and_runner(
 
 /// The first stamps of /clock, /joint_states and /diagnostics (seconds).
 fn first_stamps() -> (f64, f64, f64) {
-    use wia_runtime::topics;
     let mut peer = Node::new("stamp_observer", &RosArgs::default()).unwrap();
     let clock = peer.subscribe_to(&topics::CLOCK).unwrap();
     let states = peer
-        .subscription::<msgs::sensor_msgs::JointState>("joint_states", qos::sensor_data())
+        .subscription::<msgs::sensor_msgs::JointState>(
+            topics::JOINT_STATES.name,
+            qos::sensor_data(),
+        )
         .unwrap();
-    let diagnostics = peer
-        .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
-        .unwrap();
+    let diagnostics = peer.subscribe_to(&topics::DIAGNOSTICS).unwrap();
     let s = |t: msgs::builtin_interfaces::Time| t.as_nanos() as f64 * 1e-9;
     let (mut c, mut j, mut d) = (None, None, None);
     let start = Instant::now();
@@ -788,7 +779,7 @@ dds_test!(
         // rqt_console's subscription: reliable, transient local (lines logged before it
         // matched still come).
         let mut listen = end_to_end::cyclone_listen(
-            "/rosout",
+            &topics::ROSOUT.absolute(),
             "rcl_interfaces/msg/Log",
             100,
             &["--transient-local", "--depth", "1000", "--timeout", "30"],
@@ -943,12 +934,10 @@ dds_test!(
         let sim = std::thread::spawn(move || digit_sim::node::run(&sim_args, &s1));
         let runner = std::thread::spawn(move || policy_runner::node::run(&runner_args, &s2));
         let mut observer = Node::new("observer", &RosArgs::default()).unwrap();
-        let diagnostics = observer
-            .subscription::<msgs::diagnostic_msgs::DiagnosticArray>("diagnostics", qos::reliable())
-            .unwrap();
+        let diagnostics = observer.subscribe_to(&topics::DIAGNOSTICS).unwrap();
         // Garbage on every topic the two nodes subscribe; what follows shows they go on.
         {
-            use wia_runtime::{raw::publish_garbage, topics};
+            use wia_runtime::raw::publish_garbage;
             let ctx = observer.context();
             publish_garbage(ctx, &topics::JOINT_STATES, 40, 50).unwrap();
             publish_garbage(ctx, &topics::ODOM, 41, 50).unwrap();
@@ -960,7 +949,7 @@ dds_test!(
         let wait_status = |key: &str, pred: &dyn Fn(&str) -> bool| -> Option<String> {
             let end = Instant::now() + T;
             while Instant::now() < end {
-                for a in wia_runtime::node::drain(&diagnostics, "diagnostics") {
+                for a in wia_runtime::node::drain(&diagnostics, topics::DIAGNOSTICS.name) {
                     for s in &a.status {
                         if let Some(kv) = s.values.iter().find(|kv| kv.key == key)
                             && pred(&kv.value)
@@ -975,7 +964,7 @@ dds_test!(
         };
         let command = |data: String| {
             end_to_end::cyclone_publish(
-                "/policy_command",
+                &topics::POLICY_COMMAND.absolute(),
                 "std_msgs/msg/String",
                 &serde_json::json!({ "data": data }).to_string(),
                 5,
@@ -1154,7 +1143,9 @@ dds_test!(
         };
         let visible = topics(&list(&[]));
         assert!(
-            visible.iter().any(|(n, _)| n == "/train_progress"),
+            visible
+                .iter()
+                .any(|(n, _)| *n == topics::TRAIN_PROGRESS.absolute()),
             "{visible:?}"
         );
         assert!(

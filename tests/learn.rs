@@ -6,6 +6,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use end_to_end::{Process, read_with_python, repo_root, wia};
+use wia_runtime::topics;
 
 const T: Duration = Duration::from_secs(600);
 
@@ -79,28 +80,28 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
 
     // Every pipeline topic decodes with the Python MCAP tools, in order.
     let bag = read_with_python(&out.join("session.mcap"), false);
-    let topics: Vec<&str> = bag["messages"]
+    let recorded: Vec<&str> = bag["messages"]
         .as_array()
         .unwrap()
         .iter()
         .map(|m| m["topic"].as_str().unwrap())
         .collect();
     for t in [
-        "/command",
-        "/motion_prompt",
-        "/refine_status",
-        "/human_motion",
-        "/reference_trajectory",
-        "/train_progress",
-        "/skill_ready",
+        &topics::COMMAND.absolute(),
+        &topics::MOTION_PROMPT.absolute(),
+        &topics::REFINE_STATUS.absolute(),
+        &topics::HUMAN_MOTION.absolute(),
+        &topics::REFERENCE_TRAJECTORY.absolute(),
+        &topics::TRAIN_PROGRESS.absolute(),
+        &topics::SKILL_READY.absolute(),
     ] {
-        assert!(topics.contains(&t), "{t} not in {topics:?}");
+        assert!(recorded.contains(&t.as_str()), "{t} not in {recorded:?}");
     }
     let refine = bag["messages"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|m| m["topic"] == "/refine_status")
+        .find(|m| m["topic"] == topics::REFINE_STATUS.absolute())
         .unwrap();
     assert_eq!(refine["data"]["prompt"], prompt.as_str());
     let rollout = read_with_python(&out.join("rollout.mcap"), false);
@@ -108,7 +109,7 @@ fn wia_learn_trains_a_skill_from_a_command_and_the_conversation_continues() {
         .as_array()
         .unwrap()
         .iter()
-        .filter(|m| m["topic"] == "/joint_targets")
+        .filter(|m| m["topic"] == topics::JOINT_TARGETS.absolute())
         .count();
     assert!(n_targets > 50, "{n_targets} joint_targets in rollout.mcap");
 

@@ -8,9 +8,6 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use end_to_end::Process;
-use msgs::diagnostic_msgs::DiagnosticArray;
-use msgs::nav_msgs::Odometry;
-use msgs::trajectory_msgs::JointTrajectory;
 use msgs::wia_msgs::{RefineResult, SkillReady, TrainProgress};
 use wia_runtime::{Node, RosArgs, dds_test, topics};
 
@@ -115,22 +112,13 @@ dds_test!(
         );
         let mut obs = Observer::new();
         let mut peer = Node::new("robot_observer", &RosArgs::default()).unwrap();
-        let diagnostics = peer
-            .subscription::<DiagnosticArray>(topics::DIAGNOSTICS.name, topics::DIAGNOSTICS.qos())
-            .unwrap();
-        let targets = peer
-            .subscription::<JointTrajectory>(
-                topics::JOINT_TARGETS.name,
-                topics::JOINT_TARGETS.qos(),
-            )
-            .unwrap();
-        let odom = peer
-            .subscription::<Odometry>(topics::ODOM.name, topics::ODOM.qos())
-            .unwrap();
+        let diagnostics = peer.subscribe_to(&topics::DIAGNOSTICS).unwrap();
+        let targets = peer.subscribe_to(&topics::JOINT_TARGETS).unwrap();
+        let odom = peer.subscribe_to(&topics::ODOM).unwrap();
         // `ros2 topic pub --once /command std_msgs/msg/String "{data: 'raise your left hand'}"`
         let json = format!(r#"{{"data": "{command}"}}"#);
         let publisher = end_to_end::cyclone_publish(
-            "/command",
+            &topics::COMMAND.absolute(),
             "std_msgs/msg/String",
             &json,
             1,
@@ -240,7 +228,7 @@ dds_test!(
         // `ros2 topic pub /command …` without --once: 1 Hz, here for 12 s.
         let json = format!(r#"{{"data": "{command}"}}"#);
         let publisher = end_to_end::cyclone_publish(
-            "/command",
+            &topics::COMMAND.absolute(),
             "std_msgs/msg/String",
             &json,
             12,

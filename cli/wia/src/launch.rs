@@ -141,7 +141,7 @@ pub fn run(a: LaunchArgs) -> anyhow::Result<()> {
     let chosen = choose(&a.nodes)?;
     if let Some(s) = &a.skill {
         // Fail now, not inside the node's loader thread.
-        policy_runner::node::resolve_skill(s)?;
+        policy_runner::local::resolve_skill(s)?;
     }
     // The nodes share this process and its logger: `--log-level` sets it once for all.
     let mut all_args = vec!["wia".to_string(), "--ros-args".to_string()];

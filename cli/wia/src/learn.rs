@@ -28,7 +28,6 @@ use trainer::eval::EvalResult;
 use trainer::reference::PreparedReference;
 use trainer::{TrainConfig, Trainer};
 use wia_runtime::bag::BagWriter;
-use wia_runtime::raw::SerializedMessage;
 use wia_runtime::topics::{self, Topic};
 
 /// `wia learn` arguments.
@@ -87,30 +86,20 @@ struct Session {
 
 impl Session {
     fn new(path: &Path) -> anyhow::Result<Self> {
-        let mut session = Self {
-            bag: BagWriter::create(path)?,
-        };
-        session.add(&topics::COMMAND)?;
-        session.add(&topics::MOTION_PROMPT)?;
-        session.add(&topics::REFINE_STATUS)?;
-        session.add(&topics::HUMAN_MOTION)?;
-        session.add(&topics::REFERENCE_TRAJECTORY)?;
-        session.add(&topics::TRAIN_PROGRESS)?;
-        session.add(&topics::SKILL_READY)?;
-        Ok(session)
-    }
-
-    /// Declares a topic of the table with its type and QoS, as the nodes publish it.
-    fn add<M: Message>(&mut self, topic: &Topic<M>) -> anyhow::Result<()> {
-        let ty = msgs::TypeName::parse(topic.type_name())?;
-        self.bag.add_topic(&topic.absolute(), &ty, &topic.qos())?;
-        Ok(())
+        let mut bag = BagWriter::create(path)?;
+        bag.add_table_topic(&topics::COMMAND)?;
+        bag.add_table_topic(&topics::MOTION_PROMPT)?;
+        bag.add_table_topic(&topics::REFINE_STATUS)?;
+        bag.add_table_topic(&topics::HUMAN_MOTION)?;
+        bag.add_table_topic(&topics::REFERENCE_TRAJECTORY)?;
+        bag.add_table_topic(&topics::TRAIN_PROGRESS)?;
+        bag.add_table_topic(&topics::SKILL_READY)?;
+        Ok(Self { bag })
     }
 
     fn write<M: Message>(&mut self, topic: &Topic<M>, m: &M) -> anyhow::Result<()> {
         let t = Time::now().as_nanos();
-        let bytes = SerializedMessage(msgs::cdr::to_bytes(m)?);
-        self.bag.write(&topic.absolute(), &bytes, t, t)?;
+        self.bag.write_message(topic, m, t, t)?;
         Ok(())
     }
 }

@@ -46,7 +46,7 @@ pub struct RunArgs {
 pub fn load_skill(
     name_or_path: &str,
 ) -> anyhow::Result<(std::sync::Arc<digit_sim::SimShared>, Policy)> {
-    let dir = policy_runner::node::resolve_skill(name_or_path)?;
+    let dir = policy_runner::local::resolve_skill(name_or_path)?;
     let shared = digit_sim::SimShared::new(
         robot_model::RobotModel::digit(),
         digit_sim::SimConfig::default(),

@@ -72,8 +72,7 @@ impl LineChart {
             .margin_bottom(6)
             .x_label_area_size(48)
             .y_label_area_size(72)
-            .build_cartesian_2d(xr.clone(), yr.clone())
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(xr.clone(), yr.clone())?;
         self.axes(area, &chart, xr, yr)?;
         for c in &self.curves {
             let pts: Vec<(f64, f64)> = c.points.iter().filter_map(|&p| self.plotted(p)).collect();
@@ -82,8 +81,7 @@ impl LineChart {
             match pts.as_slice() {
                 [p] => plot.draw(&Circle::new(*p, 4, c.color.filled())),
                 _ => plot.draw(&PathElement::new(pts, c.color.stroke_width(2))),
-            }
-            .map_err(|e| e.to_string())?;
+            }?;
         }
         Ok(())
     }
@@ -97,7 +95,6 @@ impl LineChart {
         xr: Range<f64>,
         yr: Range<f64>,
     ) -> DrawResult {
-        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
         let base = area.get_base_pixel();
         let at = |x: f64, y: f64| {
             let (u, v) = chart.backend_coord(&(x, y));
@@ -108,33 +105,28 @@ impl LineChart {
         let plot = chart.plotting_area();
         let grid = RGBColor(225, 225, 225);
         for &x in &xs {
-            plot.draw(&PathElement::new(vec![(x, yr.start), (x, yr.end)], grid))
-                .map_err(e)?;
+            plot.draw(&PathElement::new(vec![(x, yr.start), (x, yr.end)], grid))?;
         }
         for &y in &ys {
-            plot.draw(&PathElement::new(vec![(xr.start, y), (xr.end, y)], grid))
-                .map_err(e)?;
+            plot.draw(&PathElement::new(vec![(xr.start, y), (xr.end, y)], grid))?;
         }
         let (left, bottom) = at(xr.start, yr.start);
         let (right, top) = at(xr.end, yr.end);
         area.draw(&PathElement::new(
             vec![(left, top), (left, bottom), (right, bottom)],
             BLACK,
-        ))
-        .map_err(e)?;
+        ))?;
         let label = text(13.0, BLACK);
         for &x in &xs {
             let (u, v) = at(x, yr.start);
-            area.draw(&PathElement::new(vec![(u, v), (u, v + 5)], BLACK))
-                .map_err(e)?;
+            area.draw(&PathElement::new(vec![(u, v), (u, v + 5)], BLACK))?;
             label
                 .anchor(HPos::Center, VPos::Top)
                 .draw(area, &compact_number(x), (u, v + 8))?;
         }
         for &y in &ys {
             let (u, v) = at(xr.start, y);
-            area.draw(&PathElement::new(vec![(u - 5, v), (u, v)], BLACK))
-                .map_err(e)?;
+            area.draw(&PathElement::new(vec![(u - 5, v), (u, v)], BLACK))?;
             let s = if self.log_y {
                 log_tick(y)
             } else {

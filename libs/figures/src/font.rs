@@ -10,7 +10,7 @@ use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont, point};
 use plotters::prelude::*;
 pub use plotters::style::text_anchor::{HPos, VPos};
 
-use crate::{Area, DrawResult};
+use crate::{Area, DrawError, DrawResult};
 
 /// The TrueType font carried by the project.
 static GO_REGULAR: &[u8] = include_bytes!("../fonts/Go-Regular.ttf");
@@ -105,7 +105,7 @@ impl Text {
                     && err.is_none()
                     && let Err(e) = area.draw_pixel(p, &self.color.mix(coverage.min(1.0) as f64))
                 {
-                    err = Some(e.to_string());
+                    err = Some(DrawError::from(e));
                 }
             });
         }

@@ -332,16 +332,14 @@ mod tests {
                 a.draw(&Rectangle::new(
                     [(10 + 10 * i, 20), (30 + 10 * i, 40)],
                     red.filled(),
-                ))
-                .map_err(|e| e.to_string())?;
+                ))?;
                 crate::text(14.0, BLACK).draw(a, &format!("t = {i}"), (60, 60))
             })
             .unwrap();
         }
         // An unchanged frame still counts.
         g.draw_frame(|a| {
-            a.draw(&Rectangle::new([(50, 20), (70, 40)], red.filled()))
-                .map_err(|e| e.to_string())?;
+            a.draw(&Rectangle::new([(50, 20), (70, 40)], red.filled()))?;
             crate::text(14.0, BLACK).draw(a, "t = 4", (60, 60))
         })
         .unwrap();

@@ -59,11 +59,7 @@ impl LegendEntry {
 
 /// Draws `title` and `legend` across the top [`HEADER_PX`] of `area` and returns the area
 /// below it, where the figure goes.
-pub fn header<'a>(
-    area: &Area<'a>,
-    title: &str,
-    legend: &[LegendEntry],
-) -> Result<Area<'a>, String> {
+pub fn header<'a>(area: &Area<'a>, title: &str, legend: &[LegendEntry]) -> DrawResult<Area<'a>> {
     let (top, body) = area.split_vertically(HEADER_PX);
     text(TITLE_PX, BLACK).draw(&top, title, (LEFT_PX, 8))?;
     draw_legend(&top, legend)?;
@@ -82,8 +78,7 @@ fn draw_legend(top: &Area<'_>, legend: &[LegendEntry]) -> DrawResult {
                 e.color.stroke_width(w),
             )),
             Mark::Dot => top.draw(&Circle::new((x + 11, mid), 4, e.color.filled())),
-        }
-        .map_err(|err| err.to_string())?;
+        }?;
         style.draw(top, &e.label, (x + 28, LEGEND_TOP_PX))?;
         let (w, _) = style.size_of(&e.label);
         x += 28 + w as i32 + 22;

@@ -50,8 +50,20 @@ impl FigureError {
 /// A drawing area on the bitmap backend, as figures draw on it.
 pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
-/// Result of drawing onto an area: plotters' errors as text (the caller names the file).
-pub type DrawResult = Result<(), String>;
+/// Drawing onto an area failed: plotters' error, as text (the caller names the file, in a
+/// [`FigureError`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(pub String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawError {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        DrawError(e.to_string())
+    }
+}
+
+/// Result of drawing onto an area.
+pub type DrawResult<T = ()> = Result<T, DrawError>;
 
 /// Draws a `size` (width, height) pixel figure on white with `draw` and writes it to `path`
 /// as PNG, atomically (a temporary file beside it, synced, then renamed).

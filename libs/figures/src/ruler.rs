@@ -19,16 +19,14 @@ pub fn height_ruler(
     top_m: f64,
 ) -> DrawResult {
     let y = |m: f64| floor_y - (m * px_per_m).round() as i32;
-    area.draw(&PathElement::new(vec![(x, y(0.0)), (x, y(top_m))], BLACK))
-        .map_err(|e| e.to_string())?;
+    area.draw(&PathElement::new(vec![(x, y(0.0)), (x, y(top_m))], BLACK))?;
     let style = text(12.0, BLACK).anchor(HPos::Right, VPos::Center);
     let quarters = (top_m / 0.25).floor() as i32;
     for q in 0..=quarters {
         let m = q as f64 * 0.25;
         let long = q % 2 == 0;
         let tick = if long { 6 } else { 3 };
-        area.draw(&PathElement::new(vec![(x - tick, y(m)), (x, y(m))], BLACK))
-            .map_err(|e| e.to_string())?;
+        area.draw(&PathElement::new(vec![(x - tick, y(m)), (x, y(m))], BLACK))?;
         if long {
             let label = if q == quarters - quarters % 2 {
                 format!("{m:.1} m")

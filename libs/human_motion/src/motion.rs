@@ -191,22 +191,11 @@ impl Motion {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::skeleton::Skeleton;
-
-    fn rest_motion(n: usize) -> Motion {
-        let s = Skeleton::default();
-        let frames = (0..n)
-            .map(|t| {
-                s.rest_pose(Vector3::new(0.1 * t as f64, 0.0, 0.94))
-                    .map(|p| [p.x as f32, p.y as f32, p.z as f32])
-            })
-            .collect();
-        Motion::new(20.0, frames).unwrap()
-    }
+    use crate::humanml3d::tests::walking;
 
     #[test]
     fn rest_pose_faces_forward_and_canonicalises() {
-        let m = rest_motion(5);
+        let m = walking(5);
         assert!(m.facing_yaw(0).abs() < 1e-6);
         let turned = m.transformed(1.0, Vector3::new(3.0, -2.0, 0.0));
         assert!((turned.facing_yaw(0) - 1.0).abs() < 1e-6);
@@ -218,7 +207,7 @@ mod tests {
 
     #[test]
     fn resampling_keeps_endpoints() {
-        let m = rest_motion(31);
+        let m = walking(31);
         let r = m.resampled(10.0);
         assert_eq!(r.num_frames(), 16);
         assert!((r.frames[15][0][0] - m.frames[30][0][0]).abs() < 1e-5);

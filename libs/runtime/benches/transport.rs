@@ -108,8 +108,8 @@ fn dds() {
         println!(
             "transport {label}: sent {count}, received {received} in {wall:.2} s = {:.0} msg/s; latency p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs",
             received as f64 / wall,
-            wia_runtime::timing::percentile(&lat, 50.0),
-            wia_runtime::timing::percentile(&lat, 99.0),
+            stats::percentile(&lat, 50.0),
+            stats::percentile(&lat, 99.0),
             lat[lat.len() - 1]
         );
     }
@@ -120,14 +120,15 @@ fn mcap() {
     let path = dir.path().join("bench.mcap");
     let n = 100_000u64;
     let bytes = msgs::cdr::to_bytes(&trajectory(0)).unwrap();
-    let ty = msgs::TypeName::parse("trajectory_msgs/msg/JointTrajectory").unwrap();
+    let topic = wia_runtime::topics::JOINT_TARGETS;
+    let name = topic.absolute();
     let t0 = Instant::now();
     let mut bag = wia_runtime::bag::BagWriter::create(&path).unwrap();
-    bag.add_topic("/joint_targets", &ty, &qos::reliable())
-        .unwrap();
+    bag.add_table_topic(&topic).unwrap();
     for i in 0..n {
+        // Serialized once: the benchmark measures the bag, not CDR.
         bag.write(
-            "/joint_targets",
+            &name,
             &SerializedMessage(bytes.clone()),
             1_000_000_000 + i * 1_000_000,
             0,

@@ -47,18 +47,23 @@ pub enum RpcMapping {
     Enhanced,
 }
 
+/// A name that is none of [`RpcMapping::NAMES`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "'{0}' is not an RPC mapping: use 'cyclone' (clients on rmw_cyclonedds_cpp) or 'enhanced' (rmw_fastrtps_cpp, rmw_connextdds)"
+)]
+pub struct UnknownRpcMapping(pub String);
+
 impl RpcMapping {
     /// The parameter values: `cyclone`, `enhanced`.
     pub const NAMES: &'static [&'static str] = &["cyclone", "enhanced"];
 
     /// Parses a parameter value; the error names the accepted ones.
-    pub fn parse(s: &str) -> Result<RpcMapping, String> {
+    pub fn parse(s: &str) -> Result<RpcMapping, UnknownRpcMapping> {
         match s {
             "cyclone" => Ok(RpcMapping::Cyclone),
             "enhanced" => Ok(RpcMapping::Enhanced),
-            other => Err(format!(
-                "'{other}' is not an RPC mapping: use 'cyclone' (clients on rmw_cyclonedds_cpp) or 'enhanced' (rmw_fastrtps_cpp, rmw_connextdds)"
-            )),
+            other => Err(UnknownRpcMapping(other.into())),
         }
     }
 
@@ -166,7 +171,7 @@ impl Node {
                 RuntimeError::Topic(name.into(), format!("'{type_name}' is not pkg/action/Type"))
             })?;
         let resolved = self.resolve_remapped(name);
-        let action_name = crate::node::parse_topic_name(&resolved)?;
+        let action_name = crate::names::parse_topic_name(&resolved)?;
         // rcl_action's defaults: services and feedback as any reliable topic, the status
         // latched so that a client that joins late sees its goal's state.
         let qos = ActionServerQosPolicies {
@@ -503,6 +508,8 @@ mod tests {
         assert_eq!(RpcMapping::parse("cyclone"), Ok(RpcMapping::Cyclone));
         assert_eq!(RpcMapping::parse("enhanced"), Ok(RpcMapping::Enhanced));
         let e = RpcMapping::parse("fastdds").unwrap_err();
+        assert_eq!(e, UnknownRpcMapping("fastdds".into()));
+        let e = e.to_string();
         assert!(e.contains("'fastdds'") && e.contains("cyclone"), "{e}");
     }
 }

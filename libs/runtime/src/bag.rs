@@ -8,11 +8,13 @@
 //! in complete chunks that MCAP readers (and `wia bag recover`) read back.
 
 use crate::RuntimeError;
+use crate::names;
 use crate::raw::{self, SerializedMessage, Waiter};
 use crate::shutdown::Shutdown;
 use crate::topic::{self, ros_topic_name};
-use msgs::TypeName;
+use crate::topics::Topic;
 use msgs::schema::SchemaSet;
+use msgs::{Message, TypeName};
 use ros2_client::qos::{Durability, History};
 use ros2_client::{Context, QosProfile};
 use std::collections::{BTreeMap, HashMap};
@@ -155,13 +157,8 @@ impl BagWriter {
         type_name: &TypeName,
         qos: &QosProfile,
     ) -> Result<(), BagError> {
-        let definition =
-            msgs::schema::concatenated_definition(&type_name.to_string()).map_err(|e| {
-                BagError::Content {
-                    path: self.path.display().to_string(),
-                    why: format!("{topic}: {e}"),
-                }
-            })?;
+        let definition = msgs::schema::concatenated_definition(&type_name.to_string())
+            .map_err(|e| self.content(topic, e))?;
         let schema = self
             .writer
             .add_schema(&type_name.to_string(), "ros2msg", definition.as_bytes())
@@ -175,6 +172,36 @@ impl BagWriter {
         self.channels
             .insert(topic.to_string(), (id, type_name.to_string(), 0));
         Ok(())
+    }
+
+    /// Declares a topic of the project's table ([`crate::topics`]) under its absolute name,
+    /// with its type and QoS.
+    pub fn add_table_topic<M: Message>(&mut self, topic: &Topic<M>) -> Result<(), BagError> {
+        let name = topic.absolute();
+        let ty = TypeName::parse(topic.type_name()).map_err(|e| self.content(&name, e))?;
+        self.add_topic(&name, &ty, &topic.qos())
+    }
+
+    /// Writes `message` on a topic of the table (declared with [`BagWriter::add_table_topic`])
+    /// as CDR; times in nanoseconds since the epoch.
+    pub fn write_message<M: Message>(
+        &mut self,
+        topic: &Topic<M>,
+        message: &M,
+        log_time: u64,
+        publish_time: u64,
+    ) -> Result<(), BagError> {
+        let name = topic.absolute();
+        let bytes = msgs::cdr::to_bytes(message).map_err(|e| self.content(&name, e))?;
+        self.write(&name, &SerializedMessage(bytes), log_time, publish_time)
+    }
+
+    /// A problem with what is written on `topic`.
+    fn content(&self, topic: &str, why: impl std::fmt::Display) -> BagError {
+        BagError::Content {
+            path: self.path.display().to_string(),
+            why: format!("{topic}: {why}"),
+        }
     }
 
     /// Writes one serialized message; times in nanoseconds since the epoch.
@@ -276,7 +303,7 @@ pub fn record(
         context,
         out,
         bag: BagWriter::create(out)?,
-        wanted: options.topics.iter().map(|t| topic::absolute(t)).collect(),
+        wanted: options.topics.iter().map(|t| names::absolute(t)).collect(),
         readers: Vec::new(),
         skipped: Vec::new(),
         waiter: Waiter::new().map_err(io_err(out))?,
@@ -814,7 +841,7 @@ pub struct EchoOptions {
 /// topic echo` prints it, each message after a `# TOPIC LOG_TIME` comment and followed by
 /// `---`.
 pub fn echo(path: &Path, options: &EchoOptions, out: &mut dyn Write) -> Result<usize, BagError> {
-    let wanted: Vec<String> = options.topics.iter().map(|t| topic::absolute(t)).collect();
+    let wanted: Vec<String> = options.topics.iter().map(|t| names::absolute(t)).collect();
     let mut schemas: HashMap<String, (TypeName, SchemaSet)> = HashMap::new();
     let mut printed = 0;
     let content = |why: String| BagError::Content {
@@ -826,7 +853,7 @@ pub fn echo(path: &Path, options: &EchoOptions, out: &mut dyn Write) -> Result<u
             break;
         }
         let m = m?;
-        if !wanted.is_empty() && !wanted.contains(&topic::absolute(&m.topic)) {
+        if !wanted.is_empty() && !wanted.contains(&names::absolute(&m.topic)) {
             continue;
         }
         if !schemas.contains_key(&m.topic) {
@@ -935,26 +962,18 @@ pub fn play(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use msgs::Message;
 
     fn sample_bag(dir: &Path, name: &str, n: u64) -> PathBuf {
         let out = dir.join(name);
         let mut bag = BagWriter::create(&out).unwrap();
-        let ty = TypeName::parse(msgs::std_msgs::String::TYPE_NAME).unwrap();
-        bag.add_topic("/command", &ty, &crate::qos::reliable())
-            .unwrap();
+        bag.add_table_topic(&crate::topics::COMMAND).unwrap();
         for i in 0..n {
             let m = msgs::std_msgs::String {
                 data: format!("walk forward {i}"),
             };
-            let bytes = msgs::cdr::to_bytes(&m).unwrap();
-            bag.write(
-                "/command",
-                &SerializedMessage(bytes),
-                1_000_000_000 + i * 10_000_000,
-                1_000_000_000 + i * 10_000_000,
-            )
-            .unwrap();
+            let t = 1_000_000_000 + i * 10_000_000;
+            bag.write_message(&crate::topics::COMMAND, &m, t, t)
+                .unwrap();
         }
         assert_eq!(bag.finish().unwrap(), n);
         out
@@ -968,6 +987,7 @@ mod tests {
             let info = info(&out).unwrap();
             assert_eq!(info.profile, "ros2");
             assert_eq!(info.message_count, 50);
+            assert_eq!(info.topics[0].name, "/command", "the table's name, rooted");
             assert_eq!(info.topics[0].type_name, "std_msgs/msg/String");
             assert!((info.duration_s - 0.49).abs() < 1e-6, "{}", info.duration_s);
             let (messages, _) = read_messages(&out, false).unwrap();

@@ -4,9 +4,10 @@
 
 use crate::RosArgs;
 use crate::params::{self, ParamError, Parameters};
+use crate::names::parse_topic_name;
 use crate::ros_args::fully_qualified;
 use msgs::Message;
-use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+use ros2_client::{MessageTypeName, NodeName, NodeOptions, QosProfile};
 
 /// The DDS participant of [`context_from_env`], named so callers can pass it on.
 pub use ros2_client::Context;
@@ -114,9 +115,11 @@ impl Node {
         // start for what can, then applied to the live values the node polls.
         let (check, apply) = (live.clone(), live.clone());
         options = options
-            .parameter_validator(Box::new(move |n, v| check.check(n, v).map(|_| ())))
+            .parameter_validator(Box::new(move |n, v| {
+                check.check(n, v).map(|_| ()).map_err(|e| e.to_string())
+            }))
             .parameter_set_action(Box::new(move |n, v| {
-                apply.set(n, v)?;
+                apply.set(n, v).map_err(|e| e.to_string())?;
                 tracing::info!(parameter = n, value = ?v, "parameter set");
                 Ok(())
             }));
@@ -326,11 +329,6 @@ pub fn resolve_topic(fq_name: &str, topic: &str) -> String {
     }
     let namespace = fq_name.rsplit_once('/').map(|(ns, _)| ns).unwrap_or("");
     format!("{namespace}/{topic}")
-}
-
-/// Parses a ROS topic name, absolute (`/joint_states`) or relative (`joint_states`).
-pub fn parse_topic_name(topic: &str) -> Result<Name, RuntimeError> {
-    Name::parse(topic).map_err(|e| RuntimeError::Topic(topic.to_string(), format!("{e:?}")))
 }
 
 #[cfg(test)]

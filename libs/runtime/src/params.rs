@@ -23,10 +23,84 @@ pub enum ParamError {
     Invalid { node: String, why: String },
 }
 
+/// A parameter value a node does not accept: which parameter, and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{name} {problem}")]
+pub struct InvalidParameter {
+    /// The parameter (dotted for a nested one).
+    pub name: String,
+    /// What is wrong, as it reads after the name: `must be positive, got -1`.
+    pub problem: String,
+}
+
+impl InvalidParameter {
+    /// `name` and what is wrong with its value.
+    pub fn new(name: impl Into<String>, problem: impl Into<String>) -> Self {
+        InvalidParameter {
+            name: name.into(),
+            problem: problem.into(),
+        }
+    }
+}
+
+/// `Ok` when `value` is finite and positive; otherwise `NAME must be positive, got VALUE`.
+pub fn require_positive(name: &str, value: f64) -> Result<(), InvalidParameter> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(InvalidParameter::new(
+            name,
+            format!("must be positive, got {value}"),
+        ))
+    }
+}
+
+/// `Ok` when `value` lies in `range`; otherwise `NAME must be A..=B, got VALUE`.
+pub fn require_in<T: PartialOrd + std::fmt::Display>(
+    name: &str,
+    value: T,
+    range: std::ops::RangeInclusive<T>,
+) -> Result<(), InvalidParameter> {
+    if range.contains(&value) {
+        Ok(())
+    } else {
+        Err(InvalidParameter::new(
+            name,
+            format!("must be {}..={}, got {value}", range.start(), range.end()),
+        ))
+    }
+}
+
+/// Why `ros2 param set` was refused ([`Live::check`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ParamSetError {
+    /// The parameter is read at start only.
+    #[error(
+        "parameter '{name}' cannot change while the node runs (restart it with -p {name}:=…); these can: {dynamic}"
+    )]
+    Fixed {
+        /// The parameter asked for.
+        name: String,
+        /// The parameters that can change (`none` when none can).
+        dynamic: String,
+    },
+    /// The value does not have the parameter's type.
+    #[error("parameter '{name}': {why}")]
+    Value {
+        /// The parameter (its path, for a nested one).
+        name: String,
+        /// What serde said.
+        why: String,
+    },
+    /// The value has the right type but the node's checks refuse it.
+    #[error(transparent)]
+    Invalid(#[from] InvalidParameter),
+}
+
 /// Parameters of a node: serde for names, types and defaults, plus a check of values.
 pub trait Parameters: Serialize + DeserializeOwned + Default + Clone + Send + 'static {
-    /// Checks values beyond their types (ranges, consistency); the message names the field.
-    fn validate(&self) -> Result<(), String> {
+    /// Checks values beyond their types (ranges, consistency); the error names the field.
+    fn validate(&self) -> Result<(), InvalidParameter> {
         Ok(())
     }
 
@@ -75,7 +149,11 @@ impl<P: Parameters> Live<P> {
 
     /// The parameters with `name` set to `value`, if the node may change it at run time
     /// and the result passes the start-up checks; the error names the parameter.
-    pub fn check(&self, name: &str, value: &ros2_client::ParameterValue) -> Result<P, String> {
+    pub fn check(
+        &self,
+        name: &str,
+        value: &ros2_client::ParameterValue,
+    ) -> Result<P, ParamSetError> {
         let current = self.get();
         // Declaring the parameters at start "sets" each to its value: not a change.
         if flatten(&current)
@@ -86,16 +164,19 @@ impl<P: Parameters> Live<P> {
         }
         let top = name.split('.').next().unwrap_or_default();
         if !P::dynamic().contains(&top) {
-            return Err(format!(
-                "parameter '{name}' cannot change while the node runs (restart it with -p {name}:=…); these can: {}",
-                if P::dynamic().is_empty() {
+            return Err(ParamSetError::Fixed {
+                name: name.into(),
+                dynamic: if P::dynamic().is_empty() {
                     "none".to_string()
                 } else {
                     P::dynamic().join(", ")
-                }
-            ));
+                },
+            });
         }
-        let mut v = serde_yaml::to_value(current).map_err(|e| e.to_string())?;
+        let mut v = serde_yaml::to_value(current).map_err(|e| ParamSetError::Value {
+            name: name.into(),
+            why: e.to_string(),
+        })?;
         let mut nested = yaml_of(value);
         for part in name.rsplit('.') {
             let mut m = Mapping::new();
@@ -103,16 +184,20 @@ impl<P: Parameters> Live<P> {
             nested = Value::Mapping(m);
         }
         merge(&mut v, nested);
-        let p: P = serde_path_to_error::deserialize(v).map_err(|e| {
-            let path = e.path().to_string();
-            format!("parameter '{path}': {}", e.into_inner())
+        let p: P = serde_path_to_error::deserialize(v).map_err(|e| ParamSetError::Value {
+            name: e.path().to_string(),
+            why: e.into_inner().to_string(),
         })?;
         p.validate()?;
         Ok(p)
     }
 
     /// Sets `name` to `value` (after [`Live::check`]).
-    pub fn set(&self, name: &str, value: &ros2_client::ParameterValue) -> Result<(), String> {
+    pub fn set(
+        &self,
+        name: &str,
+        value: &ros2_client::ParameterValue,
+    ) -> Result<(), ParamSetError> {
         let p = self.check(name, value)?;
         let mut g = self.lock();
         let changed = serde_yaml::to_value(&p).ok() != serde_yaml::to_value(&g.0).ok();
@@ -169,7 +254,7 @@ pub fn load<P: Parameters>(
         let path = e.path().to_string();
         invalid(format!("parameter '{path}': {}", e.into_inner()))
     })?;
-    params.validate().map_err(invalid)?;
+    params.validate().map_err(|e| invalid(e.to_string()))?;
     Ok(params)
 }
 
@@ -349,11 +434,14 @@ pub(crate) mod tests {
     }
 
     impl Parameters for RunnerParams {
-        fn validate(&self) -> Result<(), String> {
+        fn validate(&self) -> Result<(), InvalidParameter> {
             if self.max_step > 0.0 {
                 Ok(())
             } else {
-                Err(format!("max_step must be positive, got {}", self.max_step))
+                Err(InvalidParameter::new(
+                    "max_step",
+                    format!("must be positive, got {}", self.max_step),
+                ))
             }
         }
         fn dynamic() -> &'static [&'static str] {
@@ -391,9 +479,12 @@ pub(crate) mod tests {
         }
     }
     impl Parameters for SimParams {
-        fn validate(&self) -> Result<(), String> {
+        fn validate(&self) -> Result<(), InvalidParameter> {
             if self.rate_hz <= 0.0 {
-                Err(format!("rate_hz must be positive, got {}", self.rate_hz))
+                Err(InvalidParameter::new(
+                    "rate_hz",
+                    format!("must be positive, got {}", self.rate_hz),
+                ))
             } else {
                 Ok(())
             }
@@ -461,6 +552,20 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn range_and_sign_checks_name_the_parameter_and_the_value() {
+        assert_eq!(require_in("max_queued", 8, 1..=1024), Ok(()));
+        assert_eq!(require_in("max_queued", 1024, 1..=1024), Ok(()));
+        let e = require_in("max_queued", 0, 1..=1024).unwrap_err();
+        assert_eq!(e.to_string(), "max_queued must be 1..=1024, got 0");
+        assert_eq!(require_positive("rate_hz", 0.5), Ok(()));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = require_positive("rate_hz", bad).unwrap_err();
+            assert_eq!(e.name, "rate_hz");
+            assert!(e.to_string().starts_with("rate_hz must be positive"), "{e}");
+        }
+    }
+
+    #[test]
     fn use_sim_time_is_accepted_everywhere_and_read_apart() {
         let file = "digit_sim:\n  ros__parameters:\n    use_sim_time: true\n    rate_hz: 100.0\n";
         let (a, _f) = args("", Some(file));
@@ -487,11 +592,23 @@ pub(crate) mod tests {
         use ros2_client::ParameterValue as V;
         let live = Live::new(RunnerParams::default());
         let e = live.set("rate_hz", &V::Double(10.0)).unwrap_err();
+        assert!(matches!(&e, ParamSetError::Fixed { name, .. } if name == "rate_hz"));
+        let e = e.to_string();
         assert!(e.contains("rate_hz") && e.contains("cannot change"), "{e}");
         let e = live.set("max_step", &V::Double(-1.0)).unwrap_err();
-        assert!(e.contains("max_step must be positive"), "{e}");
+        assert_eq!(
+            e,
+            ParamSetError::Invalid(InvalidParameter::new(
+                "max_step",
+                "must be positive, got -1"
+            ))
+        );
+        assert!(e.to_string().contains("max_step must be positive"), "{e}");
         let e = live.set("max_step", &V::String("big".into())).unwrap_err();
-        assert!(e.contains("max_step"), "{e}");
+        assert!(
+            matches!(&e, ParamSetError::Value { name, .. } if name == "max_step"),
+            "{e}"
+        );
         assert_eq!(live.version(), 0);
         live.set("max_step", &V::Double(0.5)).unwrap();
         assert_eq!(live.get().max_step, 0.5);

@@ -3,7 +3,7 @@
 //! `wia topic`, `wia bag`. Nodes use typed publishers from [`crate::node`] instead.
 
 use crate::RuntimeError;
-use crate::node::parse_topic_name;
+use crate::names::parse_topic_name;
 use bytes_adapter::{RawDeserializer, RawSerializer};
 use ros2_client::{Context, QosProfile};
 use rustdds::{DomainParticipant, RepresentationIdentifier, TopicKind};

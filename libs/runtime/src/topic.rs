@@ -2,6 +2,7 @@
 //! Messages are handled as bytes plus a schema, so any type with a known definition works.
 
 use crate::RuntimeError;
+use crate::names::absolute;
 use crate::raw::{self, SerializedMessage, Waiter};
 use crate::shutdown::Shutdown;
 use msgs::TypeName;
@@ -76,15 +77,6 @@ pub fn list(context: &Context, wait: Duration, include_hidden: bool) -> Vec<Topi
         .into_iter()
         .map(|(name, types)| TopicInfo { name, types })
         .collect()
-}
-
-/// Resolves a relative topic name against the root namespace, as the ros2 CLI does.
-pub fn absolute(topic: &str) -> String {
-    if topic.starts_with('/') {
-        topic.to_string()
-    } else {
-        format!("/{topic}")
-    }
 }
 
 /// The publishers of a topic currently discovered: (type, reliable, transient local).
@@ -401,7 +393,6 @@ mod tests {
         assert_eq!(ros_topic_name("rq/x/get_parametersRequest"), None);
         assert!(is_hidden("/train_skill/_action/feedback"));
         assert!(!is_hidden("/train_skill_progress") && !is_hidden("/rosout"));
-        assert_eq!(absolute("command"), "/command");
         let s = rate_stats(&[0.0, 0.1, 0.2, 0.3]).unwrap();
         assert!((s.average_hz - 10.0).abs() < 1e-9 && s.std_dev_s < 1e-9);
         assert!(rate_stats(&[1.0]).is_none());

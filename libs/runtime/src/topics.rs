@@ -38,11 +38,7 @@ impl<M> Topic<M> {
 
     /// The absolute name in the root namespace (`/joint_states`), as bags record it.
     pub fn absolute(&self) -> String {
-        if self.name.starts_with('/') {
-            self.name.to_string()
-        } else {
-            format!("/{}", self.name)
-        }
+        crate::names::absolute(self.name)
     }
 }
 

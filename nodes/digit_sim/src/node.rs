@@ -14,9 +14,13 @@ use msgs::tf2_msgs::TFMessage;
 use msgs::trajectory_msgs::JointTrajectory;
 use robot_model::RobotModel;
 use serde::{Deserialize, Serialize};
-use wia_runtime::node::{Publisher, Subscription};
+use wia_runtime::node::{Publisher, Subscription, drain};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
+use wia_runtime::{
+    Node, RosArgs, RuntimeError,
+    params::{InvalidParameter, Parameters, require_positive},
+    topics,
+};
 
 use crate::config::SimConfig;
 use crate::driver::{DriverConfig, SimDriver};
@@ -57,20 +61,18 @@ impl Default for DigitSimParams {
 }
 
 impl Parameters for DigitSimParams {
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), InvalidParameter> {
         for (name, v) in [
             ("joint_state_rate_hz", self.joint_state_rate_hz),
             ("odom_rate_hz", self.odom_rate_hz),
             ("imu_rate_hz", self.imu_rate_hz),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be positive, got {v}"));
-            }
+            require_positive(name, v)?;
         }
         if !(self.hold_timeout_s.is_finite() && self.hold_timeout_s >= 0.0) {
-            return Err(format!(
-                "hold_timeout_s must be ≥ 0, got {}",
-                self.hold_timeout_s
+            return Err(InvalidParameter::new(
+                "hold_timeout_s",
+                format!("must be ≥ 0, got {}", self.hold_timeout_s),
             ));
         }
         Ok(())
@@ -153,21 +155,12 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     Ok(())
 }
 
-/// Applies every pending target message, in order; a bad one is logged and skipped, a read
-/// error is logged and ends this step's reading.
+/// Applies every pending target message, in order; a bad one is logged and skipped (an
+/// unreadable sample is logged and skipped by [`drain`]).
 fn apply_pending_targets(targets: &Subscription<JointTrajectory>, driver: &mut SimDriver) {
-    loop {
-        match targets.take() {
-            Ok(Some((msg, _))) => {
-                if let Err(e) = driver.apply_targets(&msg) {
-                    tracing::error!("rejected joint targets: {e}");
-                }
-            }
-            Ok(None) => break,
-            Err(e) => {
-                tracing::error!("reading joint_targets: {e:?}");
-                break;
-            }
+    for msg in drain(targets, topics::JOINT_TARGETS.name) {
+        if let Err(e) = driver.apply_targets(&msg) {
+            tracing::error!("rejected joint targets: {e}");
         }
     }
 }
@@ -208,7 +201,7 @@ impl Outputs {
         let sim_stamps = node.clock().is_simulated();
         description
             .publish(std_msgs::String { data: urdf })
-            .map_err(|e| NodeError::Publish("robot_description", format!("{e:?}")))?;
+            .map_err(|e| NodeError::Publish(topics::ROBOT_DESCRIPTION.name, format!("{e:?}")))?;
         Ok(Self {
             joint_states,
             odom,
@@ -237,25 +230,25 @@ impl Outputs {
                 .publish(Clock {
                     clock: driver.stamp(),
                 })
-                .map_err(|e| fail("clock")(format!("{e:?}")))?;
+                .map_err(|e| fail(topics::CLOCK.name)(format!("{e:?}")))?;
         }
         if self.js_every.due(t) {
             self.joint_states
                 .publish(driver.joint_state(stamp))
-                .map_err(|e| fail("joint_states")(format!("{e:?}")))?;
+                .map_err(|e| fail(topics::JOINT_STATES.name)(format!("{e:?}")))?;
         }
         if self.odom_every.due(t) {
             self.odom
                 .publish(driver.odometry(stamp))
-                .map_err(|e| fail("odom")(format!("{e:?}")))?;
+                .map_err(|e| fail(topics::ODOM.name)(format!("{e:?}")))?;
             self.tf
                 .publish(driver.tf(stamp))
-                .map_err(|e| fail("tf")(format!("{e:?}")))?;
+                .map_err(|e| fail(topics::TF.name)(format!("{e:?}")))?;
         }
         if self.imu_every.due(t) {
             self.imu
                 .publish(driver.imu(stamp))
-                .map_err(|e| fail("imu")(format!("{e:?}")))?;
+                .map_err(|e| fail(topics::IMU.name)(format!("{e:?}")))?;
         }
         Ok(())
     }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use msgs::sensor_msgs::JointState;
 use msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, qos};
+use wia_runtime::{Node, RosArgs, qos, topics};
 
 #[test]
 fn node_publishes_states_and_follows_targets() {
@@ -25,14 +25,10 @@ fn node_publishes_states_and_follows_targets() {
         });
         let mut peer = Node::new("peer", &RosArgs::default()).unwrap();
         let states = peer
-            .subscription::<JointState>("joint_states", qos::sensor_data())
+            .subscription::<JointState>(topics::JOINT_STATES.name, qos::sensor_data())
             .unwrap();
-        let description = peer
-            .subscription::<msgs::std_msgs::String>("robot_description", qos::latched())
-            .unwrap();
-        let targets = peer
-            .publisher::<JointTrajectory>("joint_targets", qos::reliable())
-            .unwrap();
+        let description = peer.subscribe_to(&topics::ROBOT_DESCRIPTION).unwrap();
+        let targets = peer.publish_on(&topics::JOINT_TARGETS).unwrap();
         let deadline = Instant::now() + Duration::from_secs(20);
         let mut last: Option<JointState> = None;
         let mut urdf = None;

@@ -1,4 +1,4 @@
-//! `cargo bench -p policy_runner`: the policy runner's speed.
+//! `cargo bench -p policy_runner --features node`: the policy runner's speed.
 //!
 //! 1. In process (no DDS): 60 s of the shipped raise-hand skill on the simulated Digit —
 //!    observation → filtered targets time per period (p50, p99).

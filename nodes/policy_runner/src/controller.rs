@@ -12,7 +12,8 @@ use trainer::policy::Policy;
 
 use crate::safety::SafetyFilter;
 use crate::state::StateError;
-use wia_runtime::timing::push_sample;
+use stats::push_sample;
+use wia_runtime::params::InvalidParameter;
 
 /// What the runner is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -426,7 +427,10 @@ pub fn trajectory_command(
 
 /// Indices into the motor order for each name of `order` (a forward command controller's
 /// joint order); empty `order` keeps the motor order. An unknown name is an error naming it.
-pub fn joint_order(motor_names: &[String], order: &[String]) -> Result<Vec<usize>, String> {
+pub fn joint_order(
+    motor_names: &[String],
+    order: &[String],
+) -> Result<Vec<usize>, InvalidParameter> {
     if order.is_empty() {
         return Ok((0..motor_names.len()).collect());
     }
@@ -434,9 +438,9 @@ pub fn joint_order(motor_names: &[String], order: &[String]) -> Result<Vec<usize
         .iter()
         .map(|n| {
             motor_names.iter().position(|m| m == n).ok_or_else(|| {
-                format!(
-                    "command_joint_order: '{n}' is not a motor (motors: {})",
-                    motor_names.join(", ")
+                InvalidParameter::new(
+                    "command_joint_order",
+                    format!("'{n}' is not a motor (motors: {})", motor_names.join(", ")),
                 )
             })
         })
@@ -468,6 +472,7 @@ mod tests {
         let order = ["c", "a"].map(String::from);
         assert_eq!(joint_order(&names(), &order).unwrap(), vec![2, 0]);
         let e = joint_order(&names(), &["z".to_string()]).unwrap_err();
-        assert!(e.contains("'z'"), "{e}");
+        assert_eq!(e.name, "command_joint_order");
+        assert!(e.to_string().contains("'z' is not a motor"), "{e}");
     }
 }

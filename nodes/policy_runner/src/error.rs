@@ -28,10 +28,24 @@ pub enum RunnerError {
     Runtime(#[from] wia_runtime::RuntimeError),
     /// A parameter value the robot does not allow (e.g. an unknown joint name).
     #[error("parameters: {0}")]
-    Config(String),
+    Parameter(#[from] wia_runtime::params::InvalidParameter),
+    /// An export's output directory cannot be made.
+    #[error("{path}: {source}")]
+    Output {
+        /// The directory.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
     /// A skill name or path that is not in the library.
     #[error("unknown skill or checkpoint '{0}' (see `wia skills`)")]
     UnknownSkill(String),
+    /// A skill named in a message that is not in the library or lies outside its roots.
+    #[error(transparent)]
+    Confined(#[from] skill_catalogue::ConfinedSkillError),
+    /// The skill loader's thread has stopped.
+    #[error("the skill loader: {0}")]
+    Loader(#[from] wia_runtime::worker::SubmitError),
 }
 
 /// Result with [`RunnerError`].

@@ -119,12 +119,13 @@ pub fn export(
     steps: usize,
     out: &Path,
 ) -> Result<ExportReport> {
-    let io = |e: std::io::Error| RunnerError::Config(format!("{}: {e}", out.display()));
-    std::fs::create_dir_all(out).map_err(io)?;
-    let write = |name: &str, bytes: &[u8]| {
-        wia_runtime::bag::write_atomically(&out.join(name), bytes)
-            .map_err(|e| RunnerError::Config(format!("{}: {e}", out.join(name).display())))
-    };
+    std::fs::create_dir_all(out).map_err(|source| RunnerError::Output {
+        path: out.display().to_string(),
+        source,
+    })?;
+    // The error names the file.
+    let write =
+        |name: &str, bytes: &[u8]| wia_runtime::bag::write_atomically(&out.join(name), bytes);
     let description = describe(&policy, &shared, controller);
     let mut meta = BTreeMap::new();
     meta.insert("format", "wia-policy 1".to_string());

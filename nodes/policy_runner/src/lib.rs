@@ -6,17 +6,17 @@
 //! - [`local`]: policy and simulation in one process (`wia run`) and bag replay;
 //! - [`export`]: the policy as safetensors + JSON with a recorded rollout, for other stacks;
 //! - [`tf`]: `/tf` of every link and `/robot_description`, as robot_state_publisher has them;
-//! - [`node`]: the ROS 2 node; [`topics`]: its topic names.
+//! - [`node`]: the ROS 2 node (feature `node`), on the topics of `wia_runtime::topics`.
 
 pub mod controller;
 pub mod error;
 pub mod export;
 pub mod local;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod safety;
 pub mod state;
 pub mod tf;
-pub mod topics;
 
 pub use controller::{Controller, ControllerConfig, Mode};
 pub use error::{Result, RunnerError};

@@ -2,7 +2,7 @@
 //! recorded bag through the controller. Both go through the same messages, state assembly,
 //! controller and safety filter as the node, so what they measure is what the node does.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use digit_sim::SimShared;
@@ -17,13 +17,12 @@ use serde::{Deserialize, Serialize};
 use trainer::animation::{AnimationReport, SkillAnimation};
 use trainer::policy::Policy;
 use wia_runtime::bag::BagWriter;
-use wia_runtime::raw::SerializedMessage;
+use wia_runtime::topics::{self, Topic};
 
 use crate::controller::{Controller, ControllerConfig, joint_targets};
 use crate::error::{Result, RunnerError};
 use crate::state::StateAssembler;
-use crate::topics;
-use wia_runtime::timing::percentile;
+use stats::percentile;
 
 /// What `wia run --json` prints.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -67,14 +66,11 @@ pub struct RunFiles<'a> {
     pub gif: Option<&'a Path>,
 }
 
-/// A topic name as bags record it: fully qualified in the root namespace (`/joint_states`),
-/// as rosbag2 records a node's topics.
-fn absolute(topic: &str) -> String {
-    if topic.starts_with('/') {
-        topic.to_string()
-    } else {
-        format!("/{topic}")
-    }
+/// Finds a skill by library name or path (any path: the operator's own choice, as `wia run`
+/// and the node's `skill` parameter take it).
+pub fn resolve_skill(name_or_path: &str) -> Result<PathBuf> {
+    skill_catalogue::find(name_or_path, &skill_catalogue::default_roots())
+        .ok_or_else(|| RunnerError::UnknownSkill(name_or_path.into()))
 }
 
 struct Recorder {
@@ -83,15 +79,17 @@ struct Recorder {
 }
 
 impl Recorder {
+    /// A bag of what `wia run --bag` records: what the node and digit_sim publish, and what
+    /// robot_state_publisher would add.
     fn new(path: &Path) -> Result<Self> {
         let mut bag = BagWriter::create(path)?;
-        for (topic, ty, qos) in topics::recorded() {
-            bag.add_topic(
-                &absolute(topic),
-                &msgs::TypeName::parse(ty).expect("known type"),
-                &qos,
-            )?;
-        }
+        bag.add_table_topic(&topics::JOINT_STATES)?;
+        bag.add_table_topic(&topics::ODOM)?;
+        bag.add_table_topic(&topics::IMU)?;
+        bag.add_table_topic(&topics::JOINT_TARGETS)?;
+        bag.add_table_topic(&topics::DIAGNOSTICS)?;
+        bag.add_table_topic(&topics::TF)?;
+        bag.add_table_topic(&topics::ROBOT_DESCRIPTION)?;
         let epoch_ns = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_nanos() as u64)
@@ -105,11 +103,9 @@ impl Recorder {
         self.epoch_ns + sim_ns
     }
 
-    fn write<M: Message>(&mut self, topic: &str, m: &M, sim_ns: u64) -> Result<()> {
-        let bytes = msgs::cdr::to_bytes(m).map_err(|e| RunnerError::Encode(e.to_string()))?;
+    fn write<M: Message>(&mut self, topic: &Topic<M>, m: &M, sim_ns: u64) -> Result<()> {
         let t = self.log_time(sim_ns);
-        self.bag
-            .write(&absolute(topic), &SerializedMessage(bytes), t, t)?;
+        self.bag.write_message(topic, m, t, t)?;
         Ok(())
     }
 }
@@ -269,7 +265,7 @@ impl LocalRun {
         if let Some(r) = run.rec.as_mut() {
             let description = crate::tf::robot_description(&run.shared.model);
             r.write(
-                topics::ROBOT_DESCRIPTION,
+                &topics::ROBOT_DESCRIPTION,
                 &description,
                 run.driver.stamp().as_nanos(),
             )?;
@@ -284,15 +280,15 @@ impl LocalRun {
         let js = self.driver.joint_state(stamp);
         let od = self.driver.odometry(stamp);
         if let Some(r) = self.rec.as_mut() {
-            r.write(topics::JOINT_STATES, &js, stamp.as_nanos())?;
-            r.write(topics::ODOM, &od, stamp.as_nanos())?;
-            r.write(topics::IMU, &self.driver.imu(stamp), stamp.as_nanos())?;
+            r.write(&topics::JOINT_STATES, &js, stamp.as_nanos())?;
+            r.write(&topics::ODOM, &od, stamp.as_nanos())?;
+            r.write(&topics::IMU, &self.driver.imu(stamp), stamp.as_nanos())?;
             // Foxglove and RViz place transforms by their stamps on the playback clock,
             // which is the bag's log time: /tf is stamped with it.
             let log_stamp = Time::from_nanos(r.log_time(stamp.as_nanos()));
             let state = self.driver.env().state();
             let tf = crate::tf::robot_tf(&self.shared.model, state, log_stamp, &self.world_frame);
-            r.write(topics::TF, &tf, stamp.as_nanos())?;
+            r.write(&topics::TF, &tf, stamp.as_nanos())?;
         }
         if let Some(a) = self.animation.as_mut() {
             let f = self
@@ -315,7 +311,7 @@ impl LocalRun {
         if let Some(t) = &tick.targets {
             let msg = joint_targets(&self.names, t, self.controller.velocities(), stamp);
             if let Some(r) = self.rec.as_mut() {
-                r.write(topics::JOINT_TARGETS, &msg, stamp.as_nanos())?;
+                r.write(&topics::JOINT_TARGETS, &msg, stamp.as_nanos())?;
             }
             self.driver
                 .apply_targets(&msg)
@@ -330,7 +326,7 @@ impl LocalRun {
                 },
                 status: vec![self.controller.status(self.assembler.age_s(now))],
             };
-            r.write(topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
+            r.write(&topics::DIAGNOSTICS, &status, stamp.as_nanos())?;
         }
         self.driver.step()?;
         if self.driver.resets() > self.falls_seen {
@@ -372,19 +368,19 @@ pub fn replay(
         let m = m?;
         // Bags name topics fully qualified (`/joint_states`); older ones relative.
         match m.topic.trim_start_matches('/') {
-            topics::JOINT_STATES => {
+            t if t == topics::JOINT_STATES.name => {
                 let js: JointState = msgs::cdr::from_bytes(&m.data)
                     .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;
                 let now = stamp_s(&js.header.stamp);
                 assembler.joint_states(js, now);
             }
-            topics::ODOM => {
+            t if t == topics::ODOM.name => {
                 let od: Odometry = msgs::cdr::from_bytes(&m.data)
                     .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;
                 let now = stamp_s(&od.header.stamp);
                 assembler.odometry(od, now);
             }
-            topics::JOINT_TARGETS => {
+            t if t == topics::JOINT_TARGETS.name => {
                 let rec: JointTrajectory = msgs::cdr::from_bytes(&m.data)
                     .map_err(|e| RunnerError::Bag(format!("{}: {e}", m.topic)))?;
                 let now = stamp_s(&rec.header.stamp);
@@ -414,7 +410,7 @@ pub fn replay(
         return Err(RunnerError::Bag(format!(
             "{} has no {} messages",
             bag.display(),
-            topics::JOINT_TARGETS
+            topics::JOINT_TARGETS.name
         )));
     }
     Ok(ReplayReport {

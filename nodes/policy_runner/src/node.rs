@@ -14,7 +14,7 @@
 //! `start`/`switch` never stalls control or message handling.
 
 use std::path::PathBuf;
-use std::sync::mpsc;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use digit_sim::{SimConfig, SimShared};
@@ -27,13 +27,18 @@ use wia_runtime::clock::Clock;
 use wia_runtime::node::{Publisher, Subscription, drain};
 use wia_runtime::params::Live;
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, params::Parameters, qos, topics as table};
+use wia_runtime::worker::Worker;
+use wia_runtime::{
+    Node, RosArgs,
+    params::{InvalidParameter, Parameters, require_positive},
+    qos, topics,
+};
 
 use crate::controller::{Controller, ControllerConfig, joint_order, trajectory_command};
 use crate::error::{Result, RunnerError};
+use crate::local::resolve_skill;
 use crate::state::StateAssembler;
-use crate::topics;
-use wia_runtime::timing::{percentile, push_sample};
+use stats::{percentile, push_sample};
 
 /// Parameters of the node (`--ros-args -p name:=value`, `params/policy_runner.yaml`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,24 +96,25 @@ impl Parameters for PolicyRunnerParams {
         &["follow_skill_ready"]
     }
 
-    fn validate(&self) -> std::result::Result<(), String> {
+    fn validate(&self) -> std::result::Result<(), InvalidParameter> {
         for (name, v) in [
             ("control_rate_hz", self.control_rate_hz),
             ("max_state_age_s", self.max_state_age_s),
             ("max_step_rad", self.max_step_rad),
             ("status_rate_hz", self.status_rate_hz),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be positive, got {v}"));
-            }
+            require_positive(name, v)?;
         }
         if !(self.blend_s.is_finite() && self.blend_s >= 0.0) {
-            return Err(format!("blend_s must be ≥ 0, got {}", self.blend_s));
+            return Err(InvalidParameter::new(
+                "blend_s",
+                format!("must be ≥ 0, got {}", self.blend_s),
+            ));
         }
         if self.control_rate_hz > 1000.0 {
-            return Err(format!(
-                "control_rate_hz {} is above 1000",
-                self.control_rate_hz
+            return Err(InvalidParameter::new(
+                "control_rate_hz",
+                format!("{} is above 1000", self.control_rate_hz),
             ));
         }
         Ok(())
@@ -124,24 +130,21 @@ pub enum PolicyCommand {
     Stop,
 }
 
+/// A `policy_command` that is none of `start SKILL`, `switch SKILL` and `stop` (the text).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown policy command '{0}' (expected 'start SKILL', 'switch SKILL' or 'stop')")]
+pub struct UnknownPolicyCommand(pub String);
+
 impl PolicyCommand {
     /// Parses `start NAME`, `switch NAME` or `stop`.
-    pub fn parse(text: &str) -> std::result::Result<Self, String> {
+    pub fn parse(text: &str) -> std::result::Result<Self, UnknownPolicyCommand> {
         let mut words = text.split_whitespace();
         match (words.next(), words.next(), words.next()) {
             (Some("stop"), None, _) => Ok(PolicyCommand::Stop),
             (Some("start" | "switch"), Some(name), None) => Ok(PolicyCommand::Start(name.into())),
-            _ => Err(format!(
-                "unknown policy command '{text}' (expected 'start SKILL', 'switch SKILL' or 'stop')"
-            )),
+            _ => Err(UnknownPolicyCommand(text.into())),
         }
     }
-}
-
-/// Finds a skill by library name or path.
-pub fn resolve_skill(name_or_path: &str) -> Result<PathBuf> {
-    skill_catalogue::find(name_or_path, &skill_catalogue::default_roots())
-        .ok_or_else(|| RunnerError::UnknownSkill(name_or_path.into()))
 }
 
 /// The roots a skill named in a message must lie in: the library's and `extra`.
@@ -151,42 +154,44 @@ pub fn message_skill_roots(extra: &[String]) -> Vec<(PathBuf, &'static str)> {
     roots
 }
 
-/// Loads skills on one worker thread, so that a `start` never stalls the control loop and a
-/// flood of `start`s never makes a thread each: requests that queued up while a load ran are
-/// skipped but for the newest.
+/// A skill to load: its sequence number, the name or path asked for, and whether it came in
+/// a message (then it must lie within the roots).
+struct LoadRequest {
+    seq: u64,
+    name: String,
+    confined: bool,
+}
+
+/// A finished load: the request's sequence number and the skill, or why it did not load.
+type Loaded = (u64, Result<Policy>);
+
+/// Loads skills on the runtime's worker thread, one at a time, so that a `start` never
+/// stalls the control loop and a flood of `start`s never makes a thread each: a request
+/// that comes while a load runs waits, replacing any older waiting one, so only the newest
+/// is loaded next.
 struct Loader {
-    requests: mpsc::Sender<(u64, String, bool)>,
-    results: mpsc::Receiver<(u64, std::result::Result<Policy, String>)>,
+    worker: Worker<LoadRequest, Loaded>,
+    /// The newest request not yet handed to the worker.
+    waiting: Option<LoadRequest>,
+    /// A load is running on the worker.
+    busy: bool,
+    /// Requests the worker could not take (it has stopped), reported as failed loads.
+    refused: Vec<Loaded>,
     asked: u64,
 }
 
 impl Loader {
-    fn new(shared: std::sync::Arc<SimShared>, roots: Vec<(PathBuf, &'static str)>) -> Self {
-        let (requests, rx) = mpsc::channel::<(u64, String, bool)>();
-        let (tx, results) = mpsc::channel();
-        std::thread::spawn(move || {
-            while let Ok(mut request) = rx.recv() {
-                while let Ok(newer) = rx.try_recv() {
-                    request = newer;
-                }
-                let (seq, name, confined) = request;
-                let dir = if confined {
-                    skill_catalogue::find_within(&name, &roots).map_err(|e| e.to_string())
-                } else {
-                    resolve_skill(&name).map_err(|e| e.to_string())
-                };
-                let r =
-                    dir.and_then(|d| Policy::load(&d, None, &shared).map_err(|e| e.to_string()));
-                if tx.send((seq, r)).is_err() {
-                    break;
-                }
-            }
-        });
-        Self {
-            requests,
-            results,
+    fn new(shared: Arc<SimShared>, roots: Vec<(PathBuf, &'static str)>) -> Result<Self> {
+        let worker = Worker::spawn("skill loader", 1, move |r: LoadRequest| {
+            (r.seq, load_skill(&r, &roots, &shared))
+        })?;
+        Ok(Self {
+            worker,
+            waiting: None,
+            busy: false,
+            refused: Vec::new(),
             asked: 0,
-        }
+        })
     }
 
     /// Asks for `name`, confined to the roots when it came in a message (the `skill`
@@ -194,9 +199,55 @@ impl Loader {
     /// request's sequence number.
     fn load(&mut self, name: String, confined: bool) -> u64 {
         self.asked += 1;
-        let _ = self.requests.send((self.asked, name, confined));
+        self.waiting = Some(LoadRequest {
+            seq: self.asked,
+            name,
+            confined,
+        });
+        self.hand_over();
         self.asked
     }
+
+    /// The loads finished since the last call, oldest first; then the waiting request, if
+    /// any, goes to the worker.
+    fn finished(&mut self) -> Vec<Loaded> {
+        let mut done = std::mem::take(&mut self.refused);
+        let loaded = self.worker.finished();
+        // One load at a time: any result means the worker is free.
+        self.busy &= loaded.is_empty();
+        done.extend(loaded);
+        self.hand_over();
+        done
+    }
+
+    /// Hands the waiting request to the worker when it is free.
+    fn hand_over(&mut self) {
+        if self.busy {
+            return;
+        }
+        let Some(request) = self.waiting.take() else {
+            return;
+        };
+        let seq = request.seq;
+        match self.worker.submit(request) {
+            Ok(()) => self.busy = true,
+            Err(e) => self.refused.push((seq, Err(RunnerError::Loader(e)))),
+        }
+    }
+}
+
+/// Finds and loads the skill `r` asks for.
+fn load_skill(
+    r: &LoadRequest,
+    roots: &[(PathBuf, &'static str)],
+    shared: &Arc<SimShared>,
+) -> Result<Policy> {
+    let dir = if r.confined {
+        skill_catalogue::find_within(&r.name, roots)?
+    } else {
+        resolve_skill(&r.name)?
+    };
+    Ok(Policy::load(&dir, None, shared)?)
 }
 
 /// What the node measured while it ran.
@@ -230,9 +281,9 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<NodeStats> {
         },
     );
     let names = controller.motor_names().to_vec();
-    let order = joint_order(&names, &p.command_joint_order).map_err(RunnerError::Config)?;
+    let order = joint_order(&names, &p.command_joint_order)?;
     let mut skills = Skills::new(
-        Loader::new(shared.clone(), message_skill_roots(&p.skill_roots)),
+        Loader::new(shared.clone(), message_skill_roots(&p.skill_roots))?,
         p.follow_skill_ready,
     );
     if !p.skill.is_empty() {
@@ -290,19 +341,21 @@ struct Ports {
 
 impl Ports {
     fn new(node: &mut Node, p: &PolicyRunnerParams) -> Result<Self> {
-        let states = node.subscription(topics::JOINT_STATES, qos::sensor_data())?;
-        let odom = node.subscription(topics::ODOM, qos::reliable())?;
-        let commands = node.subscription(topics::POLICY_COMMAND, qos::reliable())?;
-        let targets = node.publisher(topics::JOINT_TARGETS, qos::reliable())?;
+        // Best effort: the newest state matters, not every one, and it matches reliable and
+        // best-effort drivers alike.
+        let states = node.subscription(topics::JOINT_STATES.name, qos::sensor_data())?;
+        let odom = node.subscribe_to(&topics::ODOM)?;
+        let commands = node.subscribe_to(&topics::POLICY_COMMAND)?;
+        let targets = node.publish_on(&topics::JOINT_TARGETS)?;
         let forward = if p.command_topic.is_empty() {
             None
         } else {
             let publisher = node.publisher(&p.command_topic, qos::reliable())?;
             Some((p.command_topic.clone(), publisher))
         };
-        let status = node.publisher(topics::DIAGNOSTICS, qos::reliable())?;
+        let status = node.publish_on(&topics::DIAGNOSTICS)?;
         let clock = node.clock();
-        let ready = node.subscribe_to(&table::SKILL_READY)?;
+        let ready = node.subscribe_to(&topics::SKILL_READY)?;
         Ok(Ports {
             states,
             odom,
@@ -361,7 +414,7 @@ impl Skills {
             }
             Err(e) => {
                 tracing::error!("{e}");
-                self.last_error = e;
+                self.last_error = e.to_string();
             }
         }
     }
@@ -398,7 +451,7 @@ impl Skills {
 
     /// Starts the wanted skill if its load finished; other loads were superseded.
     fn start_loaded(&mut self, controller: &mut Controller, now: f64) {
-        for (seq, r) in self.loader.results.try_iter() {
+        for (seq, r) in self.loader.finished() {
             match r {
                 Ok(policy) if seq == self.wanted => {
                     tracing::info!(skill = policy.name, "skill started");
@@ -442,17 +495,17 @@ impl Runner {
     /// the status when due.
     fn period(&mut self, now: f64) -> Result<()> {
         let ports = &self.ports;
-        for m in drain(&ports.states, topics::JOINT_STATES) {
+        for m in drain(&ports.states, topics::JOINT_STATES.name) {
             self.assembler.joint_states(m, now);
         }
-        for m in drain(&ports.odom, topics::ODOM) {
+        for m in drain(&ports.odom, topics::ODOM.name) {
             self.assembler.odometry(m, now);
         }
-        for m in drain(&ports.commands, topics::POLICY_COMMAND) {
+        for m in drain(&ports.commands, topics::POLICY_COMMAND.name) {
             self.skills.command(&m.data, &mut self.controller);
         }
         self.skills.parameters(self.live.as_ref());
-        for m in drain(&ports.ready, table::SKILL_READY.name) {
+        for m in drain(&ports.ready, topics::SKILL_READY.name) {
             self.skills.announced(m);
         }
         self.skills.start_loaded(&mut self.controller, now);
@@ -528,4 +581,20 @@ fn with_last_error(
         value: last_error.into(),
     });
     status
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn policy_commands_parse_and_unknown_ones_are_named() {
+        assert_eq!(PolicyCommand::parse("stop"), Ok(PolicyCommand::Stop));
+        assert_eq!(
+            PolicyCommand::parse("switch wave"),
+            Ok(PolicyCommand::Start("wave".into()))
+        );
+        let e = PolicyCommand::parse("jump now please").unwrap_err();
+        assert!(e.to_string().contains("'jump now please'"), "{e}");
+    }
 }

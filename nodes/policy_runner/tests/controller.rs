@@ -238,16 +238,9 @@ fn targets_respect_limits_and_the_per_period_bound_while_switching() {
 }
 
 #[test]
-fn unknown_skills_and_commands_are_named() {
-    let e = policy_runner::node::resolve_skill("no_such_skill_here").unwrap_err();
+fn unknown_skills_and_corrupt_checkpoints_are_named() {
+    let e = policy_runner::local::resolve_skill("no_such_skill_here").unwrap_err();
     assert!(e.to_string().contains("no_such_skill_here"), "{e}");
-    use policy_runner::node::PolicyCommand;
-    assert_eq!(PolicyCommand::parse("stop"), Ok(PolicyCommand::Stop));
-    assert_eq!(
-        PolicyCommand::parse("switch wave"),
-        Ok(PolicyCommand::Start("wave".into()))
-    );
-    assert!(PolicyCommand::parse("jump now please").is_err());
     // A corrupt checkpoint is an error naming the file, not a panic.
     let dir = tempfile::tempdir().unwrap();
     for f in [

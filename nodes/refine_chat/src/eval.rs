@@ -106,8 +106,27 @@ fn has_phrase(w: &[String], phrase: &str) -> bool {
     !p.is_empty() && w.windows(p.len()).any(|x| x == p.as_slice())
 }
 
+/// How a prompt misses its dialogue's expectation.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PromptMismatch {
+    /// It describes other skills than expected.
+    #[error("skills {found:?}, expected {expected:?}")]
+    Skills {
+        /// The skills the prompt describes.
+        found: Vec<Skill>,
+        /// The skills it should describe.
+        expected: Vec<Skill>,
+    },
+    /// It has none of a required phrase's alternatives (`|`-separated).
+    #[error("lacks {0:?}")]
+    Lacks(String),
+    /// It has a phrase it must not have.
+    #[error("contains {0:?}")]
+    Contains(String),
+}
+
 /// Checks a prompt against the expectation; `Err` says what is wrong.
-pub fn check_prompt(e: &Expect, prompt: &str) -> Result<(), String> {
+pub fn check_prompt(e: &Expect, prompt: &str) -> Result<(), PromptMismatch> {
     let skills = actions_for_prompt(prompt)
         .map(|a| {
             let mut s: Vec<Skill> = a.iter().map(|a| a.skill()).collect();
@@ -116,17 +135,20 @@ pub fn check_prompt(e: &Expect, prompt: &str) -> Result<(), String> {
         })
         .unwrap_or_default();
     if skills != e.skills {
-        return Err(format!("skills {skills:?}, expected {:?}", e.skills));
+        return Err(PromptMismatch::Skills {
+            found: skills,
+            expected: e.skills.clone(),
+        });
     }
     let w = words(prompt);
     for c in &e.contains {
         if !c.split('|').any(|alt| has_phrase(&w, alt)) {
-            return Err(format!("lacks {c:?}"));
+            return Err(PromptMismatch::Lacks(c.clone()));
         }
     }
     for a in &e.absent {
         if let Some(alt) = a.split('|').find(|alt| has_phrase(&w, alt)) {
-            return Err(format!("contains {alt:?}"));
+            return Err(PromptMismatch::Contains(alt.into()));
         }
     }
     Ok(())
@@ -177,7 +199,9 @@ pub fn evaluate(refiner: &mut dyn Refiner, dialogues: &[Dialogue]) -> Report {
         let r = refiner.refine(d.current_prompt.as_deref(), &d.command, &d.history);
         let (prompt, closest, backend, problem) = match r {
             Ok(r) => {
-                let p = check_prompt(&d.expect, &r.prompt).err();
+                let p = check_prompt(&d.expect, &r.prompt)
+                    .err()
+                    .map(|m| m.to_string());
                 (r.prompt, r.closest_prompt_in_history, r.backend, p)
             }
             Err(e) => (
@@ -308,8 +332,16 @@ mod tests {
             absent: vec!["quickly".into()],
         };
         assert!(check_prompt(&e, "a person walks forward slowly").is_ok());
-        assert!(check_prompt(&e, "a person walks forward").is_err());
-        assert!(check_prompt(&e, "a person hops forward slowly").is_err());
-        assert!(check_prompt(&e, "a person walks forward slowly, quickly").is_err());
+        assert_eq!(
+            check_prompt(&e, "a person walks forward"),
+            Err(PromptMismatch::Lacks("slowly|slow".into()))
+        );
+        let hop = check_prompt(&e, "a person hops forward slowly").unwrap_err();
+        assert!(matches!(hop, PromptMismatch::Skills { .. }), "{hop}");
+        assert!(hop.to_string().contains("expected [WalkForward]"), "{hop}");
+        assert_eq!(
+            check_prompt(&e, "a person walks forward slowly, quickly"),
+            Err(PromptMismatch::Contains("quickly".into()))
+        );
     }
 }

@@ -24,7 +24,11 @@ use wia_runtime::clock::Clock;
 use wia_runtime::node::{Publisher, Subscription, drain};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
-use wia_runtime::{Node, RosArgs, params::Parameters, topics};
+use wia_runtime::{
+    Node, RosArgs,
+    params::{InvalidParameter, Parameters, require_in, require_positive},
+    topics,
+};
 
 use crate::pipeline::{Action, Pipeline, PipelineConfig, RefineStatus, Status};
 
@@ -117,62 +121,49 @@ impl Parameters for RefineChatParams {
         ]
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), InvalidParameter> {
         if !matches!(self.backend.as_str(), "embedded" | "openai") {
-            return Err(format!(
-                "backend must be \"embedded\" or \"openai\", got {:?}",
-                self.backend
+            return Err(InvalidParameter::new(
+                "backend",
+                format!("must be \"embedded\" or \"openai\", got {:?}", self.backend),
             ));
         }
         if !(self.timeout_s > 0.0 && self.timeout_s <= 600.0) {
-            return Err(format!(
-                "timeout_s must be in (0, 600], got {}",
-                self.timeout_s
+            return Err(InvalidParameter::new(
+                "timeout_s",
+                format!("must be in (0, 600], got {}", self.timeout_s),
             ));
         }
-        if !(0..=10).contains(&self.max_retries) {
-            return Err(format!(
-                "max_retries must be in [0, 10], got {}",
-                self.max_retries
-            ));
-        }
+        require_in("max_retries", self.max_retries, 0..=10)?;
         if self.budget_steps <= 0 {
-            return Err(format!(
-                "budget_steps must be > 0, got {}",
-                self.budget_steps
+            return Err(InvalidParameter::new(
+                "budget_steps",
+                format!("must be > 0, got {}", self.budget_steps),
             ));
         }
         if !(0.0..=1.0).contains(&self.similarity_threshold) {
-            return Err(format!(
-                "similarity_threshold must be in [0, 1], got {}",
-                self.similarity_threshold
+            return Err(InvalidParameter::new(
+                "similarity_threshold",
+                format!("must be in [0, 1], got {}", self.similarity_threshold),
             ));
         }
-        if !(1..=1024).contains(&self.max_queued) {
-            return Err(format!(
-                "max_queued must be 1..=1024, got {}",
-                self.max_queued
-            ));
-        }
-        if !(0..=100_000).contains(&self.max_commands_per_minute) {
-            return Err(format!(
-                "max_commands_per_minute must be in [0, 100000], got {}",
-                self.max_commands_per_minute
-            ));
-        }
+        require_in("max_queued", self.max_queued, 1..=1024)?;
+        require_in(
+            "max_commands_per_minute",
+            self.max_commands_per_minute,
+            0..=100_000,
+        )?;
         if !(self.repeat_window_s.is_finite() && (0.0..=3600.0).contains(&self.repeat_window_s)) {
-            return Err(format!(
-                "repeat_window_s must be in [0, 3600], got {}",
-                self.repeat_window_s
+            return Err(InvalidParameter::new(
+                "repeat_window_s",
+                format!("must be in [0, 3600], got {}", self.repeat_window_s),
             ));
         }
         for (name, v) in [
             ("reference_timeout_s", self.reference_timeout_s),
             ("trainer_ack_timeout_s", self.trainer_ack_timeout_s),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be positive, got {v}"));
-            }
+            require_positive(name, v)?;
         }
         Ok(())
     }
@@ -348,9 +339,9 @@ fn act(
                     reference = t.reference_path,
                     "train request sent"
                 );
-                out.requests
-                    .publish(t)
-                    .map_err(|e| NodeError::Publish("train_request", format!("{e:?}")))?;
+                out.requests.publish(t).map_err(|e| {
+                    NodeError::Publish(topics::TRAIN_REQUEST.name, format!("{e:?}"))
+                })?;
             }
             Action::Status(s) => {
                 if s.status == RefineStatus::Failed {
@@ -366,14 +357,24 @@ fn act(
                 }
                 out.status
                     .publish(status_message(&s, out.clock.now()))
-                    .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
+                    .map_err(|e| {
+                        NodeError::Publish(topics::REFINE_STATUS.name, format!("{e:?}"))
+                    })?;
             }
         }
     }
     Ok(refused)
 }
 
-type Refined = (String, Result<Outcome, String>);
+/// A refinement turn that failed: the command and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{command:?}: {source}")]
+struct TurnFailed {
+    command: String,
+    source: RefineError,
+}
+
+type Refined = (String, Result<Outcome, TurnFailed>);
 
 /// The refinement worker: (request id, command) in, (request id, outcome) out, in order, so
 /// each turn refines the conversation the previous one left.
@@ -392,7 +393,7 @@ fn spawn_worker(p: &RefineChatParams) -> Result<(RefineWorker, PathBuf), NodeErr
         p.max_queued as usize,
         move |(id, command): (String, String)| {
             let r = turn(refiner.as_mut(), &command, &conv, &roots, true)
-                .map_err(|e| format!("{command:?}: {e}"));
+                .map_err(|source| TurnFailed { command, source });
             (id, r)
         },
     )?;
@@ -456,10 +457,10 @@ impl Outputs {
         let (m, t, s) = messages(o, id, budget_steps, self.clock.now());
         self.prompts
             .publish(m)
-            .map_err(|e| NodeError::Publish("motion_prompt", format!("{e:?}")))?;
+            .map_err(|e| NodeError::Publish(topics::MOTION_PROMPT.name, format!("{e:?}")))?;
         self.status
             .publish(s)
-            .map_err(|e| NodeError::Publish("refine_status", format!("{e:?}")))?;
+            .map_err(|e| NodeError::Publish(topics::REFINE_STATUS.name, format!("{e:?}")))?;
         tracing::info!(
             request = id,
             command = o.command,
@@ -514,7 +515,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
                     pipeline.refined(&id, &o.refinement.prompt, now);
                     pending.insert(id, t);
                 }
-                Err(e) => actions.extend(pipeline.refine_failed(&id, &e)),
+                Err(e) => actions.extend(pipeline.refine_failed(&id, &e.to_string())),
             }
         }
         actions.extend(pipeline.tick(now));

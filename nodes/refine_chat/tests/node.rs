@@ -12,7 +12,7 @@ use msgs::std_msgs;
 use msgs::wia_msgs::{MotionPrompt, ReferenceReady, RefineResult, TrainProgress, TrainRequest};
 use wia_runtime::node::Subscription;
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, qos};
+use wia_runtime::{Node, RosArgs, topics};
 
 /// What the peer received.
 #[derive(Debug, Default)]
@@ -81,24 +81,12 @@ wia_runtime::dds_test!(
             refine_chat::node::run(&args, &node_shutdown)
         });
         let mut peer = Node::new("peer", &RosArgs::default()).unwrap();
-        let prompts = peer
-            .subscription::<MotionPrompt>("motion_prompt", qos::reliable())
-            .unwrap();
-        let requests = peer
-            .subscription::<TrainRequest>("train_request", qos::reliable())
-            .unwrap();
-        let status = peer
-            .subscription::<RefineResult>("refine_status", qos::reliable())
-            .unwrap();
-        let commands = peer
-            .publisher::<std_msgs::String>("command", qos::reliable())
-            .unwrap();
-        let references = peer
-            .publisher::<ReferenceReady>("reference_ready", qos::reliable())
-            .unwrap();
-        let progress = peer
-            .publisher::<TrainProgress>("train_progress", qos::reliable())
-            .unwrap();
+        let prompts = peer.subscribe_to(&topics::MOTION_PROMPT).unwrap();
+        let requests = peer.subscribe_to(&topics::TRAIN_REQUEST).unwrap();
+        let status = peer.subscribe_to(&topics::REFINE_STATUS).unwrap();
+        let commands = peer.publish_on(&topics::COMMAND).unwrap();
+        let references = peer.publish_on(&topics::REFERENCE_READY).unwrap();
+        let progress = peer.publish_on(&topics::TRAIN_PROGRESS).unwrap();
         let mut got = Got::default();
         let deadline = Instant::now() + Duration::from_secs(90);
         // Waits until `done(&got)`, calling `send` every `every` (volatile QoS drops what
@@ -299,12 +287,8 @@ wia_runtime::dds_test!(
             refine_chat::node::run(&args, &node_shutdown)
         });
         let mut peer = Node::new("flooder", &RosArgs::default()).unwrap();
-        let status = peer
-            .subscription::<RefineResult>("refine_status", qos::reliable())
-            .unwrap();
-        let commands = peer
-            .publisher::<std_msgs::String>("command", qos::reliable())
-            .unwrap();
+        let status = peer.subscribe_to(&topics::REFINE_STATUS).unwrap();
+        let commands = peer.publish_on(&topics::COMMAND).unwrap();
         let say = |c: &str| {
             commands
                 .publish(std_msgs::String { data: c.into() })
@@ -321,11 +305,14 @@ wia_runtime::dds_test!(
                 say("walk forward");
                 sent_at = Some(Instant::now());
             }
-            got.extend(wia_runtime::node::drain(&status, "refine_status"));
+            got.extend(wia_runtime::node::drain(
+                &status,
+                topics::REFINE_STATUS.name,
+            ));
             std::thread::sleep(Duration::from_millis(20));
         }
         // Garbage CDR on each subscribed topic.
-        use wia_runtime::{raw::publish_garbage, topics};
+        use wia_runtime::raw::publish_garbage;
         publish_garbage(peer.context(), &topics::COMMAND, 17, 50).unwrap();
         publish_garbage(peer.context(), &topics::REFERENCE_READY, 18, 50).unwrap();
         publish_garbage(peer.context(), &topics::TRAIN_PROGRESS, 19, 50).unwrap();
@@ -357,7 +344,10 @@ wia_runtime::dds_test!(
                 say("raise your right hand");
                 probe_at = Some(Instant::now());
             }
-            got.extend(wia_runtime::node::drain(&status, "refine_status"));
+            got.extend(wia_runtime::node::drain(
+                &status,
+                topics::REFINE_STATUS.name,
+            ));
             std::thread::sleep(Duration::from_millis(20));
         }
         let rss_after = rss_mb();

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use figures::ink::{GROUND, HUMAN, ROBOT, ROD, TARGET};
 use figures::plotters::prelude::*;
-use figures::{Area, LegendEntry, Mark, RULER_PX, header, height_ruler, text};
+use figures::{Area, DrawResult, LegendEntry, Mark, RULER_PX, header, height_ruler, text};
 use human_motion::skeleton::{NUM_JOINTS, PARENTS};
 use nalgebra::Vector3;
 
@@ -85,11 +85,10 @@ fn draw_panel(
     i: usize,
     area: &Area<'_>,
     x0: f64,
-) -> Result<(), String> {
+) -> DrawResult {
     let floor = PANEL.1 as f64 - FLOOR_PX;
-    let draw = |pts: Vec<(i32, i32)>, style: ShapeStyle| {
-        area.draw(&PathElement::new(pts, style))
-            .map_err(|e| e.to_string())
+    let draw = |pts: Vec<(i32, i32)>, style: ShapeStyle| -> DrawResult {
+        Ok(area.draw(&PathElement::new(pts, style))?)
     };
     text(14.0, BLACK).draw(
         area,
@@ -138,8 +137,7 @@ fn draw_panel(
     }
     for rel in &out.targets.frames[i].ee_rel {
         let (x, y) = project(centre + rel, ro, centre);
-        area.draw(&Circle::new((x, y), 3, TARGET.filled()))
-            .map_err(|e| e.to_string())?;
+        area.draw(&Circle::new((x, y), 3, TARGET.filled()))?;
     }
     Ok(())
 }

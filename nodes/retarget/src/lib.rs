@@ -10,11 +10,12 @@
 //!   `trajectory_msgs/MultiDOFJointTrajectory` (the `base`).
 //! - [`input`]: checks of incoming motions and `/human_motion` messages.
 //! - [`draw`]: human and robot stick figures side by side (PNG).
-//! - [`node`]: the `retarget` ROS 2 node.
+//! - [`node`]: the `retarget` ROS 2 node (feature `node`).
 
 pub mod draw;
 pub mod error;
 pub mod input;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod pipeline;
 pub mod ros;

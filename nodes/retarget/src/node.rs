@@ -23,19 +23,16 @@ use wia_runtime::clock::Clock;
 use wia_runtime::node::{Publisher, drain};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
-use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
+use wia_runtime::{
+    Node, RosArgs, RuntimeError,
+    params::{InvalidParameter, Parameters, require_in, require_positive},
+    topics,
+};
 
 use crate::error::RetargetError;
 use crate::input::motion_from_msg;
 use crate::pipeline::{RetargetConfig, RetargetReport, Retargeter};
 use crate::ros::{base_trajectory, joint_trajectory};
-
-/// Input topic.
-pub const HUMAN_MOTION_TOPIC: &str = topics::HUMAN_MOTION.name;
-/// Joint reference output topic.
-pub const REFERENCE_TOPIC: &str = topics::REFERENCE_TRAJECTORY.name;
-/// Base reference output topic.
-pub const BASE_TOPIC: &str = topics::REFERENCE_BASE_TRAJECTORY.name;
 
 /// Parameters of the `retarget` node (`params/retarget.yaml`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -69,31 +66,19 @@ impl Default for RetargetParams {
 }
 
 impl Parameters for RetargetParams {
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), InvalidParameter> {
         if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
-            return Err(format!("fps must be in (0, 1000], got {}", self.fps));
-        }
-        if !(1..=100).contains(&self.max_iterations) {
-            return Err(format!(
-                "max_iterations must be 1..=100, got {}",
-                self.max_iterations
+            return Err(InvalidParameter::new(
+                "fps",
+                format!("must be in (0, 1000], got {}", self.fps),
             ));
         }
-        if !(1..=1024).contains(&self.max_queued) {
-            return Err(format!(
-                "max_queued must be 1..=1024, got {}",
-                self.max_queued
-            ));
-        }
+        require_in("max_iterations", self.max_iterations, 1..=100)?;
+        require_in("max_queued", self.max_queued, 1..=1024)?;
         if self.output_dir.trim().is_empty() {
-            return Err("output_dir must not be empty".into());
+            return Err(InvalidParameter::new("output_dir", "must not be empty"));
         }
-        if !(self.unreachable_error_m.is_finite() && self.unreachable_error_m > 0.0) {
-            return Err(format!(
-                "unreachable_error_m must be positive, got {}",
-                self.unreachable_error_m
-            ));
-        }
+        require_positive("unreachable_error_m", self.unreachable_error_m)?;
         Ok(())
     }
 }
@@ -169,8 +154,10 @@ pub fn handle_clip(
     let provenance = Provenance {
         created_by: format!("retarget node {}", env!("CARGO_PKG_VERSION")),
         source: Some(format!(
-            "/{HUMAN_MOTION_TOPIC} ({} frames at {} fps)",
-            msg.frame_count, msg.fps
+            "{} ({} frames at {} fps)",
+            topics::HUMAN_MOTION.absolute(),
+            msg.frame_count,
+            msg.fps
         )),
         source_sha256: None,
         notes: Vec::new(),
@@ -234,7 +221,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
     tracing::info!(node = node.fully_qualified_name(), output_dir = %output_dir.display(), "retarget ready");
     let worker = spawn_solver(retargeter, &params, output_dir, outputs.clock.clone())?;
     while !shutdown.is_requested() {
-        for msg in drain(&sub, HUMAN_MOTION_TOPIC) {
+        for msg in drain(&sub, topics::HUMAN_MOTION.name) {
             tracing::info!(request = %msg.request_id, prompt = %msg.prompt, frames = msg.frame_count, "human motion received");
             let (id, prompt) = (msg.request_id.clone(), msg.prompt.clone());
             if let Err(e) = worker.submit(msg) {
@@ -329,10 +316,10 @@ impl Outputs {
         );
         self.joints
             .publish(out.joints)
-            .map_err(|e| publish_error(REFERENCE_TOPIC, e))?;
+            .map_err(|e| publish_error(topics::REFERENCE_TRAJECTORY.name, e))?;
         self.base
             .publish(out.base)
-            .map_err(|e| publish_error(BASE_TOPIC, e))?;
+            .map_err(|e| publish_error(topics::REFERENCE_BASE_TRAJECTORY.name, e))?;
         self.ready(ready)?;
         tracing::info!(request = %out.request_id, "{log}");
         Ok(())

@@ -14,6 +14,7 @@ use human_motion::contact::{ContactThresholds, detect_contacts};
 use human_motion::skeleton::joint;
 use nalgebra::{UnitQuaternion, Vector3};
 use robot_model::RobotModel;
+use stats::median;
 
 use crate::error::RetargetError;
 
@@ -103,20 +104,15 @@ pub struct HumanMeasures {
     pub ankle_height: f64,
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
-}
-
 impl HumanMeasures {
     /// Measures a motion (at least one frame).
     pub fn measure(motion: &Motion) -> Self {
         let n = motion.num_frames();
         let bone = |a: usize, b: usize| {
             median(
-                (0..n)
+                &(0..n)
                     .map(|t| (motion.joint(t, a) - motion.joint(t, b)).norm())
-                    .collect(),
+                    .collect::<Vec<_>>(),
             )
         };
         let arm = 0.5
@@ -145,7 +141,7 @@ impl HumanMeasures {
         let ankle_height = if flat.is_empty() {
             (motion.joint(0, joint::LEFT_ANKLE).z - motion.joint(0, joint::LEFT_FOOT).z).max(0.0)
         } else {
-            median(flat).max(0.0)
+            median(&flat).max(0.0)
         };
         HumanMeasures {
             arm_length: arm,

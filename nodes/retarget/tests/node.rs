@@ -5,11 +5,10 @@
 use std::time::{Duration, Instant};
 
 use human_motion::corpus::Skill;
-use msgs::trajectory_msgs::{JointTrajectory, MultiDOFJointTrajectory};
-use msgs::wia_msgs::{HumanMotion, ReferenceReady};
+use msgs::wia_msgs::ReferenceReady;
 use retarget::skill_motion;
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, qos};
+use wia_runtime::{Node, RosArgs, topics};
 
 const T: Duration = Duration::from_secs(60);
 
@@ -29,18 +28,12 @@ wia_runtime::dds_test!(
         let node_thread = std::thread::spawn(move || retarget::node::run(&args, &stop));
 
         let mut node = Node::new("retarget_test", &RosArgs::default()).unwrap();
-        let motions = node
-            .publisher::<HumanMotion>("/human_motion", qos::reliable())
-            .unwrap();
-        let joints = node
-            .subscription::<JointTrajectory>("/reference_trajectory", qos::latched())
-            .unwrap();
+        let motions = node.publish_on(&topics::HUMAN_MOTION).unwrap();
+        let joints = node.subscribe_to(&topics::REFERENCE_TRAJECTORY).unwrap();
         let base = node
-            .subscription::<MultiDOFJointTrajectory>("/reference_base_trajectory", qos::latched())
+            .subscribe_to(&topics::REFERENCE_BASE_TRAJECTORY)
             .unwrap();
-        let ready = node
-            .subscription::<ReferenceReady>("/reference_ready", qos::reliable())
-            .unwrap();
+        let ready = node.subscribe_to(&topics::REFERENCE_READY).unwrap();
         let mut bad = skill_motion(Skill::Wave, 0).to_message("", "broken", Default::default());
         bad.joint_names[0] = "tail".into();
         bad.request_id = "bad-1".into();
@@ -120,12 +113,8 @@ wia_runtime::dds_test!(
         let stop = shutdown.clone();
         let node_thread = std::thread::spawn(move || retarget::node::run(&args, &stop));
         let mut node = Node::new("retarget_flood", &RosArgs::default()).unwrap();
-        let motions = node
-            .publisher::<HumanMotion>("/human_motion", qos::reliable())
-            .unwrap();
-        let ready = node
-            .subscription::<ReferenceReady>("/reference_ready", qos::reliable())
-            .unwrap();
+        let motions = node.publish_on(&topics::HUMAN_MOTION).unwrap();
+        let ready = node.subscribe_to(&topics::REFERENCE_READY).unwrap();
         let clip = |id: &str| {
             let mut m =
                 skill_motion(Skill::RaiseHand, 0).to_message("", "raise", Default::default());
@@ -141,7 +130,10 @@ wia_runtime::dds_test!(
                 motions.publish(clip("hello")).unwrap();
                 last_pub = Some(Instant::now());
             }
-            answers.extend(wia_runtime::node::drain(&ready, "reference_ready"));
+            answers.extend(wia_runtime::node::drain(
+                &ready,
+                topics::REFERENCE_READY.name,
+            ));
             std::thread::sleep(Duration::from_millis(20));
         }
         assert!(!answers.is_empty(), "the node never answered");
@@ -160,7 +152,10 @@ wia_runtime::dds_test!(
         answers.clear();
         let mut asked_after = false;
         while start.elapsed() < T && !answers.iter().any(|r| r.request_id == "after") {
-            answers.extend(wia_runtime::node::drain(&ready, "reference_ready"));
+            answers.extend(wia_runtime::node::drain(
+                &ready,
+                topics::REFERENCE_READY.name,
+            ));
             let flood_answers = answers
                 .iter()
                 .filter(|r| r.request_id.starts_with("flood-"));

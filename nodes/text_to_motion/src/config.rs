@@ -1,5 +1,5 @@
 //! Model and training sizes (serde, stored as `config.json` next to the weights).
-//! Scaled down from T2M-GPT's published sizes (see `shared/t2m-facts.md`) to what trains
+//! Scaled down from T2M-GPT's published sizes (listed in the crate README) to what trains
 //! on a shared 2-core CPU; the README records the measured step times.
 
 use serde::{Deserialize, Serialize};

@@ -18,7 +18,11 @@ use serde::{Deserialize, Serialize};
 use wia_runtime::node::drain;
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
-use wia_runtime::{Node, RosArgs, params::Parameters, topics};
+use wia_runtime::{
+    Node, RosArgs,
+    params::{InvalidParameter, Parameters, require_in, require_positive},
+    topics,
+};
 
 use crate::model::{GenerateOptions, T2m, default_model_dir};
 
@@ -63,26 +67,25 @@ impl Default for TextToMotionParams {
 }
 
 impl Parameters for TextToMotionParams {
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), InvalidParameter> {
         if !(self.seconds >= 0.0 && self.seconds <= 10.0) {
-            return Err(format!("seconds must be in [0, 10], got {}", self.seconds));
-        }
-        if !(self.temperature.is_finite() && self.temperature > 0.0) {
-            return Err(format!("temperature must be > 0, got {}", self.temperature));
-        }
-        if self.top_k < 0 {
-            return Err(format!("top_k must be ≥ 0, got {}", self.top_k));
-        }
-        if !(1..=1024).contains(&self.max_queued) {
-            return Err(format!(
-                "max_queued must be 1..=1024, got {}",
-                self.max_queued
+            return Err(InvalidParameter::new(
+                "seconds",
+                format!("must be in [0, 10], got {}", self.seconds),
             ));
         }
+        require_positive("temperature", self.temperature)?;
+        if self.top_k < 0 {
+            return Err(InvalidParameter::new(
+                "top_k",
+                format!("must be ≥ 0, got {}", self.top_k),
+            ));
+        }
+        require_in("max_queued", self.max_queued, 1..=1024)?;
         if self.max_prompt_tokens < 3 {
-            return Err(format!(
-                "max_prompt_tokens must be ≥ 3, got {}",
-                self.max_prompt_tokens
+            return Err(InvalidParameter::new(
+                "max_prompt_tokens",
+                format!("must be ≥ 3, got {}", self.max_prompt_tokens),
             ));
         }
         Ok(())
@@ -145,7 +148,7 @@ struct Job {
 }
 
 /// A generated motion: (prompt, motion, file, milliseconds), or why not.
-type Generated = Result<(String, Motion, PathBuf, f64), String>;
+type Generated = crate::Result<(String, Motion, PathBuf, f64)>;
 
 /// Runs the node until `shutdown`.
 pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
@@ -204,7 +207,9 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
             match done {
                 Ok((prompt, motion, path, ms)) => {
                     out.publish(to_message(&request_id, &prompt, &motion, clock.now()))
-                        .map_err(|e| NodeError::Publish("human_motion", format!("{e:?}")))?;
+                        .map_err(|e| {
+                            NodeError::Publish(topics::HUMAN_MOTION.name, format!("{e:?}"))
+                        })?;
                     tracing::info!(request = request_id, prompt, frames = motion.num_frames(), ms, file = %path.display(), "motion published");
                 }
                 Err(e) => tracing::error!(request = request_id, "generation failed: {e}"),
@@ -218,10 +223,7 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
 
 fn generate(t2m: &T2m, p: &TextToMotionParams, out_dir: &std::path::Path, job: Job) -> Generated {
     let max = p.max_prompt_tokens as usize;
-    let (prompt, cut) = t2m
-        .text
-        .truncate(&job.prompt, max)
-        .map_err(|e| e.to_string())?;
+    let (prompt, cut) = t2m.text.truncate(&job.prompt, max)?;
     if cut {
         tracing::warn!(
             tokens = max,
@@ -229,20 +231,18 @@ fn generate(t2m: &T2m, p: &TextToMotionParams, out_dir: &std::path::Path, job: J
             "prompt longer than max_prompt_tokens; truncated"
         );
     }
-    let g = t2m
-        .generate(
-            prompt,
-            &GenerateOptions {
-                seed: job.seed,
-                seconds: (p.seconds > 0.0).then_some(p.seconds as f32),
-                temperature: p.temperature as f32,
-                top_k: p.top_k as usize,
-            },
-        )
-        .map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let g = t2m.generate(
+        prompt,
+        &GenerateOptions {
+            seed: job.seed,
+            seconds: (p.seconds > 0.0).then_some(p.seconds as f32),
+            temperature: p.temperature as f32,
+            top_k: p.top_k as usize,
+        },
+    )?;
+    std::fs::create_dir_all(out_dir).map_err(|e| crate::Error::io(out_dir, e))?;
     let path = out_dir.join(format!("motion_{:04}.npy", job.index));
-    g.motion.save_npy(&path).map_err(|e| e.to_string())?;
+    g.motion.save_npy(&path)?;
     Ok((prompt.to_string(), g.motion.clone(), path, g.total_ms()))
 }
 
@@ -271,6 +271,8 @@ mod tests {
             max_queued: 0,
             ..ok
         };
-        assert!(none.validate().unwrap_err().contains("max_queued"));
+        let e = none.validate().unwrap_err();
+        assert_eq!(e.name, "max_queued");
+        assert!(e.to_string().contains("max_queued must be 1..=1024"), "{e}");
     }
 }

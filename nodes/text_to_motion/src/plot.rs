@@ -71,9 +71,8 @@ pub fn stick_strip(path: &Path, title: &str, motion: &Motion, count: usize) -> R
         height_ruler(&body, RULER_PX - 10, ground, scale, 1.75)?;
         body.draw(&PathElement::new(
             vec![(RULER_PX, ground), (size.0 as i32, ground)],
-            RGBColor(160, 160, 160),
-        ))
-        .map_err(|e| e.to_string())?;
+            figures::ink::GROUND,
+        ))?;
         for (i, &t) in frames.iter().enumerate() {
             let cx = RULER_PX + cell * i as i32 + cell / 2;
             text(13.0, BLACK).draw(
@@ -99,12 +98,10 @@ pub fn stick_strip(path: &Path, title: &str, motion: &Motion, count: usize) -> R
                     } else {
                         black
                     };
-                    body.draw(&PathElement::new(vec![p(*pj), p(j)], color.stroke_width(3)))
-                        .map_err(|e| e.to_string())?;
+                    body.draw(&PathElement::new(vec![p(*pj), p(j)], color.stroke_width(3)))?;
                 }
             }
-            body.draw(&Circle::new(p(15), 7, black.stroke_width(2)))
-                .map_err(|e| e.to_string())?;
+            body.draw(&Circle::new(p(15), 7, black.stroke_width(2)))?;
         }
         Ok(())
     })

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use msgs::wia_msgs::{HumanMotion, MotionPrompt};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, qos};
+use wia_runtime::{Node, RosArgs, topics};
 
 wia_runtime::dds_test!(
     fn prompt_in_motion_out() {
@@ -28,12 +28,8 @@ wia_runtime::dds_test!(
             text_to_motion::node::run(&args, &node_shutdown)
         });
         let mut peer = Node::new("peer", &RosArgs::default()).unwrap();
-        let motions = peer
-            .subscription::<HumanMotion>("human_motion", qos::reliable())
-            .unwrap();
-        let prompts = peer
-            .publisher::<MotionPrompt>("motion_prompt", qos::reliable())
-            .unwrap();
+        let motions = peer.subscribe_to(&topics::HUMAN_MOTION).unwrap();
+        let prompts = peer.publish_on(&topics::MOTION_PROMPT).unwrap();
         // Garbage first: the node skips what does not decode and then answers the prompt.
         wia_runtime::raw::publish_garbage(
             peer.context(),

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use figures::ink::{GHOST, GROUND, ROBOT, ROD};
 use figures::plotters::prelude::*;
-use figures::{Area, GifWriter, HPos, LegendEntry, VPos, header, height_ruler, text};
+use figures::{Area, DrawResult, GifWriter, HPos, LegendEntry, VPos, header, height_ruler, text};
 use nalgebra::Vector3;
 use robot_model::{KinematicState, RobotModel};
 use serde::{Deserialize, Serialize};
@@ -132,7 +132,7 @@ impl SkillAnimation {
         f: &Frame,
         camera: (f64, f64),
         area: &Area<'_>,
-    ) -> std::result::Result<(), String> {
+    ) -> DrawResult {
         let body = header(
             area,
             &self.title,
@@ -222,14 +222,12 @@ impl Projection {
         panel: &Area<'_>,
         segs: &[[Vector3<f64>; 2]],
         style: ShapeStyle,
-    ) -> std::result::Result<(), String> {
+    ) -> DrawResult {
         let inside = |(x, _): (i32, i32)| (0..self.width).contains(&x);
         for [a, b] in segs {
             let (a, b) = (self.point(a), self.point(b));
             if inside(a) && inside(b) {
-                panel
-                    .draw(&PathElement::new(vec![a, b], style))
-                    .map_err(|e| e.to_string())?;
+                panel.draw(&PathElement::new(vec![a, b], style))?;
             }
         }
         Ok(())
@@ -237,20 +235,17 @@ impl Projection {
 
     /// The view's name, the height scale, the ground line with a tick every 0.25 m and a
     /// label every 0.5 m (world coordinates, so travel shows as the ticks pass).
-    fn ground(&self, panel: &Area<'_>) -> std::result::Result<(), String> {
+    fn ground(&self, panel: &Area<'_>) -> DrawResult {
         let (name, axis) = match self.view {
             View::Side => ("side view", "x (m)"),
             View::Front => ("front view", "y (m)"),
         };
-        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
         text(14.0, BLACK).draw(panel, name, (8, 4))?;
         height_ruler(panel, 44, self.floor, SCALE, 1.75)?;
-        panel
-            .draw(&PathElement::new(
-                vec![(48, self.floor), (self.width - 6, self.floor)],
-                GROUND.stroke_width(2),
-            ))
-            .map_err(e)?;
+        panel.draw(&PathElement::new(
+            vec![(48, self.floor), (self.width - 6, self.floor)],
+            GROUND.stroke_width(2),
+        ))?;
         let half = self.width as f64 / 2.0 / SCALE;
         let first = ((self.centre - half) / 0.25).ceil() as i64;
         let last = ((self.centre + half) / 0.25).floor() as i64;
@@ -260,12 +255,10 @@ impl Projection {
                 continue;
             }
             let tick = if k % 2 == 0 { 7 } else { 4 };
-            panel
-                .draw(&PathElement::new(
-                    vec![(x, self.floor), (x, self.floor + tick)],
-                    GROUND.stroke_width(1),
-                ))
-                .map_err(e)?;
+            panel.draw(&PathElement::new(
+                vec![(x, self.floor), (x, self.floor + tick)],
+                GROUND.stroke_width(1),
+            ))?;
             if k % 2 == 0 {
                 text(12.0, BLACK).anchor(HPos::Center, VPos::Top).draw(
                     panel,

@@ -2,7 +2,7 @@
 //! log standard deviation, separate value network) and the AMP discriminator.
 //!
 //! ReLU, not ELU: ELU is five unfused ops in burn flex and made a training step 1.6× slower
-//! (shared/measurements.md). ReLU also makes the discriminator's input gradient exactly
+//! when measured. ReLU also makes the discriminator's input gradient exactly
 //! computable in the forward graph (see [`Discriminator::forward_with_input_grad`]).
 
 use burn::module::{Module, Param};

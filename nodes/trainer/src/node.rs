@@ -38,21 +38,17 @@ use wia_runtime::action::{ActionRequest, ActionServer, GoalEnd, RpcMapping};
 use wia_runtime::node::{Publisher, drain};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
-use wia_runtime::{Node, RosArgs, RuntimeError, params::Parameters, topics};
+use wia_runtime::{
+    Node, RosArgs, RuntimeError,
+    params::{InvalidParameter, Parameters, require_in},
+    topics,
+};
 
 use crate::config::TrainConfig;
 use crate::metrics::IterationMetrics;
 use crate::reference::PreparedReference;
 use crate::runner::Trainer;
 
-/// Request topic.
-pub const REQUEST_TOPIC: &str = topics::TRAIN_REQUEST.name;
-/// Cancel topic.
-pub const CANCEL_TOPIC: &str = topics::TRAIN_CANCEL.name;
-/// Progress topic.
-pub const PROGRESS_TOPIC: &str = topics::TRAIN_PROGRESS.name;
-/// Skill-ready topic.
-pub const READY_TOPIC: &str = topics::SKILL_READY.name;
 /// The training action (relative: it resolves in the node's namespace).
 pub const ACTION_NAME: &str = "train_skill";
 /// The training action's type.
@@ -118,49 +114,41 @@ impl Default for TrainerParams {
 }
 
 impl Parameters for TrainerParams {
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), InvalidParameter> {
         if self.default_budget_steps < 1 {
-            return Err(format!(
-                "default_budget_steps must be ≥ 1, got {}",
-                self.default_budget_steps
+            return Err(InvalidParameter::new(
+                "default_budget_steps",
+                format!("must be ≥ 1, got {}", self.default_budget_steps),
             ));
         }
         if self.max_budget_steps < self.default_budget_steps {
-            return Err(format!(
-                "max_budget_steps ({}) must be ≥ default_budget_steps ({})",
-                self.max_budget_steps, self.default_budget_steps
+            return Err(InvalidParameter::new(
+                "max_budget_steps",
+                format!(
+                    "({}) must be ≥ default_budget_steps ({})",
+                    self.max_budget_steps, self.default_budget_steps
+                ),
             ));
         }
-        if !(1..=4096).contains(&self.envs) {
-            return Err(format!("envs must be 1..=4096, got {}", self.envs));
-        }
-        if !(1..=256).contains(&self.threads) {
-            return Err(format!("threads must be 1..=256, got {}", self.threads));
-        }
-        if !(1..=1024).contains(&self.eval_episodes) {
-            return Err(format!(
-                "eval_episodes must be 1..=1024, got {}",
-                self.eval_episodes
-            ));
-        }
+        require_in("envs", self.envs, 1..=4096)?;
+        require_in("threads", self.threads, 1..=256)?;
+        require_in("eval_episodes", self.eval_episodes, 1..=1024)?;
         if !(self.eval_seconds.is_finite() && self.eval_seconds > 0.0 && self.eval_seconds <= 600.0)
         {
-            return Err(format!(
-                "eval_seconds must be in (0, 600], got {}",
-                self.eval_seconds
+            return Err(InvalidParameter::new(
+                "eval_seconds",
+                format!("must be in (0, 600], got {}", self.eval_seconds),
             ));
         }
         if self.seed < 0 {
-            return Err(format!("seed must be ≥ 0, got {}", self.seed));
-        }
-        if !(0..=1024).contains(&self.max_queued) {
-            return Err(format!(
-                "max_queued must be 0..=1024, got {}",
-                self.max_queued
+            return Err(InvalidParameter::new(
+                "seed",
+                format!("must be ≥ 0, got {}", self.seed),
             ));
         }
+        require_in("max_queued", self.max_queued, 0..=1024)?;
         RpcMapping::parse(&self.action_rpc_mapping)
-            .map_err(|e| format!("action_rpc_mapping: {e}"))?;
+            .map_err(|e| InvalidParameter::new("action_rpc_mapping", e.to_string()))?;
         Ok(())
     }
 }
@@ -213,21 +201,83 @@ pub enum NodeError {
     Worker(String),
 }
 
+/// Why a training request cannot run: the message of its `failed` progress.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RequestError {
+    /// The skill name is empty.
+    #[error("empty skill name")]
+    EmptySkillName,
+    /// The skill name would leave `skills_dir`.
+    #[error("skill name '{0}' must not contain '/', '\\' or '..'")]
+    SkillNameLeaves(String),
+    /// The skill name would be hidden or unprintable.
+    #[error("skill name '{0}' must not start with '.' or contain control characters")]
+    SkillNameHidden(String),
+    /// The request names no motion to train on.
+    #[error("the request has neither reference_path nor prompt")]
+    NoReference,
+    /// The retarget node wrote no reference for the request's prompt.
+    #[error(
+        "no reference motion for prompt '{prompt}': {expected} does not exist and no *.ref.json in {dir} has that prompt (run the retarget node on it, or give reference_path)"
+    )]
+    NoReferenceForPrompt {
+        /// The request's prompt.
+        prompt: String,
+        /// The file the retarget node would have written for it.
+        expected: String,
+        /// The node's `reference_dir`.
+        dir: String,
+    },
+    /// The reference file the request names does not exist.
+    #[error("reference motion {0} does not exist")]
+    MissingReference(String),
+    /// The warm-start checkpoint is neither a path nor a skill of the library.
+    #[error("init checkpoint {name} does not exist (nor as a skill in {skills_dir})")]
+    MissingInit {
+        /// The request's `init_checkpoint`.
+        name: String,
+        /// Where skills are looked up by name.
+        skills_dir: String,
+    },
+    /// The request asks for more steps than the node allows.
+    #[error("budget_steps {asked} is above the node's max_budget_steps {max}")]
+    OverBudget {
+        /// The request's `budget_steps`.
+        asked: u64,
+        /// The node's `max_budget_steps`.
+        max: i64,
+    },
+    /// A path the request names lies outside the node's roots.
+    #[error("{field}: {source}")]
+    Outside {
+        /// The request's field.
+        field: &'static str,
+        /// Why it is refused.
+        source: skill_catalogue::ConfinedSkillError,
+    },
+    /// The queue is full; the same request may be sent again later.
+    #[error(
+        "the queue is full ({waiting} request(s) waiting, max_queued {max}); send it again later"
+    )]
+    QueueFull {
+        /// Requests waiting.
+        waiting: usize,
+        /// The node's `max_queued`.
+        max: i64,
+    },
+}
+
 /// Checks a skill name: it becomes a directory under `skills_dir`, so it must be one
 /// non-empty path component (no `/`, `\`, `..`, leading `.` or control characters).
-pub fn check_skill_name(name: &str) -> Result<(), String> {
+pub fn check_skill_name(name: &str) -> Result<(), RequestError> {
     if name.is_empty() {
-        return Err("empty skill name".into());
+        return Err(RequestError::EmptySkillName);
     }
     if name.contains('/') || name.contains('\\') || name.contains("..") {
-        return Err(format!(
-            "skill name '{name}' must not contain '/', '\\' or '..'"
-        ));
+        return Err(RequestError::SkillNameLeaves(name.into()));
     }
     if name.starts_with('.') || name.chars().any(char::is_control) {
-        return Err(format!(
-            "skill name '{name}' must not start with '.' or contain control characters"
-        ));
+        return Err(RequestError::SkillNameHidden(name.into()));
     }
     Ok(())
 }
@@ -244,9 +294,9 @@ fn same_prompt(a: &str, b: &str) -> bool {
 
 /// The reference motion the retarget node wrote for `prompt` in `dir`: `<slug>.ref.json`,
 /// else the newest `*.ref.json` whose stored prompt is `prompt` (case and spacing ignored).
-pub fn find_reference(dir: &Path, prompt: &str) -> Result<PathBuf, String> {
+pub fn find_reference(dir: &Path, prompt: &str) -> Result<PathBuf, RequestError> {
     if prompt.trim().is_empty() {
-        return Err("the request has neither reference_path nor prompt".into());
+        return Err(RequestError::NoReference);
     }
     let by_slug = dir.join(format!("{}.ref.json", robot_model::reference::slug(prompt)));
     if by_slug.is_file() {
@@ -282,13 +332,12 @@ pub fn find_reference(dir: &Path, prompt: &str) -> Result<PathBuf, String> {
             }
         }
     }
-    best.map(|(_, p)| p).ok_or_else(|| {
-        format!(
-            "no reference motion for prompt '{prompt}': {} does not exist and no *.ref.json in {} has that prompt (run the retarget node on it, or give reference_path)",
-            by_slug.display(),
-            dir.display()
-        )
-    })
+    best.map(|(_, p)| p)
+        .ok_or_else(|| RequestError::NoReferenceForPrompt {
+            prompt: prompt.into(),
+            expected: by_slug.display().to_string(),
+            dir: dir.display().to_string(),
+        })
 }
 
 /// One accepted request.
@@ -382,15 +431,15 @@ pub fn run(args: &RosArgs, shutdown: &Shutdown) -> Result<(), NodeError> {
         tracing::debug!(request = %m.request_id, state = %m.state, steps = m.steps, "{}", m.message);
         progress_pub
             .publish(m)
-            .map_err(|e| NodeError::Publish(PROGRESS_TOPIC, format!("{e:?}")))
+            .map_err(|e| NodeError::Publish(topics::TRAIN_PROGRESS.name, format!("{e:?}")))
     };
     let mut jobs = Jobs::default();
     let mut goals = Goals::default();
     while !shutdown.is_requested() {
-        for msg in drain(&requests, REQUEST_TOPIC) {
+        for msg in drain(&requests, topics::TRAIN_REQUEST.name) {
             admit_request(msg, &mut jobs, &p, &clock, &publish)?;
         }
-        for msg in drain(&cancels, CANCEL_TOPIC) {
+        for msg in drain(&cancels, topics::TRAIN_CANCEL.name) {
             let c = jobs.cancel(msg.data.trim());
             if matches!(c, Cancel::Nothing) {
                 tracing::warn!(
@@ -480,7 +529,7 @@ fn admit_request(
         Err(Refusal::Duplicate(_)) => Ok(()),
         Err(Refusal::Invalid(job, why)) => {
             tracing::error!(request = %job.request_id, "rejected training request: {why}");
-            publish(progress(&job, TrainState::Failed, 0, why))
+            publish(progress(&job, TrainState::Failed, 0, why.to_string()))
         }
     }
 }
@@ -532,8 +581,8 @@ struct Jobs {
 enum Refusal {
     /// Its request id was queued, running or handled before.
     Duplicate(String),
-    /// It cannot run; the message says why.
-    Invalid(Box<Job>, String),
+    /// It cannot run, for this reason.
+    Invalid(Box<Job>, RequestError),
 }
 
 /// What a cancel did.
@@ -567,11 +616,10 @@ impl Jobs {
         }
         // Not remembered: the same request may come again when the queue is shorter.
         if self.queue.len() >= p.max_queued as usize {
-            let why = format!(
-                "the queue is full ({} request(s) waiting, max_queued {}); send it again later",
-                self.queue.len(),
-                p.max_queued
-            );
+            let why = RequestError::QueueFull {
+                waiting: self.queue.len(),
+                max: p.max_queued,
+            };
             return Err(Refusal::Invalid(Box::new(job), why));
         }
         self.seen.insert(job.request_id.clone());
@@ -714,7 +762,7 @@ fn serve_action(
                     Err(Refusal::Invalid(job, why)) => {
                         tracing::error!(request = %job.request_id, "goal rejected: {why}");
                         log_action_error(action.reject(goal));
-                        publish(progress(&job, TrainState::Failed, 0, why))?;
+                        publish(progress(&job, TrainState::Failed, 0, why.to_string()))?;
                     }
                 }
             }
@@ -756,7 +804,7 @@ fn handle_event(
             tracing::info!(request = %r.request_id, skill = %r.skill_name, checkpoint = %r.checkpoint, fall_rate = r.fall_rate, tracking_error_m = r.tracking_error_m, "skill ready");
             ready_pub
                 .publish(r)
-                .map_err(|e| NodeError::Publish(READY_TOPIC, format!("{e:?}")))?;
+                .map_err(|e| NodeError::Publish(topics::SKILL_READY.name, format!("{e:?}")))?;
         }
         Event::Progress(r) => {
             let m = &r.progress;
@@ -814,29 +862,26 @@ fn accept(
 /// Why a job cannot run, if it cannot: a bad skill name, no reference to train on, or a given
 /// reference file that does not exist. (What only training finds out, such as a corrupt
 /// file, fails the job later.)
-fn check_job(job: &Job, p: &TrainerParams) -> Result<(), String> {
+fn check_job(job: &Job, p: &TrainerParams) -> Result<(), RequestError> {
     check_skill_name(&job.skill_name)?;
     if job.budget_steps > p.max_budget_steps as u64 {
-        return Err(format!(
-            "budget_steps {} is above the node's max_budget_steps {}",
-            job.budget_steps, p.max_budget_steps
-        ));
+        return Err(RequestError::OverBudget {
+            asked: job.budget_steps,
+            max: p.max_budget_steps,
+        });
     }
     if job.reference_path.is_empty() && job.prompt.is_empty() {
-        return Err("the request has neither reference_path nor prompt".into());
+        return Err(RequestError::NoReference);
     }
     if !job.reference_path.is_empty() && !Path::new(&job.reference_path).is_file() {
-        return Err(format!(
-            "reference motion {} does not exist",
-            job.reference_path
-        ));
+        return Err(RequestError::MissingReference(job.reference_path.clone()));
     }
     let roots = p.path_roots();
     let roots: Vec<&Path> = roots.iter().map(PathBuf::as_path).collect();
-    let confined = |field: &str, path: &str| {
+    let confined = |field: &'static str, path: &str| {
         skill_catalogue::confine(Path::new(path), &roots)
             .map(drop)
-            .map_err(|e| format!("{field}: {e}"))
+            .map_err(|source| RequestError::Outside { field, source })
     };
     if !job.reference_path.is_empty() {
         confined("reference_path", &job.reference_path)?;
@@ -915,8 +960,8 @@ fn absolute(p: &Path) -> PathBuf {
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
     /// The request names something that is not there or not allowed.
-    #[error("{0}")]
-    Request(String),
+    #[error(transparent)]
+    Request(#[from] RequestError),
     /// An input file the request names cannot be used.
     #[error("{what}: {source}")]
     Input {
@@ -997,15 +1042,12 @@ fn execute(
 /// The job's reference motion: the one it names, or the retarget node's for its prompt.
 fn resolve_reference(job: &Job, p: &TrainerParams) -> Result<PathBuf, JobError> {
     let ref_path = if job.reference_path.is_empty() {
-        find_reference(Path::new(&p.reference_dir), &job.prompt).map_err(JobError::Request)?
+        find_reference(Path::new(&p.reference_dir), &job.prompt)?
     } else {
         PathBuf::from(&job.reference_path)
     };
     if !ref_path.is_file() {
-        return Err(JobError::Request(format!(
-            "reference motion {} does not exist",
-            ref_path.display()
-        )));
+        return Err(RequestError::MissingReference(ref_path.display().to_string()).into());
     }
     Ok(absolute(&ref_path))
 }
@@ -1022,11 +1064,11 @@ fn resolve_init(job: &Job, skills_dir: &Path) -> Result<Option<PathBuf>, JobErro
     } else if check_skill_name(&job.init_checkpoint).is_ok() && by_name.exists() {
         by_name
     } else {
-        return Err(JobError::Request(format!(
-            "init checkpoint {} does not exist (nor as a skill in {})",
-            job.init_checkpoint,
-            skills_dir.display()
-        )));
+        return Err(RequestError::MissingInit {
+            name: job.init_checkpoint.clone(),
+            skills_dir: skills_dir.display().to_string(),
+        }
+        .into());
     };
     crate::checkpoint::load(&found).map_err(|source| JobError::Input {
         what: format!("init checkpoint {}", found.display()),
@@ -1251,7 +1293,7 @@ mod tests {
 
     fn refusal(r: Result<(Job, usize), Refusal>) -> String {
         match r {
-            Err(Refusal::Invalid(_, why)) => why,
+            Err(Refusal::Invalid(_, why)) => why.to_string(),
             other => panic!("not refused as invalid: {other:?}"),
         }
     }

@@ -13,7 +13,7 @@ use msgs::wia_msgs::{SkillReady, TrainProgress, TrainRequest};
 use trainer::node::NodeError;
 use wia_runtime::node::{Publisher, Subscription};
 use wia_runtime::shutdown::Shutdown;
-use wia_runtime::{Node, RosArgs, qos};
+use wia_runtime::{Node, RosArgs, topics};
 
 const SKILL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../skills/raise_right_hand");
 const REFERENCE: &str = concat!(
@@ -71,18 +71,10 @@ impl Peer {
     fn new() -> Peer {
         let mut node = Node::new("peer", &RosArgs::default()).unwrap();
         Peer {
-            requests: node
-                .publisher::<TrainRequest>("train_request", qos::reliable())
-                .unwrap(),
-            cancels: node
-                .publisher::<std_msgs::String>("train_cancel", qos::reliable())
-                .unwrap(),
-            progress: node
-                .subscription::<TrainProgress>("train_progress", qos::reliable())
-                .unwrap(),
-            ready: node
-                .subscription::<SkillReady>("skill_ready", qos::latched())
-                .unwrap(),
+            requests: node.publish_on(&topics::TRAIN_REQUEST).unwrap(),
+            cancels: node.publish_on(&topics::TRAIN_CANCEL).unwrap(),
+            progress: node.subscribe_to(&topics::TRAIN_PROGRESS).unwrap(),
+            ready: node.subscribe_to(&topics::SKILL_READY).unwrap(),
             _node: node,
             log: Vec::new(),
             readies: Vec::new(),
@@ -459,7 +451,7 @@ wia_runtime::dds_test!(
         );
         assert!(ok, "the long job did not start");
         // Garbage on the subscribed topics, then the flood.
-        use wia_runtime::{raw::publish_garbage, topics};
+        use wia_runtime::raw::publish_garbage;
         publish_garbage(peer._node.context(), &topics::TRAIN_REQUEST, 9, 50).unwrap();
         publish_garbage(peer._node.context(), &topics::TRAIN_CANCEL, 10, 50).unwrap();
         const FLOOD: usize = 200;

@@ -9,17 +9,13 @@ use std::sync::Arc;
 use digit_sim::scenarios::{StandOptions, bench_batch, bench_single_cpu, stand};
 use digit_sim::{SimConfig, SimShared, SpringModel};
 use robot_model::RobotModel;
+use stats::median;
 
 fn arg<T: std::str::FromStr>(args: &[String], name: &str) -> Option<T> {
     args.iter()
         .position(|a| a == name)
         .and_then(|i| args.get(i + 1))
         .and_then(|v| v.parse().ok())
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
 }
 
 type Error = Box<dyn std::error::Error>;
@@ -147,14 +143,14 @@ fn bench(shared: &Arc<SimShared>, seconds: f64, envs: usize, repeats: usize) -> 
     }
     let mut summary = format!(
         "{{\"median_one_thread_steps_per_s\":{:.0},\"median_per_cpu_second\":{:.0}",
-        median(one),
-        median(cpus)
+        median(&one),
+        median(&cpus)
     );
     if !batched.is_empty() {
         summary += &format!(
             ",\"median_batched_1_thread\":{:.0},\"median_batched_2_threads\":{:.0}",
-            median(batched.iter().map(|b| b.0).collect()),
-            median(batched.iter().map(|b| b.1).collect())
+            median(&batched.iter().map(|b| b.0).collect::<Vec<_>>()),
+            median(&batched.iter().map(|b| b.1).collect::<Vec<_>>())
         );
     }
     println!("{summary}}}");
