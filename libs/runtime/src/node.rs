@@ -3,8 +3,8 @@
 //! services) on a thread of its own, and the node's log lines on `/rosout`.
 
 use crate::RosArgs;
-use crate::params::{self, ParamError, Parameters};
 use crate::names::parse_topic_name;
+use crate::params::{self, ParamError, Parameters};
 use crate::ros_args::fully_qualified;
 use msgs::Message;
 use ros2_client::{MessageTypeName, NodeName, NodeOptions, QosProfile};
