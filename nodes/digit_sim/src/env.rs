@@ -6,7 +6,6 @@ use std::sync::Arc;
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rapier3d::prelude::Vector;
 use robot_model::observation::{gravity_level, observe_from_poses};
 use robot_model::{KinematicState, RobotModel, observation_dim};
 
@@ -220,6 +219,13 @@ impl DigitEnv {
         self.randomization = dr;
     }
 
+    /// Sets this episode's gravity (m/s², world axes) in the simulation and in what the
+    /// robot senses as level ([`DigitEnv::gravity_level`]); the next reset draws it anew.
+    pub fn set_gravity(&mut self, g: [f64; 3]) {
+        self.physics.gravity = g;
+        self.world.set_gravity(g);
+    }
+
     /// The environment's random generator (for reset-state sampling by the trainer).
     pub fn rng(&mut self) -> &mut ChaCha8Rng {
         &mut self.rng
@@ -251,8 +257,7 @@ impl DigitEnv {
             self.world.bodies.len(),
             &mut self.rng,
         );
-        let g = self.physics.gravity;
-        self.world.physics.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+        self.world.set_gravity(self.physics.gravity);
         self.world.set_friction(self.physics.friction);
         let scaled = self.randomization.mass_scale_range.is_some();
         if scaled || self.masses_scaled || self.counters.episodes == 0 {

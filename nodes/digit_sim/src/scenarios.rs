@@ -5,7 +5,6 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use rapier3d::prelude::Vector;
 use serde::Serialize;
 
 use crate::batch::{BatchEnv, NoHooks};
@@ -112,8 +111,7 @@ pub fn stand(shared: Arc<SimShared>, opts: &StandOptions) -> Result<StandReport,
     env.world_mut()
         .set_motor_targets(&shared.motors, &targets)?;
     if opts.forward_tilt_deg != 0.0 || opts.lateral_tilt_deg != 0.0 {
-        let g = tilted_gravity(cfg.gravity, opts);
-        env.world_mut().physics.gravity = Vector::new(g.x as f32, g.y as f32, g.z as f32);
+        env.set_gravity(tilted_gravity(cfg.gravity, opts).into());
     }
 
     let mut report = StandReport {

@@ -6,7 +6,7 @@ use rapier3d::prelude::*;
 
 use crate::frames::{from_pose, from_vec, joint_angle, rod_pose, to_pose, to_vec};
 use crate::mechanism::Mechanism;
-use crate::model::{DigitWorld, JointHandle};
+use crate::model::{DigitWorld, JointHandle, SimJoint};
 
 /// Spatial velocity of a link: angular velocity and the velocity of the link frame's origin,
 /// both in world axes.
@@ -92,21 +92,16 @@ impl DigitWorld {
     }
 
     /// Moves each multibody to the placed bodies: its joint coordinates and velocities are read
-    /// from the bodies' relative poses and velocities (as [`DigitWorld::read_joints`] does), its
+    /// from the bodies' relative poses and velocities (as [`DigitWorld::read_joints`] reads them), its
     /// floating base from the root body, and the link bodies are then placed from them.
     fn place_multibodies(&mut self) {
         let mut moved = Vec::new();
+        let root_vels = *self.physics.bodies[self.bodies[self.root_body]].vels();
         for j in &self.joints {
             let JointHandle::Multibody(h) = j.handle else {
                 continue;
             };
-            let b1 = &self.physics.bodies[self.bodies[j.body1]];
-            let b2 = &self.physics.bodies[self.bodies[j.body2]];
-            let (p1, p2) = (from_pose(b1.position()), from_pose(b2.position()));
-            let q = joint_angle(&p1, &j.frame1, &p2, &j.frame2);
-            let axis = (p1 * j.frame1).rotation * Vector3::x();
-            let qd = (from_vec(b2.angvel()) - from_vec(b1.angvel())).dot(&axis);
-            let root_vels = *self.physics.bodies[self.bodies[self.root_body]].vels();
+            let (q, qd) = self.joint_reading(j);
             let Some((mb, link)) = self.physics.multibody_joints.get_mut(h) else {
                 continue;
             };
@@ -137,6 +132,18 @@ impl DigitWorld {
         }
     }
 
+    /// A tree joint's angle and rate, from its two bodies' relative pose and angular velocity
+    /// about the hinge axis.
+    fn joint_reading(&self, j: &SimJoint) -> (f64, f64) {
+        let b1 = &self.physics.bodies[self.bodies[j.body1]];
+        let b2 = &self.physics.bodies[self.bodies[j.body2]];
+        let (p1, p2) = (from_pose(b1.position()), from_pose(b2.position()));
+        let q = joint_angle(&p1, &j.frame1, &p2, &j.frame2);
+        let axis = (p1 * j.frame1).rotation * Vector3::x();
+        let qd = (from_vec(b2.angvel()) - from_vec(b1.angvel())).dot(&axis);
+        (q, qd)
+    }
+
     /// World pose of a link.
     pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
         let (b, in_body) = self.link_body[link];
@@ -165,13 +172,7 @@ impl DigitWorld {
             qd[s] = 0.0;
         }
         for (j, mj) in self.joints.iter().zip(&mech.joints) {
-            let b1 = &self.physics.bodies[self.bodies[j.body1]];
-            let b2 = &self.physics.bodies[self.bodies[j.body2]];
-            let p1 = from_pose(b1.position());
-            let p2 = from_pose(b2.position());
-            q[mj.state_index] = joint_angle(&p1, &j.frame1, &p2, &j.frame2);
-            let axis = (p1 * j.frame1).rotation * Vector3::x();
-            qd[mj.state_index] = (from_vec(b2.angvel()) - from_vec(b1.angvel())).dot(&axis);
+            (q[mj.state_index], qd[mj.state_index]) = self.joint_reading(j);
         }
         // Motors of coupled linkages: their angles close the loops at the simulated passive
         // joints (warm-started from the last readback), their velocities are G ṗ.

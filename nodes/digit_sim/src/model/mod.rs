@@ -200,6 +200,11 @@ impl DigitWorld {
             .fold(0.0, f64::max)
     }
 
+    /// Sets the gravity vector (m/s², world axes).
+    pub fn set_gravity(&mut self, g: [f64; 3]) {
+        self.physics.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+    }
+
     /// Sets the ground friction coefficient (feet and ground).
     pub fn set_friction(&mut self, mu: f64) {
         for &h in self
