@@ -121,8 +121,23 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
                 .map(describe_animation)
                 .unwrap_or_default()
         );
+        if a.randomization.is_some() || a.randomize {
+            println!(
+                "falls by gravity tilt: {}",
+                describe_tilt_bins(&r.falls_by_tilt)
+            );
+        }
     }
     Ok(())
+}
+
+/// "0–1.5°: 0/84, …, ≥ 6°: 14/14".
+fn describe_tilt_bins(bins: &[trainer::eval::TiltBin]) -> String {
+    let bin = |b: &trainer::eval::TiltBin| match b.max_deg {
+        Some(hi) => format!("{}–{hi}°: {}/{}", b.min_deg, b.falls, b.episodes),
+        None => format!("≥ {}°: {}/{}", b.min_deg, b.falls, b.episodes),
+    };
+    bins.iter().map(bin).collect::<Vec<_>>().join(", ")
 }
 
 /// "; animation PATH (N frames, S s, K KB)" for the text output of `wia eval` and `wia run`.

@@ -59,23 +59,6 @@ pub struct TrainArgs {
     pub json: bool,
 }
 
-/// Overlays `over` on `base`, object by object (other values replace).
-fn merge(base: &mut serde_json::Value, over: serde_json::Value) {
-    match (base, over) {
-        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
-            for (k, v) in o {
-                match b.get_mut(&k) {
-                    Some(slot) => merge(slot, v),
-                    None => {
-                        b.insert(k, v);
-                    }
-                }
-            }
-        }
-        (slot, v) => *slot = v,
-    }
-}
-
 /// Runs `wia train`.
 pub fn run(a: TrainArgs) -> anyhow::Result<()> {
     let cfg = config(&a)?;
@@ -149,9 +132,7 @@ fn config_file(p: &Path) -> anyhow::Result<TrainConfig> {
     .with_context(|| format!("parsing {}", p.display()))?;
     // Fields the file leaves out take today's defaults (not the ones a stored run
     // without them reads back).
-    let mut merged = serde_json::to_value(TrainConfig::default())?;
-    merge(&mut merged, user);
-    serde_json::from_value(merged)
+    wia_runtime::params::overlay_on(&TrainConfig::default(), user)
         .with_context(|| format!("{} is not a training configuration", p.display()))
 }
 

@@ -43,30 +43,69 @@ impl InvalidParameter {
     }
 }
 
+// The checks below name intervals in one notation, `[a, b]`, `(0, b]`, `≥ a`, so every
+// node's refusal reads the same.
+
 /// `Ok` when `value` is finite and positive; otherwise `NAME must be positive, got VALUE`.
 pub fn require_positive(name: &str, value: f64) -> Result<(), InvalidParameter> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(InvalidParameter::new(
-            name,
-            format!("must be positive, got {value}"),
-        ))
-    }
+    check(
+        name,
+        value.is_finite() && value > 0.0,
+        "must be positive",
+        value,
+    )
 }
 
-/// `Ok` when `value` lies in `range`; otherwise `NAME must be A..=B, got VALUE`.
+/// `Ok` when `value` lies in `(0, max]`; otherwise `NAME must be in (0, MAX], got VALUE`.
+pub fn require_positive_at_most(name: &str, value: f64, max: f64) -> Result<(), InvalidParameter> {
+    let ok = value > 0.0 && value <= max;
+    check(name, ok, &format!("must be in (0, {max}]"), value)
+}
+
+/// `Ok` when `value` is finite and not negative; otherwise `NAME must be ≥ 0, got VALUE`.
+pub fn require_non_negative(name: &str, value: f64) -> Result<(), InvalidParameter> {
+    check(
+        name,
+        value.is_finite() && value >= 0.0,
+        "must be ≥ 0",
+        value,
+    )
+}
+
+/// `Ok` when `value` is at least `min`; otherwise `NAME must be ≥ MIN, got VALUE`.
+pub fn require_at_least<T: PartialOrd + std::fmt::Display>(
+    name: &str,
+    value: T,
+    min: T,
+) -> Result<(), InvalidParameter> {
+    let ok = value >= min;
+    check(name, ok, &format!("must be ≥ {min}"), value)
+}
+
+/// `Ok` when `value` lies in `range`; otherwise `NAME must be in [A, B], got VALUE`.
 pub fn require_in<T: PartialOrd + std::fmt::Display>(
     name: &str,
     value: T,
     range: std::ops::RangeInclusive<T>,
 ) -> Result<(), InvalidParameter> {
-    if range.contains(&value) {
+    let ok = range.contains(&value);
+    let bounds = format!("must be in [{}, {}]", range.start(), range.end());
+    check(name, ok, &bounds, value)
+}
+
+/// `Ok` when `ok`; otherwise `NAME REQUIREMENT, got VALUE`.
+fn check(
+    name: &str,
+    ok: bool,
+    requirement: &str,
+    value: impl std::fmt::Display,
+) -> Result<(), InvalidParameter> {
+    if ok {
         Ok(())
     } else {
         Err(InvalidParameter::new(
             name,
-            format!("must be {}..={}, got {value}", range.start(), range.end()),
+            format!("{requirement}, got {value}"),
         ))
     }
 }
@@ -332,6 +371,17 @@ fn file_section(path: &Path, node_name: &str, fq_name: &str) -> Result<Value, Pa
     Ok(out)
 }
 
+/// `defaults` with what `over` gives replaced, table by table: a partial configuration file
+/// (`wia train --config`) read over today's defaults, with the layering parameter files get.
+pub fn overlay_on<T: Serialize + DeserializeOwned>(
+    defaults: &T,
+    over: impl Serialize,
+) -> Result<T, serde_yaml::Error> {
+    let mut merged = serde_yaml::to_value(defaults)?;
+    merge(&mut merged, serde_yaml::to_value(over)?);
+    serde_yaml::from_value(merged)
+}
+
 /// Overlays `top` on `base`: mappings merge key by key, anything else replaces.
 fn merge(base: &mut Value, top: Value) {
     match (base, top) {
@@ -556,13 +606,31 @@ pub(crate) mod tests {
         assert_eq!(require_in("max_queued", 8, 1..=1024), Ok(()));
         assert_eq!(require_in("max_queued", 1024, 1..=1024), Ok(()));
         let e = require_in("max_queued", 0, 1..=1024).unwrap_err();
-        assert_eq!(e.to_string(), "max_queued must be 1..=1024, got 0");
+        assert_eq!(e.to_string(), "max_queued must be in [1, 1024], got 0");
         assert_eq!(require_positive("rate_hz", 0.5), Ok(()));
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             let e = require_positive("rate_hz", bad).unwrap_err();
             assert_eq!(e.name, "rate_hz");
             assert!(e.to_string().starts_with("rate_hz must be positive"), "{e}");
         }
+        assert_eq!(require_positive_at_most("fps", 1000.0, 1000.0), Ok(()));
+        for bad in [0.0, 1000.5, f64::NAN, f64::INFINITY] {
+            let e = require_positive_at_most("fps", bad, 1000.0).unwrap_err();
+            assert!(
+                e.to_string().starts_with("fps must be in (0, 1000], got"),
+                "{e}"
+            );
+        }
+        assert_eq!(require_non_negative("blend_s", 0.0), Ok(()));
+        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+            let e = require_non_negative("blend_s", bad).unwrap_err();
+            assert!(e.to_string().starts_with("blend_s must be ≥ 0, got"), "{e}");
+        }
+        assert_eq!(require_at_least("top_k", 0, 0), Ok(()));
+        let e = require_at_least("max_prompt_tokens", 2, 3).unwrap_err();
+        assert_eq!(e.to_string(), "max_prompt_tokens must be ≥ 3, got 2");
+        let e = require_in("seconds", f64::NAN, 0.0..=10.0).unwrap_err();
+        assert_eq!(e.to_string(), "seconds must be in [0, 10], got NaN");
     }
 
     #[test]

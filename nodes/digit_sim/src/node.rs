@@ -18,7 +18,7 @@ use wia_runtime::node::{Publisher, Subscription, drain};
 use wia_runtime::shutdown::Shutdown;
 use wia_runtime::{
     Node, RosArgs, RuntimeError,
-    params::{InvalidParameter, Parameters, require_positive},
+    params::{InvalidParameter, Parameters, require_non_negative, require_positive},
     topics,
 };
 
@@ -69,13 +69,7 @@ impl Parameters for DigitSimParams {
         ] {
             require_positive(name, v)?;
         }
-        if !(self.hold_timeout_s.is_finite() && self.hold_timeout_s >= 0.0) {
-            return Err(InvalidParameter::new(
-                "hold_timeout_s",
-                format!("must be ≥ 0, got {}", self.hold_timeout_s),
-            ));
-        }
-        Ok(())
+        require_non_negative("hold_timeout_s", self.hold_timeout_s)
     }
 }
 

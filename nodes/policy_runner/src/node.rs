@@ -30,7 +30,10 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{
     Node, RosArgs,
-    params::{InvalidParameter, Parameters, require_positive},
+    params::{
+        InvalidParameter, Parameters, require_non_negative, require_positive,
+        require_positive_at_most,
+    },
     qos, topics,
 };
 
@@ -98,26 +101,14 @@ impl Parameters for PolicyRunnerParams {
 
     fn validate(&self) -> std::result::Result<(), InvalidParameter> {
         for (name, v) in [
-            ("control_rate_hz", self.control_rate_hz),
             ("max_state_age_s", self.max_state_age_s),
             ("max_step_rad", self.max_step_rad),
             ("status_rate_hz", self.status_rate_hz),
         ] {
             require_positive(name, v)?;
         }
-        if !(self.blend_s.is_finite() && self.blend_s >= 0.0) {
-            return Err(InvalidParameter::new(
-                "blend_s",
-                format!("must be ≥ 0, got {}", self.blend_s),
-            ));
-        }
-        if self.control_rate_hz > 1000.0 {
-            return Err(InvalidParameter::new(
-                "control_rate_hz",
-                format!("{} is above 1000", self.control_rate_hz),
-            ));
-        }
-        Ok(())
+        require_positive_at_most("control_rate_hz", self.control_rate_hz, 1000.0)?;
+        require_non_negative("blend_s", self.blend_s)
     }
 }
 

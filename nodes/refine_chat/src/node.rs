@@ -26,7 +26,10 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{
     Node, RosArgs,
-    params::{InvalidParameter, Parameters, require_in, require_positive},
+    params::{
+        InvalidParameter, Parameters, require_at_least, require_in, require_positive,
+        require_positive_at_most,
+    },
     topics,
 };
 
@@ -128,37 +131,17 @@ impl Parameters for RefineChatParams {
                 format!("must be \"embedded\" or \"openai\", got {:?}", self.backend),
             ));
         }
-        if !(self.timeout_s > 0.0 && self.timeout_s <= 600.0) {
-            return Err(InvalidParameter::new(
-                "timeout_s",
-                format!("must be in (0, 600], got {}", self.timeout_s),
-            ));
-        }
+        require_positive_at_most("timeout_s", self.timeout_s, 600.0)?;
         require_in("max_retries", self.max_retries, 0..=10)?;
-        if self.budget_steps <= 0 {
-            return Err(InvalidParameter::new(
-                "budget_steps",
-                format!("must be > 0, got {}", self.budget_steps),
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.similarity_threshold) {
-            return Err(InvalidParameter::new(
-                "similarity_threshold",
-                format!("must be in [0, 1], got {}", self.similarity_threshold),
-            ));
-        }
+        require_at_least("budget_steps", self.budget_steps, 1)?;
+        require_in("similarity_threshold", self.similarity_threshold, 0.0..=1.0)?;
         require_in("max_queued", self.max_queued, 1..=1024)?;
         require_in(
             "max_commands_per_minute",
             self.max_commands_per_minute,
             0..=100_000,
         )?;
-        if !(self.repeat_window_s.is_finite() && (0.0..=3600.0).contains(&self.repeat_window_s)) {
-            return Err(InvalidParameter::new(
-                "repeat_window_s",
-                format!("must be in [0, 3600], got {}", self.repeat_window_s),
-            ));
-        }
+        require_in("repeat_window_s", self.repeat_window_s, 0.0..=3600.0)?;
         for (name, v) in [
             ("reference_timeout_s", self.reference_timeout_s),
             ("trainer_ack_timeout_s", self.trainer_ack_timeout_s),

@@ -25,7 +25,9 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{
     Node, RosArgs, RuntimeError,
-    params::{InvalidParameter, Parameters, require_in, require_positive},
+    params::{
+        InvalidParameter, Parameters, require_in, require_positive, require_positive_at_most,
+    },
     topics,
 };
 
@@ -67,12 +69,7 @@ impl Default for RetargetParams {
 
 impl Parameters for RetargetParams {
     fn validate(&self) -> Result<(), InvalidParameter> {
-        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
-            return Err(InvalidParameter::new(
-                "fps",
-                format!("must be in (0, 1000], got {}", self.fps),
-            ));
-        }
+        require_positive_at_most("fps", self.fps, 1000.0)?;
         require_in("max_iterations", self.max_iterations, 1..=100)?;
         require_in("max_queued", self.max_queued, 1..=1024)?;
         if self.output_dir.trim().is_empty() {

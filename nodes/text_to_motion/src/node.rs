@@ -20,7 +20,7 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{
     Node, RosArgs,
-    params::{InvalidParameter, Parameters, require_in, require_positive},
+    params::{InvalidParameter, Parameters, require_at_least, require_in, require_positive},
     topics,
 };
 
@@ -68,27 +68,11 @@ impl Default for TextToMotionParams {
 
 impl Parameters for TextToMotionParams {
     fn validate(&self) -> Result<(), InvalidParameter> {
-        if !(self.seconds >= 0.0 && self.seconds <= 10.0) {
-            return Err(InvalidParameter::new(
-                "seconds",
-                format!("must be in [0, 10], got {}", self.seconds),
-            ));
-        }
+        require_in("seconds", self.seconds, 0.0..=10.0)?;
         require_positive("temperature", self.temperature)?;
-        if self.top_k < 0 {
-            return Err(InvalidParameter::new(
-                "top_k",
-                format!("must be ≥ 0, got {}", self.top_k),
-            ));
-        }
+        require_at_least("top_k", self.top_k, 0)?;
         require_in("max_queued", self.max_queued, 1..=1024)?;
-        if self.max_prompt_tokens < 3 {
-            return Err(InvalidParameter::new(
-                "max_prompt_tokens",
-                format!("must be ≥ 3, got {}", self.max_prompt_tokens),
-            ));
-        }
-        Ok(())
+        require_at_least("max_prompt_tokens", self.max_prompt_tokens, 3)
     }
 }
 
@@ -273,6 +257,9 @@ mod tests {
         };
         let e = none.validate().unwrap_err();
         assert_eq!(e.name, "max_queued");
-        assert!(e.to_string().contains("max_queued must be 1..=1024"), "{e}");
+        assert!(
+            e.to_string().contains("max_queued must be in [1, 1024]"),
+            "{e}"
+        );
     }
 }

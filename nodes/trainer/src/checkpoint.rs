@@ -129,6 +129,23 @@ pub struct Loaded {
     pub state: TrainState,
 }
 
+impl Loaded {
+    /// The reference motion it trained on: `given`, else the manifest's path when it is a
+    /// file (runs store it absolute; older runs and skills relative to where they started),
+    /// else the copy stored with it (`reference.ref.json`, as skills have).
+    pub fn reference_path(&self, given: Option<&Path>) -> PathBuf {
+        if let Some(p) = given {
+            return p.to_path_buf();
+        }
+        let p = PathBuf::from(&self.manifest.reference);
+        if p.is_file() {
+            p
+        } else {
+            self.dir.join("reference.ref.json")
+        }
+    }
+}
+
 /// Resolves a run directory (through `latest`) or a checkpoint directory
 /// ([`skill_catalogue::resolve`]).
 pub fn resolve(path: &Path) -> Result<PathBuf> {

@@ -128,6 +128,10 @@ pub struct EvalResult {
     /// Each episode: where it started, the gravity it ran under and how it ended.
     #[serde(default)]
     pub episode_results: Vec<EpisodeResult>,
+    /// Falls by the tilt of the episode's gravity from the vertical ([`TILT_BINS_DEG`]): the
+    /// randomised gravity is a ground slope the robot must balance on.
+    #[serde(default)]
+    pub falls_by_tilt: Vec<TiltBin>,
     /// The animation of the first episode, when one was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub animation: Option<AnimationReport>,
@@ -144,6 +148,53 @@ pub struct EpisodeResult {
     pub length_s: f64,
     /// Whether it ended in a fall (or blow-up).
     pub fell: bool,
+}
+
+impl EpisodeResult {
+    /// Angle (degrees) between its gravity and the world's vertical.
+    pub fn tilt_deg(&self) -> f64 {
+        let [x, y, z] = self.gravity;
+        x.hypot(y).atan2(-z).to_degrees()
+    }
+}
+
+/// Lower edges (degrees) of the gravity-tilt bins of [`EvalResult::falls_by_tilt`]; the
+/// paper's σ 0.4 m/s² per axis tilts gravity by 2.3° at 1σ.
+pub const TILT_BINS_DEG: [f64; 5] = [0.0, 1.5, 3.0, 4.5, 6.0];
+
+/// Episodes and falls of the episodes whose gravity tilt is in `[min_deg, max_deg)`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct TiltBin {
+    /// Lower edge (degrees).
+    pub min_deg: f64,
+    /// Upper edge (degrees; `None` for the last bin, which is open).
+    pub max_deg: Option<f64>,
+    /// Episodes in the bin.
+    pub episodes: usize,
+    /// Of them, the ones that fell.
+    pub falls: usize,
+}
+
+/// The episodes counted into [`TILT_BINS_DEG`]'s bins.
+pub fn falls_by_tilt(episodes: &[EpisodeResult]) -> Vec<TiltBin> {
+    let mut bins: Vec<TiltBin> = TILT_BINS_DEG
+        .iter()
+        .enumerate()
+        .map(|(i, &min_deg)| TiltBin {
+            min_deg,
+            max_deg: TILT_BINS_DEG.get(i + 1).copied(),
+            episodes: 0,
+            falls: 0,
+        })
+        .collect();
+    for e in episodes {
+        let t = e.tilt_deg();
+        if let Some(b) = bins.iter_mut().rev().find(|b| t >= b.min_deg) {
+            b.episodes += 1;
+            b.falls += usize::from(e.fell);
+        }
+    }
+    bins
 }
 
 /// Stores an evaluation in the manifest of the checkpoint `ckpt` resolves to (its `eval`
@@ -306,7 +357,7 @@ pub fn evaluate_with(
 ) -> Result<EvalResult> {
     let l = checkpoint::load(ckpt)?;
     let shared = eval_simulation(&l.manifest.config, opts)?;
-    let ref_path = reference_path(&l, reference);
+    let ref_path = l.reference_path(reference);
     let prepared = PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
     let task = eval_task(&l.manifest.config.imitation, opts);
     let mut env = ImitationEnv::new(
@@ -388,6 +439,15 @@ fn summarize(
 ) -> EvalResult {
     let episodes = opts.episodes;
     let n = sums.count.max(1) as f64;
+    let episode_results: Vec<EpisodeResult> = eps
+        .iter()
+        .map(|e| EpisodeResult {
+            start_frame: e.start_frame,
+            gravity: e.gravity,
+            length_s: e.steps as f64 * ctrl_dt,
+            fell: e.fell,
+        })
+        .collect();
     EvalResult {
         fall_rate: eps.iter().filter(|e| e.fell).count() as f64 / episodes as f64,
         mean_episode_len_s: eps.iter().map(|e| e.steps).sum::<usize>() as f64 * ctrl_dt
@@ -404,15 +464,8 @@ fn summarize(
         swing_foot_lifted_frac: swing.and_then(SwingFoot::lifted_frac),
         flight_frac: swing.and_then(SwingFoot::flight_frac),
         options: Some(opts.clone()),
-        episode_results: eps
-            .iter()
-            .map(|e| EpisodeResult {
-                start_frame: e.start_frame,
-                gravity: e.gravity,
-                length_s: e.steps as f64 * ctrl_dt,
-                fell: e.fell,
-            })
-            .collect(),
+        falls_by_tilt: falls_by_tilt(&episode_results),
+        episode_results,
         animation,
     }
 }
@@ -461,20 +514,6 @@ fn eval_simulation(
         robot_model::RobotModel::digit(),
         sim,
     )?)
-}
-
-/// The reference to evaluate on: the one given, else the manifest's path when it exists
-/// (it may be relative to where the run started), else the copy stored with the checkpoint.
-fn reference_path(l: &checkpoint::Loaded, given: Option<&Path>) -> std::path::PathBuf {
-    if let Some(p) = given {
-        return p.to_path_buf();
-    }
-    let p = Path::new(&l.manifest.reference).to_path_buf();
-    if p.is_file() {
-        p
-    } else {
-        l.dir.join("reference.ref.json")
-    }
 }
 
 /// The trained task without its training aids: no assist, no termination on deviation,
@@ -544,4 +583,37 @@ fn distance_ratio(eps: &[EpisodeTrack], env: &ImitationEnv) -> Option<f64> {
         }
     }
     (reference > 0.0).then(|| robot / reference)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn episode(tilt_deg: f64, fell: bool) -> EpisodeResult {
+        let t = tilt_deg.to_radians();
+        EpisodeResult {
+            start_frame: 0,
+            gravity: [0.0, 9.81 * t.sin(), -9.81 * t.cos()],
+            length_s: 1.0,
+            fell,
+        }
+    }
+
+    #[test]
+    fn falls_are_counted_by_the_tilt_of_the_episode_gravity() {
+        let eps = [
+            episode(0.0, false),
+            episode(1.4, true),
+            episode(3.0, true),
+            episode(4.4, false),
+            episode(7.6, true),
+            episode(20.0, true),
+        ];
+        assert!((eps[4].tilt_deg() - 7.6).abs() < 1e-9);
+        let bins = falls_by_tilt(&eps);
+        let counts: Vec<(usize, usize)> = bins.iter().map(|b| (b.episodes, b.falls)).collect();
+        assert_eq!(counts, [(2, 1), (0, 0), (2, 1), (0, 0), (2, 2)]);
+        assert_eq!(bins[4].max_deg, None);
+        assert_eq!(bins[1].max_deg, Some(3.0));
+    }
 }

@@ -40,7 +40,9 @@ use wia_runtime::shutdown::Shutdown;
 use wia_runtime::worker::Worker;
 use wia_runtime::{
     Node, RosArgs, RuntimeError,
-    params::{InvalidParameter, Parameters, require_in},
+    params::{
+        InvalidParameter, Parameters, require_at_least, require_in, require_positive_at_most,
+    },
     topics,
 };
 
@@ -115,12 +117,7 @@ impl Default for TrainerParams {
 
 impl Parameters for TrainerParams {
     fn validate(&self) -> Result<(), InvalidParameter> {
-        if self.default_budget_steps < 1 {
-            return Err(InvalidParameter::new(
-                "default_budget_steps",
-                format!("must be ≥ 1, got {}", self.default_budget_steps),
-            ));
-        }
+        require_at_least("default_budget_steps", self.default_budget_steps, 1)?;
         if self.max_budget_steps < self.default_budget_steps {
             return Err(InvalidParameter::new(
                 "max_budget_steps",
@@ -133,19 +130,8 @@ impl Parameters for TrainerParams {
         require_in("envs", self.envs, 1..=4096)?;
         require_in("threads", self.threads, 1..=256)?;
         require_in("eval_episodes", self.eval_episodes, 1..=1024)?;
-        if !(self.eval_seconds.is_finite() && self.eval_seconds > 0.0 && self.eval_seconds <= 600.0)
-        {
-            return Err(InvalidParameter::new(
-                "eval_seconds",
-                format!("must be in (0, 600], got {}", self.eval_seconds),
-            ));
-        }
-        if self.seed < 0 {
-            return Err(InvalidParameter::new(
-                "seed",
-                format!("must be ≥ 0, got {}", self.seed),
-            ));
-        }
+        require_positive_at_most("eval_seconds", self.eval_seconds, 600.0)?;
+        require_at_least("seed", self.seed, 0)?;
         require_in("max_queued", self.max_queued, 0..=1024)?;
         RpcMapping::parse(&self.action_rpc_mapping)
             .map_err(|e| InvalidParameter::new("action_rpc_mapping", e.to_string()))?;

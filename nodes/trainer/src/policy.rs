@@ -63,17 +63,7 @@ impl Policy {
     /// motion (default: the manifest's path if it exists, else the copy in the checkpoint).
     pub fn load(ckpt: &Path, reference: Option<&Path>, shared: &SimShared) -> Result<Self> {
         let l = checkpoint::load(ckpt)?;
-        let ref_path = match reference {
-            Some(p) => p.to_path_buf(),
-            None => {
-                let p = PathBuf::from(&l.manifest.reference);
-                if p.is_file() {
-                    p
-                } else {
-                    l.dir.join("reference.ref.json")
-                }
-            }
-        };
+        let ref_path = l.reference_path(reference);
         let reference =
             PreparedReference::load(&ref_path, &shared.model, &shared.motors.state_index)?;
         let cfg = &l.manifest.config;

@@ -596,7 +596,9 @@ fn fresh_manifest(
         name: name.to_owned(),
         prompt: reference.motion.prompt.clone(),
         robot: shared.model.name().to_owned(),
-        reference: reference_path.to_owned(),
+        // Absolute, so that the run can be evaluated and shipped from any directory.
+        reference: std::path::absolute(reference_path)
+            .map_or_else(|_| reference_path.to_owned(), |p| p.display().to_string()),
         reference_sha256: reference.sha256.clone(),
         steps: 0,
         iterations: 0,

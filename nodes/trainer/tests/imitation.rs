@@ -176,15 +176,19 @@ fn an_untrained_walk_fails_its_evaluation_and_pipelined_training_resumes() {
     };
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("walk");
+    // Given relative (tests run in the package directory), stored absolute: the run
+    // evaluates from anywhere.
     let mut t = Trainer::new(
         cfg.clone(),
         reference(&sh, "walk_forward.ref.json"),
-        &path.display().to_string(),
+        "references/walk_forward.ref.json",
         &run,
         None,
         "walk",
     )
     .unwrap();
+    let stored = Path::new(&t.manifest.reference);
+    assert!(stored.is_absolute() && stored.is_file(), "{stored:?}");
     let ckpt = t.train(true).unwrap();
     assert_eq!(t.steps(), 32);
     assert!(t.manifest.history.iter().all(|m| m.steps_per_s > 0.0));
