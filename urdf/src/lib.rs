@@ -26,7 +26,8 @@ pub use error::ModelError;
 pub use kinematics::{KinematicState, StickFigure};
 pub use loops::{LoopConstraint, LoopFile, LoopSpec, SpringSpec};
 pub use model::{
-    CollisionShape, DIGIT_LOOPS_JSON, DIGIT_URDF, Geometry, Joint, JointKind, Link, RobotModel,
+    CollisionShape, DIGIT_LOOPS_JSON, DIGIT_URDF, Geometry, JOINT_RANGE_TOLERANCE, Joint,
+    JointKind, Link, RobotModel,
 };
 pub use observation::{
     DIGIT_OBSERVATION_DIM, ObservationLayout, observation_dim, observe, observe_into,

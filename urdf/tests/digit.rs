@@ -534,3 +534,23 @@ fn stick_figure_joins_each_link_to_its_parent_and_draws_each_rod_at_its_length()
         );
     }
 }
+
+#[test]
+fn largest_overshoot_names_the_joint_farthest_past_its_limits() {
+    let m = digit();
+    let mut q = m.standing_state().q.clone();
+    assert_eq!(
+        m.largest_overshoot(&q).1,
+        0.0,
+        "the standing pose is within range"
+    );
+    let k = m.joint_index("right_shoulder_roll").unwrap();
+    let j = m.joint(k);
+    q[k] = j.lower - 0.23;
+    let (worst, by) = m.largest_overshoot(&q);
+    assert_eq!(worst, k);
+    assert!((by - 0.23).abs() < 1e-12, "overshoot {by}");
+    assert!(by > robot_model::JOINT_RANGE_TOLERANCE);
+    assert_eq!(j.overshoot(j.upper), 0.0);
+    assert!((j.overshoot(j.upper + 0.05) - 0.05).abs() < 1e-12);
+}

@@ -127,8 +127,34 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
                 describe_tilt_bins(&r.falls_by_tilt)
             );
         }
+        if r.range_exits > 0 {
+            println!(
+                "{} of {} episodes took a joint more than {} rad past its limits (policy_runner refuses such states): {}",
+                r.range_exits,
+                r.episodes,
+                robot_model::JOINT_RANGE_TOLERANCE,
+                describe_range_exits(&r.episode_results)
+            );
+        }
     }
     Ok(())
+}
+
+/// "right_shoulder_roll 0.24 rad, …" for the episodes past the tolerance, worst first (five).
+fn describe_range_exits(episodes: &[trainer::eval::EpisodeResult]) -> String {
+    let mut past: Vec<_> = episodes
+        .iter()
+        .filter(|e| e.max_joint_overshoot > robot_model::JOINT_RANGE_TOLERANCE)
+        .collect();
+    past.sort_by(|a, b| b.max_joint_overshoot.total_cmp(&a.max_joint_overshoot));
+    past.iter()
+        .take(5)
+        .map(|e| {
+            let joint = e.overshoot_joint.as_deref().unwrap_or("?");
+            format!("{joint} {:.2} rad", e.max_joint_overshoot)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// "0–1.5°: 0/84, …, ≥ 6°: 14/14".

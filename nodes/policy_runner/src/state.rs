@@ -8,7 +8,7 @@
 use msgs::nav_msgs::Odometry;
 use msgs::sensor_msgs::JointState;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use robot_model::{KinematicState, RobotModel};
+use robot_model::{Joint, KinematicState, RobotModel};
 use thiserror::Error;
 
 /// Why no state can be given to the policy.
@@ -50,7 +50,8 @@ pub enum StateError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateLimits {
     /// Joints may exceed their URDF limits by this much (rad or m) before the state is
-    /// declared out of range (encoders and springs overshoot slightly).
+    /// declared out of range (encoders and springs overshoot slightly; default
+    /// [`robot_model::JOINT_RANGE_TOLERANCE`]).
     pub joint_margin: f64,
     /// Largest believable joint speed (rad/s).
     pub max_joint_velocity: f64,
@@ -63,7 +64,7 @@ pub struct StateLimits {
 impl Default for StateLimits {
     fn default() -> Self {
         Self {
-            joint_margin: 0.2,
+            joint_margin: robot_model::JOINT_RANGE_TOLERANCE,
             max_joint_velocity: 60.0,
             max_base_velocity: 20.0,
             base_height: (-0.5, 3.0),
@@ -74,7 +75,7 @@ impl Default for StateLimits {
 /// Keeps the newest JointState and Odometry and turns them into a [`KinematicState`].
 pub struct StateAssembler {
     joint_names: Vec<String>,
-    limits: Vec<(f64, f64)>,
+    model_joints: Vec<Joint>,
     joints: Option<(JointState, f64)>,
     odom: Option<(Odometry, f64)>,
     /// Maximum age of either message (s).
@@ -90,10 +91,7 @@ impl StateAssembler {
         let joints = &model.joints()[..n];
         Self {
             joint_names: joints.iter().map(|j| j.name.clone()).collect(),
-            limits: joints
-                .iter()
-                .map(|j| (j.lower, j.upper))
-                .collect::<Vec<_>>(),
+            model_joints: joints.to_vec(),
             joints: None,
             odom: None,
             max_age_s,
@@ -230,12 +228,10 @@ impl StateAssembler {
     fn check_ranges(&self, s: &KinematicState) -> Result<(), StateError> {
         let l = &self.state_limits;
         let mut problems = Vec::new();
-        for (k, name) in self.joint_names.iter().enumerate() {
-            let (lo, hi) = self.limits[k];
+        for (k, (name, j)) in self.joint_names.iter().zip(&self.model_joints).enumerate() {
             let q = s.q[k];
-            if (lo.is_finite() && q < lo - l.joint_margin)
-                || (hi.is_finite() && q > hi + l.joint_margin)
-            {
+            if j.overshoot(q) > l.joint_margin {
+                let (lo, hi) = (j.lower, j.upper);
                 problems.push(format!("{name} at {q:.3} outside [{lo:.3}, {hi:.3}]"));
             }
             if s.qd[k].abs() > l.max_joint_velocity {

@@ -80,6 +80,11 @@ pub struct ImitationConfig {
     /// a key body farther than this from its reference (relative to the root).
     #[serde(default)]
     pub max_deviation_m: Option<f64>,
+    /// End the episode when a joint is farther than this (rad or m) beyond its URDF limits:
+    /// the simulation lets joints past their range, the robot's hard stops and
+    /// `policy_runner` do not (it refuses states beyond [`robot_model::JOINT_RANGE_TOLERANCE`]).
+    #[serde(default)]
+    pub max_joint_overshoot: Option<f64>,
     /// Feed the reference's motor velocities to the motors (the PD law's target velocity).
     #[serde(default)]
     pub feedforward_velocity: bool,
@@ -108,6 +113,7 @@ impl Default for ImitationConfig {
             hold_end_s: 2.0,
             bootstrap_hold: true,
             max_deviation_m: Some(0.5),
+            max_joint_overshoot: Some(0.1),
             feedforward_velocity: true,
             assist: AssistConfig::default(),
         }
@@ -228,15 +234,17 @@ pub fn with_episode_limit(mut c: SimConfig, episode_s: f64) -> SimConfig {
 /// action map and actuation, and its physics (a parent trained on the fine model without the
 /// velocity feed-forward, warm-started on the training model with it, fell on the driver);
 /// and its task unless [`TrainConfig::warm_start_keeps_task`] is off. The episode length, the
-/// learner's settings and the domain randomisation stay the new run's.
+/// joint range it must keep (the robot's, not the parent's), the learner's settings and the
+/// domain randomisation stay the new run's.
 pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
     let (new, old) = (&mut cfg.imitation, &parent.imitation);
     if cfg.warm_start_keeps_task {
         if *new != *old {
             tracing::info!("warm start: the parent's task settings are kept");
-            let episode_s = new.episode_s;
+            let (episode_s, overshoot) = (new.episode_s, new.max_joint_overshoot);
             *new = old.clone();
             new.episode_s = episode_s;
+            new.max_joint_overshoot = overshoot;
         }
     } else if new.observation != old.observation
         || new.action_mode != old.action_mode
@@ -275,5 +283,26 @@ pub fn randomization_strength(cfg: &TrainConfig, steps: u64) -> f64 {
         1.0
     } else {
         (steps as f64 / cfg.randomization_ramp_steps as f64).min(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_warm_start_keeps_the_parents_task_but_the_robots_joint_range() {
+        let mut parent = TrainConfig::default();
+        parent.imitation.hold_end_s = 0.0;
+        parent.imitation.max_joint_overshoot = None;
+        let mut cfg = TrainConfig::default();
+        cfg.imitation.episode_s = 4.0;
+        inherit_policy_interface(&mut cfg, &parent);
+        assert_eq!(cfg.imitation.hold_end_s, 0.0, "the parent's task");
+        assert_eq!(cfg.imitation.episode_s, 4.0);
+        assert_eq!(
+            cfg.imitation.max_joint_overshoot,
+            ImitationConfig::default().max_joint_overshoot
+        );
     }
 }

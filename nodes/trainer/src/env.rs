@@ -26,7 +26,8 @@ pub struct EpisodeStats {
     /// Ended by a fall (or blow-up).
     pub fell: bool,
     /// Ended early by drifting from the reference (root or a key body beyond
-    /// `max_deviation_m`): a failure like a fall, before the robot is on the ground.
+    /// `max_deviation_m`) or a joint leaving its range (`max_joint_overshoot`): a failure
+    /// like a fall, before the robot is on the ground.
     pub deviated: bool,
     /// Sum of the task reward.
     pub task_return: f64,
@@ -132,6 +133,11 @@ impl EnvHooks for Hooks<'_> {
 
     fn terminate(&self, env: usize, state: &KinematicState, steps: usize) -> bool {
         if self.at_clip_end(env, steps) && !self.cfg.bootstrap_hold_end() {
+            return true;
+        }
+        if let Some(max) = self.cfg.max_joint_overshoot
+            && self.model.largest_overshoot(&state.q).1 > max
+        {
             return true;
         }
         match self.cfg.max_deviation_m {

@@ -132,6 +132,11 @@ pub struct EvalResult {
     /// randomised gravity is a ground slope the robot must balance on.
     #[serde(default)]
     pub falls_by_tilt: Vec<TiltBin>,
+    /// Episodes in which a joint went farther than [`robot_model::JOINT_RANGE_TOLERANCE`]
+    /// beyond its URDF limits: states `policy_runner` refuses to act on, so on the robot
+    /// those episodes stop being controlled (they are counted here, not as falls).
+    #[serde(default)]
+    pub range_exits: usize,
     /// The animation of the first episode, when one was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub animation: Option<AnimationReport>,
@@ -148,6 +153,12 @@ pub struct EpisodeResult {
     pub length_s: f64,
     /// Whether it ended in a fall (or blow-up).
     pub fell: bool,
+    /// The farthest any joint went beyond its URDF limits (rad or m; 0: always in range).
+    #[serde(default)]
+    pub max_joint_overshoot: f64,
+    /// The joint that went farthest beyond its limits (`None` when none left them).
+    #[serde(default)]
+    pub overshoot_joint: Option<String>,
 }
 
 impl EpisodeResult {
@@ -195,6 +206,15 @@ pub fn falls_by_tilt(episodes: &[EpisodeResult]) -> Vec<TiltBin> {
         }
     }
     bins
+}
+
+/// The episodes in which a joint went beyond [`robot_model::JOINT_RANGE_TOLERANCE`] past
+/// its limits.
+pub fn range_exits(episodes: &[EpisodeResult]) -> usize {
+    episodes
+        .iter()
+        .filter(|e| e.max_joint_overshoot > robot_model::JOINT_RANGE_TOLERANCE)
+        .count()
 }
 
 /// Stores an evaluation in the manifest of the checkpoint `ckpt` resolves to (its `eval`
@@ -293,6 +313,8 @@ struct EpisodeTrack {
     fell: bool,
     start_frame: usize,
     gravity: [f64; 3],
+    /// The largest joint overshoot so far and its joint.
+    overshoot: (usize, f64),
     start: Option<(Vector3<f64>, Vector3<f64>)>,
     end: Option<(Vector3<f64>, Vector3<f64>)>,
 }
@@ -404,6 +426,10 @@ pub fn evaluate_with(
             }
             sums.add(&env, &step, e, &key);
             sums.style += style[e] as f64;
+            let over = shared.model.largest_overshoot(&state.q);
+            if over.1 > ep.overshoot.1 {
+                ep.overshoot = over;
+            }
             if step.done[e] {
                 ep.alive = false;
                 ep.fell = step.fell[e] || step.blew_up[e];
@@ -446,6 +472,9 @@ fn summarize(
             gravity: e.gravity,
             length_s: e.steps as f64 * ctrl_dt,
             fell: e.fell,
+            max_joint_overshoot: e.overshoot.1,
+            overshoot_joint: (e.overshoot.1 > 0.0)
+                .then(|| env.shared.model.joint(e.overshoot.0).name.clone()),
         })
         .collect();
     EvalResult {
@@ -465,6 +494,7 @@ fn summarize(
         flight_frac: swing.and_then(SwingFoot::flight_frac),
         options: Some(opts.clone()),
         falls_by_tilt: falls_by_tilt(&episode_results),
+        range_exits: range_exits(&episode_results),
         episode_results,
         animation,
     }
@@ -516,8 +546,9 @@ fn eval_simulation(
     )?)
 }
 
-/// The trained task without its training aids: no assist, no termination on deviation,
-/// starts at frame 0 or (`random_phases`) anywhere.
+/// The trained task without its training aids: no assist, no termination on deviation or
+/// on a joint leaving its range (counted instead), starts at frame 0 or (`random_phases`)
+/// anywhere.
 fn eval_task(
     trained: &crate::config::ImitationConfig,
     opts: &EvalOptions,
@@ -526,6 +557,7 @@ fn eval_task(
     task.rsi = opts.random_phases;
     task.frame0_share = 0.0;
     task.max_deviation_m = None;
+    task.max_joint_overshoot = None;
     task.assist = crate::assist::AssistConfig::off();
     task
 }
@@ -596,7 +628,17 @@ mod tests {
             gravity: [0.0, 9.81 * t.sin(), -9.81 * t.cos()],
             length_s: 1.0,
             fell,
+            max_joint_overshoot: 0.0,
+            overshoot_joint: None,
         }
+    }
+
+    #[test]
+    fn range_exits_count_the_episodes_beyond_the_runners_tolerance() {
+        let mut eps = [episode(0.0, false), episode(0.0, false), episode(0.0, true)];
+        eps[0].max_joint_overshoot = robot_model::JOINT_RANGE_TOLERANCE + 0.03;
+        eps[1].max_joint_overshoot = robot_model::JOINT_RANGE_TOLERANCE - 0.03;
+        assert_eq!(range_exits(&eps), 1);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The imitation task on the training simulation: the policy observation shows the reference
-//! ahead, episodes end at the clip's end (no bootstrap) or on deviation, a reference at the
-//! wrong frame rate is refused, the assist holds up a walk the PD alone cannot, an untrained
-//! walk fails its evaluation, and pipelined training counts its steps and resumes.
+//! ahead, episodes end at the clip's end (no bootstrap), on deviation or on a joint leaving
+//! its range, a reference at the wrong frame rate is refused, the assist holds up a walk the
+//! PD alone cannot, an untrained walk fails its evaluation, and pipelined training counts its
+//! steps and resumes.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -131,6 +132,40 @@ fn episodes_end_at_the_clip_terminal_or_after_a_bootstrapped_hold_and_early_on_d
         steps < 5 && stats.deviated && !stats.fell,
         "{steps} {stats:?}"
     );
+}
+
+#[test]
+fn an_episode_ends_when_a_joint_leaves_its_range() {
+    // A reference that holds the right shoulder roll 0.4 rad past its limit: the robot
+    // starts there, and the episode fails at once unless the overshoot is allowed.
+    let sh = shared(20.0);
+    let mut motion = reference(&sh, "raise_right_hand.ref.json").motion;
+    let k = sh.model.joint_index("right_shoulder_roll").unwrap();
+    let past = sh.model.joint(k).lower - 0.4;
+    for f in &mut motion.frames {
+        f.q[k] = past;
+        f.qd[k] = 0.0;
+    }
+    let run = |max_joint_overshoot| {
+        let cfg = ImitationConfig {
+            rsi: false,
+            max_deviation_m: None,
+            max_joint_overshoot,
+            episode_s: 20.0,
+            ..ImitationConfig::default()
+        };
+        let r = PreparedReference::from_motion(motion.clone(), &sh.model, &sh.motors.state_index)
+            .unwrap();
+        let mut e = ImitationEnv::new(sh.clone(), r, cfg, 1, 3, 1).unwrap();
+        run_zero(&mut e)
+    };
+    let (steps, stats, truncated) = run(Some(0.1));
+    assert!(
+        steps == 1 && stats.deviated && !stats.fell && !truncated,
+        "{steps} {stats:?}"
+    );
+    let (steps, stats, _) = run(None);
+    assert!(steps > 50 && !stats.deviated, "{steps} {stats:?}");
 }
 
 #[test]

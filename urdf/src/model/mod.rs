@@ -17,6 +17,11 @@ pub const DIGIT_URDF: &str = include_str!("../../digit.urdf");
 /// The shipped Digit closed-loop companion file (rods, motors, springs, standing pose).
 pub const DIGIT_LOOPS_JSON: &str = include_str!("../../digit_loops.json");
 
+/// How far a joint reading may lie beyond its URDF limits (rad or m) before the state is
+/// implausible (encoders and the leg springs overshoot slightly): `policy_runner` refuses to
+/// act on a state beyond it, and `wia eval` counts the episodes that reach it.
+pub const JOINT_RANGE_TOLERANCE: f64 = 0.2;
+
 /// Names of the end-effector frames looked for when no loop file lists them, in the order
 /// the observation uses.
 pub const DEFAULT_END_EFFECTORS: [&str; 4] = ["left_hand", "right_hand", "left_foot", "right_foot"];
@@ -154,6 +159,11 @@ impl Joint {
         self.is_movable().then_some(self.index)
     }
 
+    /// How far `q` lies beyond this joint's limits (rad or m; 0 within them).
+    pub fn overshoot(&self, q: f64) -> f64 {
+        (self.lower - q).max(q - self.upper).max(0.0)
+    }
+
     /// The joint's motion at position `q`, as a transform of the child frame.
     pub fn motion(&self, q: f64) -> Isometry3<f64> {
         match self.kind {
@@ -266,6 +276,16 @@ impl RobotModel {
     /// Number of movable joints (length of [`crate::KinematicState::q`]).
     pub fn dof(&self) -> usize {
         self.dof
+    }
+
+    /// The movable joint of `q` (a [`crate::KinematicState::q`]) farthest beyond its
+    /// limits and by how much (rad or m; 0 when every joint is within them).
+    pub fn largest_overshoot(&self, q: &[f64]) -> (usize, f64) {
+        self.joints[..self.dof]
+            .iter()
+            .zip(q)
+            .map(|(j, &q)| (j.index, j.overshoot(q)))
+            .fold((0, 0.0), |best, c| if c.1 > best.1 { c } else { best })
     }
 
     /// The root link (the floating base).
