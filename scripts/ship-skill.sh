@@ -2,7 +2,8 @@
 # Ships a training run as skills/<name>: the newest checkpoint's weights, normalisers and
 # manifest (no optimiser states), the reference motion it trained on and its reward curve,
 # with an evaluation of 20 episodes from random phases on the fine simulation stored in the
-# manifest. An existing skill of that name is replaced by rename-aside, never deleted first.
+# manifest; a run whose joints leave the range policy_runner accepts is refused. An existing
+# skill of that name is replaced by rename-aside, never deleted first.
 # Usage: scripts/ship-skill.sh RUN_DIR NAME [EVAL_SECONDS]   (WIA=path/to/wia to choose the binary)
 set -euo pipefail
 run=${1:?run directory}
@@ -33,6 +34,13 @@ json.dump(m, open(path, "w"), indent=2)
 PY
 "$wia" eval "$tmp" --reference "$tmp/reference.ref.json" --episodes 20 --seconds "$seconds" \
   --random-phases --fine --save
+# A skill whose joints leave the range policy_runner accepts would stop being controlled.
+python3 - "$tmp/manifest.json" <<'PY' || { rm -rf "$tmp"; exit 1; }
+import json, sys
+e = json.load(open(sys.argv[1]))["eval"]
+if e.get("range_exits", 0) > 0:
+    sys.exit(f"ship-skill: {e['range_exits']} of {e['episodes']} episodes take a joint past the range policy_runner accepts; not shipped")
+PY
 if [[ -e "$dest" ]]; then
   rm -rf "skills/.$name.old"
   mv "$dest" "skills/.$name.old"
