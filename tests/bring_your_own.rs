@@ -207,9 +207,9 @@ fn wia_learn_trains_on_the_users_bvh_without_text_to_motion() {
 #[test]
 fn wia_export_round_trips_through_the_numpy_loader() {
     let tmp = tempfile::tempdir().unwrap();
-    // The kick sees the reference ahead and its previous action; the wave only the robot
-    // and the phase.
-    for (skill, dim) in [("kick", 177), ("wave_to_a_friend", 70)] {
+    // The kick sees the reference ahead and its previous action; the raise hand only the
+    // robot and the phase.
+    for (skill, dim) in [("kick", 177), ("raise_right_hand", 70)] {
         let out = tmp.path().join(skill);
         let o = run(Command::new(wia()).args([
             "export",
