@@ -142,10 +142,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
 
 /// "right_shoulder_roll 0.24 rad, …" for the episodes past the tolerance, worst first (five).
 fn describe_range_exits(episodes: &[trainer::eval::EpisodeResult]) -> String {
-    let mut past: Vec<_> = episodes
-        .iter()
-        .filter(|e| e.max_joint_overshoot > robot_model::JOINT_RANGE_TOLERANCE)
-        .collect();
+    let mut past: Vec<_> = episodes.iter().filter(|e| e.left_runner_range()).collect();
     past.sort_by(|a, b| b.max_joint_overshoot.total_cmp(&a.max_joint_overshoot));
     past.iter()
         .take(5)

@@ -74,8 +74,8 @@ impl Default for StateLimits {
 
 /// Keeps the newest JointState and Odometry and turns them into a [`KinematicState`].
 pub struct StateAssembler {
-    joint_names: Vec<String>,
-    model_joints: Vec<Joint>,
+    /// The model's movable joints, in state order.
+    joints_of_model: Vec<Joint>,
     joints: Option<(JointState, f64)>,
     odom: Option<(Odometry, f64)>,
     /// Maximum age of either message (s).
@@ -90,8 +90,7 @@ impl StateAssembler {
         let n = model.dof();
         let joints = &model.joints()[..n];
         Self {
-            joint_names: joints.iter().map(|j| j.name.clone()).collect(),
-            model_joints: joints.to_vec(),
+            joints_of_model: joints.to_vec(),
             joints: None,
             odom: None,
             max_age_s,
@@ -150,10 +149,10 @@ impl StateAssembler {
                 why: format!("{} names, {} velocities", js.name.len(), js.velocity.len()),
             });
         }
-        let n = self.joint_names.len();
+        let n = self.joints_of_model.len();
         let mut s = KinematicState::zero(n);
         let mut missing = Vec::new();
-        for (k, name) in self.joint_names.iter().enumerate() {
+        for (k, name) in self.joints_of_model.iter().map(|j| &j.name).enumerate() {
             match js.name.iter().position(|x| x == name) {
                 Some(i) => {
                     s.q[k] = js.position[i];
@@ -166,11 +165,11 @@ impl StateAssembler {
             return Err(StateError::MissingJoints(missing));
         }
         let bad: Vec<&str> = self
-            .joint_names
+            .joints_of_model
             .iter()
             .enumerate()
             .filter(|(k, _)| !(s.q[*k].is_finite() && s.qd[*k].is_finite()))
-            .map(|(_, n)| n.as_str())
+            .map(|(_, j)| j.name.as_str())
             .collect();
         if !bad.is_empty() {
             return Err(StateError::NonFinite(format!("joint_states {bad:?}")));
@@ -228,8 +227,8 @@ impl StateAssembler {
     fn check_ranges(&self, s: &KinematicState) -> Result<(), StateError> {
         let l = &self.state_limits;
         let mut problems = Vec::new();
-        for (k, (name, j)) in self.joint_names.iter().zip(&self.model_joints).enumerate() {
-            let q = s.q[k];
+        for (k, j) in self.joints_of_model.iter().enumerate() {
+            let (name, q) = (&j.name, s.q[k]);
             if j.overshoot(q) > l.joint_margin {
                 let (lo, hi) = (j.lower, j.upper);
                 problems.push(format!("{name} at {q:.3} outside [{lo:.3}, {hi:.3}]"));

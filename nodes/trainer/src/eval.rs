@@ -162,6 +162,12 @@ pub struct EpisodeResult {
 }
 
 impl EpisodeResult {
+    /// Whether a joint went farther than [`robot_model::JOINT_RANGE_TOLERANCE`] past its
+    /// limits: a state `policy_runner` refuses.
+    pub fn left_runner_range(&self) -> bool {
+        self.max_joint_overshoot > robot_model::JOINT_RANGE_TOLERANCE
+    }
+
     /// Angle (degrees) between its gravity and the world's vertical.
     pub fn tilt_deg(&self) -> f64 {
         let [x, y, z] = self.gravity;
@@ -208,13 +214,9 @@ pub fn falls_by_tilt(episodes: &[EpisodeResult]) -> Vec<TiltBin> {
     bins
 }
 
-/// The episodes in which a joint went beyond [`robot_model::JOINT_RANGE_TOLERANCE`] past
-/// its limits.
+/// The episodes that left the runner's range ([`EpisodeResult::left_runner_range`]).
 pub fn range_exits(episodes: &[EpisodeResult]) -> usize {
-    episodes
-        .iter()
-        .filter(|e| e.max_joint_overshoot > robot_model::JOINT_RANGE_TOLERANCE)
-        .count()
+    episodes.iter().filter(|e| e.left_runner_range()).count()
 }
 
 /// Stores an evaluation in the manifest of the checkpoint `ckpt` resolves to (its `eval`
