@@ -371,15 +371,36 @@ fn file_section(path: &Path, node_name: &str, fq_name: &str) -> Result<Value, Pa
     Ok(out)
 }
 
-/// `defaults` with what `over` gives replaced, table by table: a partial configuration file
-/// (`wia train --config`) read over today's defaults, with the layering parameter files get.
+/// `defaults` with what `over` gives replaced, object by object: a partial JSON configuration
+/// file (`wia train --config`) read over today's defaults. The merge is done on JSON values,
+/// where an enum is the one-key object `{"variant": {…}}` that stored manifests hold (a YAML
+/// value would carry it as a tag that a JSON file cannot write), so a file can set one field
+/// of an enum's variant as it sets one field of a struct.
 pub fn overlay_on<T: Serialize + DeserializeOwned>(
     defaults: &T,
     over: impl Serialize,
-) -> Result<T, serde_yaml::Error> {
-    let mut merged = serde_yaml::to_value(defaults)?;
-    merge(&mut merged, serde_yaml::to_value(over)?);
-    serde_yaml::from_value(merged)
+) -> Result<T, serde_json::Error> {
+    let mut merged = serde_json::to_value(defaults)?;
+    merge_json(&mut merged, serde_json::to_value(over)?);
+    serde_json::from_value(merged)
+}
+
+/// Overlays `top` on `base`: objects merge key by key, anything else replaces.
+fn merge_json(base: &mut serde_json::Value, top: serde_json::Value) {
+    use serde_json::Value as J;
+    match (base, top) {
+        (J::Object(b), J::Object(t)) => {
+            for (k, v) in t {
+                match b.get_mut(&k) {
+                    Some(existing) => merge_json(existing, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (b, t) => *b = t,
+    }
 }
 
 /// Overlays `top` on `base`: mappings merge key by key, anything else replaces.
@@ -464,6 +485,50 @@ pub fn flatten<P: Serialize>(params: &P) -> Vec<(String, ros2_client::ParameterV
 pub(crate) mod tests {
     use super::*;
     use serde::Deserialize;
+
+    /// A configuration with an enum field, as `TrainConfig` has its task reward.
+    #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+    #[serde(default)]
+    struct WithEnum {
+        reward: Option<Reward>,
+        steps: u64,
+    }
+
+    #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+    #[serde(rename_all = "snake_case")]
+    enum Reward {
+        Tracking { pose: f64, key_bodies: f64 },
+    }
+
+    impl Default for WithEnum {
+        fn default() -> Self {
+            WithEnum {
+                reward: Some(Reward::Tracking {
+                    pose: 0.5,
+                    key_bodies: 0.15,
+                }),
+                steps: 10,
+            }
+        }
+    }
+
+    #[test]
+    fn overlay_on_sets_one_field_of_an_enum_variant() {
+        let over = serde_json::json!({"reward": {"tracking": {"key_bodies": 0.3}}});
+        let merged = overlay_on(&WithEnum::default(), over).unwrap();
+        assert_eq!(
+            merged.reward,
+            Some(Reward::Tracking {
+                pose: 0.5,
+                key_bodies: 0.3
+            })
+        );
+        assert_eq!(merged.steps, 10);
+        let other = overlay_on(&WithEnum::default(), serde_json::json!({"reward": null})).unwrap();
+        assert_eq!(other.reward, None);
+        let bad = overlay_on(&WithEnum::default(), serde_json::json!({"steps": "many"}));
+        assert!(bad.unwrap_err().to_string().contains("invalid type"));
+    }
 
     /// Parameters with one run-time (`max_step`, checked) and one start-up-only field: the
     /// runtime's tests of parameter sets use them.

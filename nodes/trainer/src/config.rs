@@ -43,6 +43,11 @@ pub struct ImitationConfig {
     /// With RSI, the share of episodes that start at frame 0 anyway (the paper: 0.5).
     #[serde(default)]
     pub frame0_share: f64,
+    /// With RSI, the share of the other starts drawn in proportion to each frame's recent
+    /// failure rate (adaptive RSI, [`crate::rsi::StartSampler`]; 0: uniform). A sampling
+    /// setting: a warm start keeps the new run's.
+    #[serde(default)]
+    pub rsi_failure_share: f64,
     /// Longest episode (s).
     pub episode_s: f64,
     /// Weight of the AMP style reward.
@@ -102,6 +107,7 @@ impl Default for ImitationConfig {
             action_clip: 3.0,
             rsi: true,
             frame0_share: 0.2,
+            rsi_failure_share: 0.0,
             episode_s: 10.0,
             style_weight: 0.0,
             task_weight: 1.0,
@@ -241,10 +247,15 @@ pub fn inherit_policy_interface(cfg: &mut TrainConfig, parent: &TrainConfig) {
     if cfg.warm_start_keeps_task {
         if *new != *old {
             tracing::info!("warm start: the parent's task settings are kept");
-            let (episode_s, overshoot) = (new.episode_s, new.max_joint_overshoot);
+            let (episode_s, overshoot, failure_share) = (
+                new.episode_s,
+                new.max_joint_overshoot,
+                new.rsi_failure_share,
+            );
             *new = old.clone();
             new.episode_s = episode_s;
             new.max_joint_overshoot = overshoot;
+            new.rsi_failure_share = failure_share;
         }
     } else if new.observation != old.observation
         || new.action_mode != old.action_mode

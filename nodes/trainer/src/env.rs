@@ -16,6 +16,7 @@ pub use crate::config::{ActionMode, ImitationConfig};
 use crate::error::{Result, TrainError};
 use crate::observation::{self, ObservationInput};
 use crate::reference::{PreparedReference, key_positions, right_hand_obs_slot};
+use crate::rsi::StartSampler;
 use crate::tracking::{self, TaskReward, TrackingErrors, tracking_reward};
 
 /// Per-episode bookkeeping the trainer reports.
@@ -38,6 +39,7 @@ pub struct EpisodeStats {
 struct TaskState {
     reward: TaskReward,
     start: Vec<AtomicUsize>,
+    starts: StartSampler,
     motor_slots: Vec<usize>,
     hand_slot: usize,
     assist_scale: f64,
@@ -46,6 +48,7 @@ struct TaskState {
 struct Hooks<'a> {
     reference: &'a PreparedReference,
     start: &'a [AtomicUsize],
+    starts: &'a StartSampler,
     cfg: &'a ImitationConfig,
     reward: &'a TaskReward,
     motor_slots: &'a [usize],
@@ -65,6 +68,7 @@ impl<'a> Hooks<'a> {
         Self {
             reference,
             start: &task.start,
+            starts: &task.starts,
             cfg,
             reward: &task.reward,
             motor_slots: &task.motor_slots,
@@ -168,7 +172,7 @@ impl EnvHooks for Hooks<'_> {
     fn reset_state(&self, env: usize, rng: &mut ChaCha8Rng) -> Option<KinematicState> {
         // The last frame is excluded so every start has a next frame for the residual base.
         let f = if self.cfg.rsi && rng.random::<f64>() >= self.frame0_share {
-            rng.random_range(0..self.reference.len() - 1)
+            self.starts.sample(rng)
         } else {
             0
         };
@@ -249,6 +253,7 @@ impl ImitationEnv {
         let task = TaskState {
             reward: cfg.task_reward(),
             start: (0..n).map(|_| AtomicUsize::new(0)).collect(),
+            starts: StartSampler::new(reference.len() - 1, cfg.rsi_failure_share),
             motor_slots: shared.motors.state_index.clone(),
             hand_slot: right_hand_obs_slot(&shared.model)?,
             assist_scale: cfg.assist.start_scale(),
@@ -432,12 +437,24 @@ impl ImitationEnv {
                 c.fell = step.fell[e] || step.blew_up[e];
                 let clip_end = starts[e] + c.steps >= clip_end(&self.reference, &self.cfg);
                 c.deviated = !c.fell && !step.truncated[e] && !clip_end;
+                self.task.starts.record(starts[e], c.fell || c.deviated);
                 self.finished.push(*c);
                 *c = EpisodeStats::default();
                 self.prev_actions[e * a_dim..(e + 1) * a_dim].fill(0.0);
             }
         }
+        if step.done.iter().any(|&d| d) {
+            self.task.starts.refresh();
+        }
         Ok(self.batch.last())
+    }
+
+    /// The recent failure rate of episodes started at each reference frame (what adaptive
+    /// RSI draws by; [`crate::rsi::StartSampler::failure_rate`]).
+    pub fn start_failure_rates(&self) -> Vec<f64> {
+        (0..self.reference.len() - 1)
+            .map(|f| self.task.starts.failure_rate(f))
+            .collect()
     }
 
     /// Episodes finished since the last call.

@@ -28,6 +28,7 @@ pub mod observation;
 pub mod policy;
 pub mod ppo;
 pub mod reference;
+pub mod rsi;
 pub mod runner;
 pub mod storage;
 pub mod tracking;

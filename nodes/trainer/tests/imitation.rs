@@ -1,8 +1,8 @@
 //! The imitation task on the training simulation: the policy observation shows the reference
 //! ahead, episodes end at the clip's end (no bootstrap), on deviation or on a joint leaving
-//! its range, a reference at the wrong frame rate is refused, the assist holds up a walk the
-//! PD alone cannot, an untrained walk fails its evaluation, and pipelined training counts its
-//! steps and resumes.
+//! its range, adaptive RSI counts each start frame's failures, a reference at the wrong
+//! frame rate is refused, the assist holds up a walk the PD alone cannot, an untrained walk
+//! fails its evaluation, and pipelined training counts its steps and resumes.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -166,6 +166,34 @@ fn an_episode_ends_when_a_joint_leaves_its_range() {
     );
     let (steps, stats, _) = run(None);
     assert!(steps > 50 && !stats.deviated, "{steps} {stats:?}");
+}
+
+#[test]
+fn adaptive_rsi_counts_the_failures_of_each_start_frame() {
+    // Zero actions on the walk fail from most starts: each failed start reads a failure rate
+    // above the prior's 0.5, a start that reached the clip's end one below, others keep 0.5.
+    let cfg = ImitationConfig {
+        frame0_share: 0.0,
+        rsi_failure_share: 0.5,
+        ..ImitationConfig::default()
+    };
+    let mut e = env("walk_forward.ref.json", cfg);
+    e.set_assist_scale(0.0);
+    assert!(e.start_failure_rates().iter().all(|&r| r == 0.5));
+    let mut outcome = std::collections::BTreeMap::new();
+    for _ in 0..6 {
+        let start = e.frames()[0];
+        let (_, stats, _) = run_zero(&mut e);
+        outcome.insert(start, stats.fell || stats.deviated);
+    }
+    assert!(outcome.values().any(|&failed| failed), "{outcome:?}");
+    for (f, &r) in e.start_failure_rates().iter().enumerate() {
+        match outcome.get(&f) {
+            Some(true) => assert!(r > 0.5, "frame {f} failed: {r}"),
+            Some(false) => assert!(r < 0.5, "frame {f} reached the end: {r}"),
+            None => assert_eq!(r, 0.5, "frame {f}"),
+        }
+    }
 }
 
 #[test]
