@@ -550,7 +550,7 @@ fn eval_simulation(
 
 /// The trained task without its training aids: no assist, no termination on deviation or
 /// on a joint leaving its range (counted instead), starts at frame 0 or (`random_phases`)
-/// anywhere.
+/// anywhere, uniformly (not by the training's failure rates).
 fn eval_task(
     trained: &crate::config::ImitationConfig,
     opts: &EvalOptions,
@@ -558,6 +558,7 @@ fn eval_task(
     let mut task = trained.clone();
     task.rsi = opts.random_phases;
     task.frame0_share = 0.0;
+    task.rsi_failure_share = 0.0;
     task.max_deviation_m = None;
     task.max_joint_overshoot = None;
     task.assist = crate::assist::AssistConfig::off();
@@ -633,6 +634,23 @@ mod tests {
             max_joint_overshoot: 0.0,
             overshoot_joint: None,
         }
+    }
+
+    #[test]
+    fn evaluation_starts_are_uniform_and_without_training_aids() {
+        let trained = crate::config::ImitationConfig {
+            rsi_failure_share: 0.5,
+            frame0_share: 0.2,
+            ..Default::default()
+        };
+        let opts = EvalOptions {
+            random_phases: true,
+            ..Default::default()
+        };
+        let task = eval_task(&trained, &opts);
+        assert!(task.rsi && task.frame0_share == 0.0 && task.rsi_failure_share == 0.0);
+        assert!(task.max_deviation_m.is_none() && task.max_joint_overshoot.is_none());
+        assert!(!task.assist.enabled);
     }
 
     #[test]
