@@ -443,18 +443,13 @@ impl ImitationEnv {
                 self.prev_actions[e * a_dim..(e + 1) * a_dim].fill(0.0);
             }
         }
-        if step.done.iter().any(|&d| d) {
-            self.task.starts.refresh();
-        }
         Ok(self.batch.last())
     }
 
     /// The recent failure rate of episodes started at each reference frame (what adaptive
-    /// RSI draws by; [`crate::rsi::StartSampler::failure_rate`]).
+    /// RSI draws by).
     pub fn start_failure_rates(&self) -> Vec<f64> {
-        (0..self.reference.len() - 1)
-            .map(|f| self.task.starts.failure_rate(f))
-            .collect()
+        self.task.starts.failure_rates()
     }
 
     /// Episodes finished since the last call.

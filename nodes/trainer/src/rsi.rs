@@ -17,27 +17,29 @@ pub struct StartSampler {
     failures: Vec<f64>,
     /// Decayed episodes per start frame.
     episodes: Vec<f64>,
-    /// Cumulative failure rates, for drawing.
-    cumulative: Vec<f64>,
 }
 
 impl StartSampler {
     /// A sampler over start frames `0..frames`, `share` of its draws by failure rate.
     pub fn new(frames: usize, share: f64) -> Self {
-        let mut s = Self {
+        Self {
             share: share.clamp(0.0, 1.0),
             failures: vec![0.0; frames.max(1)],
             episodes: vec![0.0; frames.max(1)],
-            cumulative: Vec::new(),
-        };
-        s.refresh();
-        s
+        }
     }
 
     /// The failure rate of episodes started at `frame`: the posterior mean under a uniform
     /// prior, so a frame with no episodes yet reads 0.5.
     pub fn failure_rate(&self, frame: usize) -> f64 {
         (self.failures[frame] + 1.0) / (self.episodes[frame] + 2.0)
+    }
+
+    /// [`StartSampler::failure_rate`] of every start frame.
+    pub fn failure_rates(&self) -> Vec<f64> {
+        (0..self.episodes.len())
+            .map(|f| self.failure_rate(f))
+            .collect()
     }
 
     /// Counts an episode that started at `frame` (ignored past the last start frame).
@@ -48,23 +50,20 @@ impl StartSampler {
         }
     }
 
-    /// Rebuilds the drawing table after [`StartSampler::record`]s.
-    pub fn refresh(&mut self) {
-        let mut total = 0.0;
-        self.cumulative = (0..self.episodes.len())
-            .map(|f| {
-                total += self.failure_rate(f);
-                total
-            })
-            .collect();
-    }
-
-    /// A start frame: by failure rate with the sampler's share, uniform otherwise.
+    /// A start frame: by failure rate with the sampler's share, uniform otherwise. The
+    /// rates are summed per draw: a few hundred frames, a few draws per rollout.
     pub fn sample(&self, rng: &mut impl Rng) -> usize {
         let n = self.episodes.len();
         if self.share > 0.0 && rng.random::<f64>() < self.share {
-            let x = rng.random::<f64>() * self.cumulative[n - 1];
-            self.cumulative.partition_point(|&c| c <= x).min(n - 1)
+            let rates = self.failure_rates();
+            let mut x = rng.random::<f64>() * rates.iter().sum::<f64>();
+            rates
+                .iter()
+                .position(|&r| {
+                    x -= r;
+                    x < 0.0
+                })
+                .unwrap_or(n - 1)
         } else {
             rng.random_range(0..n)
         }
@@ -90,7 +89,6 @@ mod tests {
                 s.record(f, f == 42);
             }
         }
-        s.refresh();
         assert!(s.failure_rate(42) > 0.9 && s.failure_rate(41) < 0.15);
         // Uniform share: 0.5 · 20,000 / 100 = 100 draws; by failure rate about 0.5 · 20,000
         // · 0.92 / (0.92 + 99 · 0.08) ≈ 1,040 more.
@@ -105,7 +103,6 @@ mod tests {
         for _ in 0..20 {
             s.record(3, true);
         }
-        s.refresh();
         let at_3 = draws_of(&s, 3);
         assert!((140..260).contains(&at_3), "{at_3}");
         for _ in 0..40 {
