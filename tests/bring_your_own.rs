@@ -1,6 +1,7 @@
 //! Motion in, policy out: `wia retarget` and `wia learn --motion FILE` on hand-made BVH
 //! files of several skeleton styles (tests/data) and on a HumanML3D `new_joints` file
-//! written by NumPy; refusals name the missing limb; `wia export` round-trips through the
+//! written by NumPy; refusals name the missing limb; `wia retarget REF.ref.json` re-solves a
+//! Digit reference with its balance; `wia export` round-trips through the
 //! NumPy loader (scripts/wia_policy.py) in the test venv.
 
 use std::path::Path;
@@ -117,6 +118,46 @@ fn wia_retarget_refuses_a_skeleton_without_a_left_arm_naming_it() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn wia_retarget_rebalances_a_digit_reference_and_refuses_a_broken_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("kick.ref.json");
+    let o = run(Command::new(wia()).args([
+        "retarget",
+        "skills/kick/reference.ref.json",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    let (before, after) = (&v["balance_before"], &v["balance"]);
+    assert!(after["single_support_frames"].as_u64().unwrap() > 50, "{v}");
+    assert!(after["max_m"].as_f64().unwrap() < 0.015, "{v}");
+    assert!(
+        after["mean_m"].as_f64().unwrap() <= before["mean_m"].as_f64().unwrap(),
+        "{v}"
+    );
+    let written: Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    let notes = written["provenance"]["notes"].to_string();
+    assert!(notes.contains("rebalanced"), "{notes}");
+    // A reference of the wrong robot's joints is refused by name, and nothing is written.
+    let bad = tmp.path().join("bad.ref.json");
+    let mut broken = written.clone();
+    broken["joint_names"][0] = Value::from("tail_joint");
+    std::fs::write(&bad, broken.to_string()).unwrap();
+    let out2 = tmp.path().join("out2.ref.json");
+    let o = run(Command::new(wia()).args([
+        "retarget",
+        bad.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+    ]));
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("tail_joint"), "{}", stderr(&o));
+    assert!(!out2.exists());
 }
 
 #[test]

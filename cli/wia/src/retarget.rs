@@ -1,6 +1,7 @@
 //! `wia retarget MOTION --out REF [--json] [--frames-png FILE]`: a human motion — BVH, a
 //! HumanML3D `new_joints` .npy or the project's .npy (z up, as `wia motion --out` writes) —
-//! → Digit reference motion file.
+//! → Digit reference motion file. Given a Digit reference (`*.ref.json`) instead, it
+//! re-solves that reference with the balance term (`retarget::balance`).
 
 use std::path::PathBuf;
 
@@ -12,7 +13,8 @@ use robot_model::reference::Provenance;
 #[derive(clap::Args)]
 pub struct RetargetArgs {
     /// Human motion: a .bvh file (CMU, Mixamo, SMPL naming; units detected), a HumanML3D
-    /// `new_joints` .npy (y up) or the project's float32 (T, 22, 3) .npy (metres, z up).
+    /// `new_joints` .npy (y up) or the project's float32 (T, 22, 3) .npy (metres, z up); or
+    /// a Digit reference (*.ref.json) to re-solve with the centre of mass over the stance foot.
     motion: PathBuf,
     /// Output reference motion (*.ref.json).
     #[arg(long)]
@@ -35,19 +37,29 @@ pub struct RetargetArgs {
     /// Number of frames drawn with --frames-png.
     #[arg(long, default_value_t = 5)]
     png_frames: usize,
+    /// Move the centre of mass over the stance foot in single support held 1 s or longer
+    /// (`retarget::balance`); a *.ref.json input is always re-solved with it.
+    #[arg(long)]
+    balance: bool,
 }
 
 /// Runs `wia retarget`.
 pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
+    if args.motion.to_string_lossy().ends_with(".ref.json") {
+        return rebalance(&args);
+    }
     let bytes = std::fs::read(&args.motion)
         .with_context(|| format!("reading {}", args.motion.display()))?;
     let imported = import(&args.motion, args.input_fps)?;
     let motion = &imported.motion;
     let model = RobotModel::digit();
-    let config = retarget::RetargetConfig {
+    let mut config = retarget::RetargetConfig {
         fps: args.fps,
         ..Default::default()
     };
+    if args.balance {
+        config.solver.w_balance = retarget::balance::BALANCE_WEIGHT;
+    }
     let r = retarget::Retargeter::new(&model, config)?;
     let provenance = Provenance {
         created_by: format!("wia retarget {}", env!("CARGO_PKG_VERSION")),
@@ -77,6 +89,36 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
             rep.loop_error_max_m,
             100.0 * rep.foot_slide_m,
             rep.frames_per_s
+        );
+    }
+    Ok(())
+}
+
+/// `wia retarget REF.ref.json --out OUT.ref.json`: the reference re-solved with the
+/// balance term.
+fn rebalance(args: &RetargetArgs) -> anyhow::Result<()> {
+    let reference = robot_model::reference::ReferenceMotion::load(&args.motion)?;
+    let r = retarget::Retargeter::new(&RobotModel::digit(), Default::default())?;
+    let out = r.rebalance(&reference)?;
+    out.reference.save(&args.out)?;
+    let rep = &out.report;
+    if args.json {
+        let mut v = serde_json::to_value(rep)?;
+        v["balance_before"] = serde_json::to_value(out.before)?;
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{}: {} frames; centre of mass over the stance foot ({} single-support frames): mean {:.1} → {:.1} cm, max {:.1} → {:.1} cm; end-effector change mean {:.2} cm, max {:.2} cm; foot slide {:.2} cm",
+            args.out.display(),
+            rep.frames,
+            rep.balance.single_support_frames,
+            100.0 * out.before.mean_m,
+            100.0 * rep.balance.mean_m,
+            100.0 * out.before.max_m,
+            100.0 * rep.balance.max_m,
+            100.0 * rep.ee_error_mean_m,
+            100.0 * rep.ee_error_max_m,
+            100.0 * rep.foot_slide_m
         );
     }
     Ok(())

@@ -9,6 +9,10 @@ use robot_model::reference::{Provenance, ReferenceMotion};
 use robot_model::{KinematicState, RobotModel};
 use serde::{Deserialize, Serialize};
 
+use crate::balance::{
+    BALANCE_MIN_STANCE_S, BALANCE_RAMP_S, BALANCE_WEIGHT, BalanceOffsets, MAX_CONTACT_GAP_S,
+    balance_offsets, contacts_of, fill_contact_gaps, plan_balance,
+};
 use crate::error::RetargetError;
 use crate::input::validate_motion;
 use crate::solver::{Anchor, FrameSolution, FrameSolver, SolverConfig};
@@ -74,6 +78,21 @@ pub struct RetargetReport {
     pub scale_leg: f64,
     /// Mean error per end-effector (left hand, right hand, left foot, right foot), metres.
     pub ee_error_mean_per_ee_m: [f64; 4],
+    /// The centre of mass's horizontal distance from the stance foot over the single-support
+    /// frames ([`crate::balance`]).
+    pub balance: BalanceOffsets,
+}
+
+/// An existing reference re-solved with the balance term ([`Retargeter::rebalance`]).
+#[derive(Debug, Clone)]
+pub struct Rebalanced {
+    /// The re-solved reference (same frames, contacts, prompt; a note added).
+    pub reference: ReferenceMotion,
+    /// How well it was solved (end-effector errors against the original's, relative to the
+    /// root; balance offsets after).
+    pub report: RetargetReport,
+    /// Balance offsets of the original.
+    pub before: BalanceOffsets,
 }
 
 /// The result of retargeting one motion.
@@ -136,7 +155,7 @@ impl Retargeter {
         provenance: Provenance,
     ) -> Result<Retargeted, RetargetError> {
         validate_motion(motion)?;
-        let targets = compute_targets(motion, self.solver.measures(), self.config.fps);
+        let mut targets = compute_targets(motion, self.solver.measures(), self.config.fps);
         if targets.frames.len() < 2 {
             return Err(RetargetError::BadInput(format!(
                 "motion lasts {:.3} s, shorter than one frame at {} Hz",
@@ -144,7 +163,7 @@ impl Retargeter {
                 self.config.fps
             )));
         }
-        let solved = self.solve_frames(&targets);
+        let solved = self.solve_balanced(&mut targets.frames, self.config.fps);
         let report = self.report(&targets, &solved);
         if report.unreachable_frames > 0 {
             tracing::warn!(
@@ -163,10 +182,142 @@ impl Retargeter {
         })
     }
 
+    /// Re-solves a robot reference with the balance term (its weight from the settings,
+    /// [`crate::balance::BALANCE_WEIGHT`] when they leave it off): each frame's targets are
+    /// its own root and end-effectors (relative to the root), its contacts are kept (short
+    /// gaps closed), and the centre of mass is moved over the stance foot in held single
+    /// support. Velocities are recomputed from the new poses.
+    pub fn rebalance(&self, reference: &ReferenceMotion) -> Result<Rebalanced, RetargetError> {
+        if self.config.solver.w_balance <= 0.0 {
+            let mut config = self.config.clone();
+            config.solver.w_balance = BALANCE_WEIGHT;
+            return Retargeter::new(self.solver.model(), config)?.rebalance(reference);
+        }
+        let model = self.solver.model();
+        reference
+            .validate(model)
+            .map_err(|e| RetargetError::BadInput(e.to_string()))?;
+        let states = (0..reference.frames.len())
+            .map(|i| reference.state(model, i))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| RetargetError::BadInput(e.to_string()))?;
+        let contacts = contacts_of(reference);
+        let links = self.solver.measures().ee_links;
+        let mut frames: Vec<FrameTargets> = states
+            .iter()
+            .zip(&contacts)
+            .map(|(s, &contacts)| {
+                let poses = model.forward_kinematics(s);
+                let root = poses[0].translation.vector;
+                let x = poses[0].rotation * Vector3::x();
+                FrameTargets {
+                    root,
+                    yaw: x.y.atan2(x.x),
+                    ee_rel: std::array::from_fn(|k| poses[links[k]].translation.vector - root),
+                    contacts,
+                    com_target: None,
+                }
+            })
+            .collect();
+        let solved = self.solve_balanced(&mut frames, reference.fps);
+        let contacts: Vec<[bool; 2]> = frames.iter().map(|t| t.contacts).collect();
+        let before = self.balance_of(&states, &contacts);
+        let errors = ErrorSummary::of(&solved.errors, self.config.unreachable_error_m);
+        let feet = self.feet_quality(&frames, &solved.states);
+        let n = frames.len();
+        let report = RetargetReport {
+            frames: n,
+            ee_error_mean_m: errors.sum / (4 * n) as f64,
+            ee_error_max_m: errors.max,
+            joint_limit_violations: feet.limit_violations,
+            loop_error_max_m: solved.loop_max,
+            foot_slide_m: feet.slide_phase,
+            foot_slide_per_frame_m: feet.slide_frame,
+            min_sole_height_m: feet.min_sole,
+            frames_per_s: n as f64 / solved.solve_s.max(1e-9),
+            solve_s: solved.solve_s,
+            iterations_mean: solved.iterations as f64 / n as f64,
+            relaxed_qps: solved.relaxed,
+            failed_qps: solved.failed,
+            unreachable_frames: errors.unreachable,
+            worst_frame: errors.worst,
+            scale_arm: 1.0,
+            scale_leg: 1.0,
+            ee_error_mean_per_ee_m: errors.per_ee,
+            balance: self.balance_of(&solved.states, &contacts),
+        };
+        let mut out = ReferenceMotion::from_states(model, reference.fps, &solved.states, &contacts);
+        out.fill_velocities();
+        out.prompt = reference.prompt.clone();
+        out.provenance = reference.provenance.clone();
+        out.provenance.notes.push(format!(
+            "rebalanced: w_balance {}, centre of mass over the stance foot mean {:.4} → {:.4} m, max {:.4} → {:.4} m; ee_error_max_m {:.5}",
+            self.config.solver.w_balance,
+            before.mean_m,
+            report.balance.mean_m,
+            before.max_m,
+            report.balance.max_m,
+            report.ee_error_max_m
+        ));
+        Ok(Rebalanced {
+            reference: out,
+            before,
+            report,
+        })
+    }
+
+    /// Solves the frames with the balance term when it is on: short contact gaps are
+    /// closed ([`fill_contact_gaps`]), a first pass solves without it, and a second pulls
+    /// each planned frame's centre of mass from where the first put it toward the stance
+    /// foot by the plan's weight ([`plan_balance`]), so the shift ramps in and out
+    /// linearly. The counts and time of both passes are reported.
+    fn solve_balanced(&self, frames: &mut [FrameTargets], fps: f64) -> SolvedFrames {
+        if self.config.solver.w_balance <= 0.0 {
+            return self.solve_frames(frames);
+        }
+        let mut contacts: Vec<[bool; 2]> = frames.iter().map(|t| t.contacts).collect();
+        fill_contact_gaps(&mut contacts, (MAX_CONTACT_GAP_S * fps).round() as usize);
+        for (t, c) in frames.iter_mut().zip(&contacts) {
+            t.contacts = *c;
+            t.com_target = None;
+        }
+        let plan = plan_balance(
+            &contacts,
+            (BALANCE_MIN_STANCE_S * fps).round() as usize,
+            (BALANCE_RAMP_S * fps).round() as usize,
+        );
+        let first = self.solve_frames(frames);
+        if plan.iter().all(Option::is_none) {
+            return first;
+        }
+        let model = self.solver.model();
+        let links = self.solver.measures().ee_links;
+        for ((t, b), s) in frames.iter_mut().zip(&plan).zip(&first.states) {
+            if let Some(b) = b {
+                let poses = model.forward_kinematics(s);
+                let com = model.center_of_mass_from_poses(&poses).coords;
+                let foot = poses[links[2 + b.foot]].translation.vector;
+                t.com_target = Some(com + b.weight * (foot - com));
+            }
+        }
+        let mut second = self.solve_frames(frames);
+        second.iterations += first.iterations;
+        second.relaxed += first.relaxed;
+        second.failed += first.failed;
+        second.solve_s += first.solve_s;
+        second
+    }
+
+    /// Balance offsets of solved poses.
+    fn balance_of(&self, states: &[KinematicState], contacts: &[[bool; 2]]) -> BalanceOffsets {
+        let l = self.solver.measures().ee_links;
+        balance_offsets(self.solver.model(), [l[2], l[3]], states, contacts)
+    }
+
     /// Solves every frame in order, each warm-started from the previous one, with feet
     /// pinned where they touched down while their contact lasts.
-    fn solve_frames(&self, targets: &MotionTargets) -> SolvedFrames {
-        let n = targets.frames.len();
+    fn solve_frames(&self, targets: &[FrameTargets]) -> SolvedFrames {
+        let n = targets.len();
         let started = Instant::now();
         let mut out = SolvedFrames {
             states: Vec::with_capacity(n),
@@ -179,7 +330,7 @@ impl Retargeter {
         };
         let mut anchors: [Anchor; 2] = [None, None];
         let mut restart_cooldown = 0usize;
-        for t in targets.frames.iter() {
+        for t in targets.iter() {
             for (side, a) in anchors.iter_mut().enumerate() {
                 if !t.contacts[side] {
                     *a = None;
@@ -252,8 +403,9 @@ impl Retargeter {
     /// The quality report of the solved frames.
     fn report(&self, targets: &MotionTargets, solved: &SolvedFrames) -> RetargetReport {
         let n = targets.frames.len();
-        let feet = self.feet_quality(targets, &solved.states);
+        let feet = self.feet_quality(&targets.frames, &solved.states);
         let errors = ErrorSummary::of(&solved.errors, self.config.unreachable_error_m);
+        let contacts: Vec<[bool; 2]> = targets.frames.iter().map(|t| t.contacts).collect();
         RetargetReport {
             frames: n,
             ee_error_mean_m: errors.sum / (4 * n) as f64,
@@ -273,11 +425,12 @@ impl Retargeter {
             scale_arm: targets.scales.arm,
             scale_leg: targets.scales.leg,
             ee_error_mean_per_ee_m: errors.per_ee,
+            balance: self.balance_of(&solved.states, &contacts),
         }
     }
 
     /// Joint limits, sole heights and foot sliding over the solved frames.
-    fn feet_quality(&self, targets: &MotionTargets, states: &[KinematicState]) -> FeetQuality {
+    fn feet_quality(&self, targets: &[FrameTargets], states: &[KinematicState]) -> FeetQuality {
         let solver = &self.solver;
         let mut q = FeetQuality {
             limit_violations: 0,
@@ -292,9 +445,9 @@ impl Retargeter {
             let soles = solver.sole_heights(s);
             q.min_sole = q.min_sole.min(soles[0]).min(soles[1]);
             let feet = solver.ee_positions(s);
-            let c = targets.frames[i].contacts;
+            let c = targets[i].contacts;
             let was = if i > 0 {
-                targets.frames[i - 1].contacts
+                targets[i - 1].contacts
             } else {
                 [false; 2]
             };
@@ -334,8 +487,8 @@ impl Retargeter {
         reference.fill_velocities();
         reference.prompt = prompt.map(str::to_string);
         provenance.notes.push(format!(
-            "retarget: clarabel SQP, {} iterations/frame (first {}), w_hand {}, w_foot {}, lambda_previous {}, lambda_nominal {}",
-            cfg.max_iterations, cfg.first_frame_iterations, cfg.w_hand, cfg.w_foot, cfg.lambda_previous, cfg.lambda_nominal
+            "retarget: clarabel SQP, {} iterations/frame (first {}), w_hand {}, w_foot {}, w_balance {}, lambda_previous {}, lambda_nominal {}",
+            cfg.max_iterations, cfg.first_frame_iterations, cfg.w_hand, cfg.w_foot, cfg.w_balance, cfg.lambda_previous, cfg.lambda_nominal
         ));
         provenance.notes.push(format!(
             "scales: arm {:.4}, leg {:.4}; ee_error_mean_m {:.5}, ee_error_max_m {:.5}, loop_error_max_m {:.2e}, foot_slide_m {:.5}",

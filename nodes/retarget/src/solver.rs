@@ -9,6 +9,7 @@
 //!    + Σ_feet w_o ‖J_ω Δq − e_rot‖²           feet flat, facing the heading
 //!    + λ_prev ‖q + Δq − q_prev‖² + λ_nom ‖q + Δq − q_nom‖² + μ‖Δq‖²
 //!    + w_root ‖p + Δp − p_target‖²
+//!    + w_balance ‖(c + J_c Δq)_xy − c_target,xy‖²    centre of mass (balance)
 //! s.t. J_loop Δq = −r_loop                    the achilles and toe rods close
 //!      foot in contact: p_foot + Δ = anchor (x, y) and z = 0   (no sliding, on the floor)
 //!      sole corners: z + Δz ≥ 0               (no ground penetration)
@@ -53,6 +54,10 @@ pub struct SolverConfig {
     pub w_foot_orientation_contact: f64,
     /// Weight of the root position's pull to its scaled human target, 1/m².
     pub w_root: f64,
+    /// Weight of the centre of mass's horizontal pull to its balance target (over the
+    /// stance foot in held single support, [`crate::balance`]), 1/m²; 0 (the default)
+    /// leaves the human's balance as it maps, [`crate::balance::BALANCE_WEIGHT`] balances.
+    pub w_balance: f64,
     /// Regularisation toward the previous frame, 1/rad².
     pub lambda_previous: f64,
     /// Regularisation toward the nominal (standing) pose, 1/rad².
@@ -85,6 +90,7 @@ impl Default for SolverConfig {
             w_foot_orientation: 0.02,
             w_foot_orientation_contact: 0.2,
             w_root: 0.05,
+            w_balance: 0.0,
             lambda_previous: 2e-3,
             lambda_nominal: 5e-4,
             damping: 1e-5,
@@ -340,6 +346,7 @@ impl FrameSolver {
                 self.sole_above_floor(&mut qp, &foot);
             }
         }
+        self.balance(&mut qp, s, &poses, t);
         self.regularise(&mut qp, s, t, root, q_prev);
         self.close_loops(&mut qp, s);
         self.solve_qp(qp, s)
@@ -405,6 +412,31 @@ impl FrameSolver {
                 row[3 + i] = -(jac[(2, col)] + jac[(3, col)] * d.y - jac[(4, col)] * d.x);
             }
             qp.ineq_rows.push((row, zc));
+        }
+    }
+
+    /// The centre of mass pulled horizontally to the frame's balance target (soft).
+    fn balance(
+        &self,
+        qp: &mut QpBuilder,
+        s: &KinematicState,
+        poses: &[Isometry3<f64>],
+        t: &FrameTargets,
+    ) {
+        let Some(target) = t.com_target else { return };
+        if self.config.w_balance <= 0.0 {
+            return;
+        }
+        let com = self.model.center_of_mass_from_poses(poses);
+        let jac = self.model.com_jacobian(s);
+        for r in 0..2 {
+            // The root translation moves the centre of mass one to one.
+            let mut row = vec![0.0; qp.n];
+            row[r] = 1.0;
+            for (i, &j) in self.vars.iter().enumerate() {
+                row[3 + i] = jac[(r, 6 + j)];
+            }
+            qp.add(&row, target[r] - com[r], self.config.w_balance);
         }
     }
 

@@ -171,6 +171,9 @@ pub struct FrameTargets {
     pub ee_rel: [Vector3<f64>; 4],
     /// Foot contacts, left and right.
     pub contacts: [bool; 2],
+    /// Where the centre of mass is pulled horizontally (world; [`crate::balance`]), if
+    /// anywhere.
+    pub com_target: Option<Vector3<f64>>,
 }
 
 /// Targets for a whole motion at `fps`.
@@ -267,6 +270,7 @@ pub fn compute_targets(motion: &Motion, robot: &RobotMeasures, fps: f64) -> Moti
             yaw,
             ee_rel,
             contacts: [c[0] || c[1], c[2] || c[3]],
+            com_target: None,
         });
     }
     MotionTargets {

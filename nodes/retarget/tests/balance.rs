@@ -1,0 +1,87 @@
+//! The balance term (off by default): a slow kick's held single support gets its centre of
+//! mass over the stance foot, with the stance foot still pinned, when retargeting and when
+//! re-solving a reference `wia learn` made; a gait's short stances are left as they were.
+
+use human_motion::corpus::Skill;
+use retarget::balance::BALANCE_WEIGHT;
+use retarget::{RetargetConfig, Retargeter, SolverConfig, skill_motion};
+use robot_model::RobotModel;
+use robot_model::reference::ReferenceMotion;
+
+fn shipped(skill: &str) -> ReferenceMotion {
+    let path = format!(
+        "{}/../../skills/{skill}/reference.ref.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    ReferenceMotion::load(std::path::Path::new(&path)).unwrap()
+}
+
+#[test]
+fn retargeting_a_kick_balances_its_held_stance() {
+    // The corpus kick played at half speed: a slow kick's single support lasts over 1 s.
+    let mut motion = skill_motion(Skill::Kick, 0);
+    motion.fps /= 2.0;
+    let on = RetargetConfig {
+        solver: SolverConfig {
+            w_balance: BALANCE_WEIGHT,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let model = RobotModel::digit();
+    let unbalanced = Retargeter::digit()
+        .retarget(&motion, None, Default::default())
+        .unwrap()
+        .report;
+    let balanced = Retargeter::new(&model, on)
+        .unwrap()
+        .retarget(&motion, None, Default::default())
+        .unwrap()
+        .report;
+    let what = format!("off {unbalanced:?}\non {balanced:?}");
+    assert!(balanced.balance.single_support_frames > 50, "{what}");
+    assert!(unbalanced.balance.mean_m > 0.03, "{what}");
+    assert!(balanced.balance.mean_m < 0.015, "{what}");
+    assert!(balanced.foot_slide_m < 0.01, "{what}");
+    assert_eq!(balanced.joint_limit_violations, 0, "{what}");
+}
+
+#[test]
+fn rebalancing_a_shipped_kick_keeps_the_stance_foot_pinned() {
+    let r = Retargeter::digit();
+    let kick = shipped("kick_slowly");
+    let out = r.rebalance(&kick).unwrap();
+    let rep = &out.report;
+    let what = format!("{rep:?} before {:?}", out.before);
+    assert!(rep.balance.single_support_frames > 50, "{what}");
+    assert!(rep.balance.max_m < 0.015, "{what}");
+    assert!(rep.foot_slide_m < 1e-3, "{what}");
+    assert!(rep.loop_error_max_m < 1e-3, "{what}");
+    assert_eq!(rep.joint_limit_violations, 0, "{what}");
+    assert!(rep.min_sole_height_m > -1e-3, "{what}");
+    out.reference.validate(r.solver().model()).unwrap();
+    assert_eq!(out.reference.frames.len(), kick.frames.len());
+    // The shift is spread out: no sideways root speed beyond the human's own.
+    let fastest = out
+        .reference
+        .frames
+        .iter()
+        .map(|f| f.root_linear_velocity[1].abs())
+        .fold(0.0, f64::max);
+    assert!(fastest < 1.0, "sideways root speed {fastest} m/s");
+}
+
+#[test]
+fn a_gait_with_short_stances_is_left_as_it_was() {
+    let r = Retargeter::digit();
+    let walk = shipped("walk_forward");
+    let out = r.rebalance(&walk).unwrap();
+    let rep = &out.report;
+    assert!(rep.balance.single_support_frames > 50, "{rep:?}");
+    // Re-solved to its own targets (3 SQP iterations a frame): the same motion.
+    assert!(rep.ee_error_max_m < 0.03, "{rep:?}");
+    assert!(
+        (rep.balance.mean_m - out.before.mean_m).abs() < 0.01,
+        "{rep:?}"
+    );
+}
