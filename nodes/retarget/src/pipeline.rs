@@ -164,7 +164,8 @@ impl Retargeter {
             )));
         }
         let solved = self.solve_balanced(&mut targets.frames, self.config.fps);
-        let report = self.report(&targets, &solved);
+        let scales = [targets.scales.arm, targets.scales.leg];
+        let report = self.report(&targets.frames, scales, &solved);
         if report.unreachable_frames > 0 {
             tracing::warn!(
                 frames = report.unreachable_frames,
@@ -201,51 +202,11 @@ impl Retargeter {
             .map(|i| reference.state(model, i))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| RetargetError::BadInput(e.to_string()))?;
-        let contacts = contacts_of(reference);
-        let links = self.solver.measures().ee_links;
-        let mut frames: Vec<FrameTargets> = states
-            .iter()
-            .zip(&contacts)
-            .map(|(s, &contacts)| {
-                let poses = model.forward_kinematics(s);
-                let root = poses[0].translation.vector;
-                let x = poses[0].rotation * Vector3::x();
-                FrameTargets {
-                    root,
-                    yaw: x.y.atan2(x.x),
-                    ee_rel: std::array::from_fn(|k| poses[links[k]].translation.vector - root),
-                    contacts,
-                    com_target: None,
-                }
-            })
-            .collect();
+        let mut frames = self.own_targets(&states, &contacts_of(reference));
         let solved = self.solve_balanced(&mut frames, reference.fps);
         let contacts: Vec<[bool; 2]> = frames.iter().map(|t| t.contacts).collect();
         let before = self.balance_of(&states, &contacts);
-        let errors = ErrorSummary::of(&solved.errors, self.config.unreachable_error_m);
-        let feet = self.feet_quality(&frames, &solved.states);
-        let n = frames.len();
-        let report = RetargetReport {
-            frames: n,
-            ee_error_mean_m: errors.sum / (4 * n) as f64,
-            ee_error_max_m: errors.max,
-            joint_limit_violations: feet.limit_violations,
-            loop_error_max_m: solved.loop_max,
-            foot_slide_m: feet.slide_phase,
-            foot_slide_per_frame_m: feet.slide_frame,
-            min_sole_height_m: feet.min_sole,
-            frames_per_s: n as f64 / solved.solve_s.max(1e-9),
-            solve_s: solved.solve_s,
-            iterations_mean: solved.iterations as f64 / n as f64,
-            relaxed_qps: solved.relaxed,
-            failed_qps: solved.failed,
-            unreachable_frames: errors.unreachable,
-            worst_frame: errors.worst,
-            scale_arm: 1.0,
-            scale_leg: 1.0,
-            ee_error_mean_per_ee_m: errors.per_ee,
-            balance: self.balance_of(&solved.states, &contacts),
-        };
+        let report = self.report(&frames, [1.0, 1.0], &solved);
         let mut out = ReferenceMotion::from_states(model, reference.fps, &solved.states, &contacts);
         out.fill_velocities();
         out.prompt = reference.prompt.clone();
@@ -264,6 +225,28 @@ impl Retargeter {
             before,
             report,
         })
+    }
+
+    /// A robot motion's own root, heading and end-effectors (relative to the root) as targets.
+    fn own_targets(&self, states: &[KinematicState], contacts: &[[bool; 2]]) -> Vec<FrameTargets> {
+        let model = self.solver.model();
+        let links = self.solver.measures().ee_links;
+        states
+            .iter()
+            .zip(contacts)
+            .map(|(s, &contacts)| {
+                let poses = model.forward_kinematics(s);
+                let root = poses[0].translation.vector;
+                let x = poses[0].rotation * Vector3::x();
+                FrameTargets {
+                    root,
+                    yaw: x.y.atan2(x.x),
+                    ee_rel: std::array::from_fn(|k| poses[links[k]].translation.vector - root),
+                    contacts,
+                    com_target: None,
+                }
+            })
+            .collect()
     }
 
     /// Solves the frames with the balance term when it is on: short contact gaps are
@@ -401,11 +384,17 @@ impl Retargeter {
     }
 
     /// The quality report of the solved frames.
-    fn report(&self, targets: &MotionTargets, solved: &SolvedFrames) -> RetargetReport {
-        let n = targets.frames.len();
-        let feet = self.feet_quality(&targets.frames, &solved.states);
+    /// `scales`: the arm and leg ratios the targets were scaled by (1 for a robot's own).
+    fn report(
+        &self,
+        frames: &[FrameTargets],
+        scales: [f64; 2],
+        solved: &SolvedFrames,
+    ) -> RetargetReport {
+        let n = frames.len();
+        let feet = self.feet_quality(frames, &solved.states);
         let errors = ErrorSummary::of(&solved.errors, self.config.unreachable_error_m);
-        let contacts: Vec<[bool; 2]> = targets.frames.iter().map(|t| t.contacts).collect();
+        let contacts: Vec<[bool; 2]> = frames.iter().map(|t| t.contacts).collect();
         RetargetReport {
             frames: n,
             ee_error_mean_m: errors.sum / (4 * n) as f64,
@@ -422,8 +411,8 @@ impl Retargeter {
             failed_qps: solved.failed,
             unreachable_frames: errors.unreachable,
             worst_frame: errors.worst,
-            scale_arm: targets.scales.arm,
-            scale_leg: targets.scales.leg,
+            scale_arm: scales[0],
+            scale_leg: scales[1],
             ee_error_mean_per_ee_m: errors.per_ee,
             balance: self.balance_of(&solved.states, &contacts),
         }
