@@ -1,4 +1,4 @@
-//! `wia retarget MOTION --out REF [--json] [--frames-png FILE]`: a human motion — BVH, a
+//! `wia retarget MOTION --out REF [--json] [--balance] [--frames-png FILE]`: a human motion — BVH, a
 //! HumanML3D `new_joints` .npy or the project's .npy (z up, as `wia motion --out` writes) —
 //! → Digit reference motion file. Given a Digit reference (`*.ref.json`) instead, it
 //! re-solves that reference with the balance term (`retarget::balance`).
