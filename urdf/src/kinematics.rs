@@ -282,11 +282,15 @@ impl RobotModel {
 
     /// Jacobian of the centre of mass, `3 × (6 + dof)` (rows of the linear part).
     pub fn com_jacobian(&self, state: &KinematicState) -> nalgebra::Matrix3xX<f64> {
-        let poses = self.forward_kinematics(state);
+        self.com_jacobian_from_poses(&self.forward_kinematics(state))
+    }
+
+    /// [`RobotModel::com_jacobian`] from link poses already computed.
+    pub fn com_jacobian_from_poses(&self, poses: &[Isometry3<f64>]) -> nalgebra::Matrix3xX<f64> {
         let mut jac = nalgebra::Matrix3xX::zeros(6 + self.dof);
         let mut add = |link: usize, local: &Vector3<f64>, m: f64| {
             let p = poses[link] * Point3::from(*local);
-            let j = self.point_jacobian_from_poses(&poses, link, &p);
+            let j = self.point_jacobian_from_poses(poses, link, &p);
             jac += m * j.fixed_rows::<3>(0);
         };
         for l in &self.links {

@@ -12,6 +12,8 @@
 //! lifts and out after it lands, so the weight shift is spread over time instead of
 //! jumping at lift-off.
 
+use std::ops::Range;
+
 use nalgebra::Vector3;
 use robot_model::reference::ReferenceMotion;
 use robot_model::{KinematicState, RobotModel};
@@ -63,6 +65,35 @@ pub struct BalanceTarget {
     pub weight: f64,
 }
 
+/// The foot alone on the ground, if one is (0: left, 1: right).
+fn stance_foot(c: &[bool; 2]) -> Option<usize> {
+    match c {
+        [true, false] => Some(0),
+        [false, true] => Some(1),
+        _ => None,
+    }
+}
+
+/// The runs of single support on one foot lasting at least `min_frames`, with that foot.
+fn held_stances(contacts: &[[bool; 2]], min_frames: usize) -> Vec<(Range<usize>, usize)> {
+    let n = contacts.len();
+    let mut held = Vec::new();
+    let mut start = 0;
+    while start < n {
+        let foot = stance_foot(&contacts[start]);
+        let end = (start..n)
+            .find(|&j| stance_foot(&contacts[j]) != foot)
+            .unwrap_or(n);
+        if let Some(foot) = foot
+            && end - start >= min_frames
+        {
+            held.push((start..end, foot));
+        }
+        start = end;
+    }
+    held
+}
+
 /// The balance target of each frame from the foot contacts: full weight over the stance
 /// foot in single support that lasts at least `min_stance_frames`, ramped linearly over
 /// `ramp_frames` into the double support or flight on either side of it, none elsewhere.
@@ -71,39 +102,24 @@ pub fn plan_balance(
     min_stance_frames: usize,
     ramp_frames: usize,
 ) -> Vec<Option<BalanceTarget>> {
-    let stance = |c: &[bool; 2]| match c {
-        [true, false] => Some(0),
-        [false, true] => Some(1),
-        _ => None,
-    };
     let n = contacts.len();
+    let held = held_stances(contacts, min_stance_frames);
     let mut plan: Vec<Option<BalanceTarget>> = vec![None; n];
-    let mut start = 0;
-    while start < n {
-        let foot = stance(&contacts[start]);
-        let end = (start..n)
-            .find(|&j| stance(&contacts[j]) != foot)
-            .unwrap_or(n);
-        if let Some(foot) = foot
-            && end - start >= min_stance_frames
-        {
-            plan[start..end].fill(Some(BalanceTarget { foot, weight: 1.0 }));
-        }
-        start = end;
+    for (frames, foot) in &held {
+        plan[frames.clone()].fill(Some(BalanceTarget {
+            foot: *foot,
+            weight: 1.0,
+        }));
     }
-    let held: Vec<Option<BalanceTarget>> = plan.clone();
+    // Ramps from each held stance's ends; a frame between two keeps the nearer (stronger).
     let ramp = ramp_frames.max(1);
-    for (i, b) in held.iter().enumerate() {
-        let Some(BalanceTarget { foot, .. }) = *b else {
-            continue;
-        };
+    for (frames, foot) in held {
         for d in 1..ramp {
             let weight = 1.0 - d as f64 / ramp as f64;
-            for j in [i.checked_sub(d), (i + d < n).then_some(i + d)]
-                .into_iter()
-                .flatten()
-            {
-                if held[j].is_none() && plan[j].is_none_or(|p| p.weight < weight) {
+            let before = frames.start.checked_sub(d);
+            let after = Some(frames.end - 1 + d).filter(|&j| j < n);
+            for j in [before, after].into_iter().flatten() {
+                if plan[j].is_none_or(|p| p.weight < weight) {
                     plan[j] = Some(BalanceTarget { foot, weight });
                 }
             }
@@ -134,11 +150,10 @@ pub fn balance_offsets(
 ) -> BalanceOffsets {
     let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
     for (s, c) in states.iter().zip(contacts) {
-        let foot = match c {
-            [true, false] => foot_links[0],
-            [false, true] => foot_links[1],
-            _ => continue,
+        let Some(side) = stance_foot(c) else {
+            continue;
         };
+        let foot = foot_links[side];
         let poses = model.forward_kinematics(s);
         let d = model.center_of_mass_from_poses(&poses).coords - poses[foot].translation.vector;
         let h = Vector3::new(d.x, d.y, 0.0).norm();

@@ -346,7 +346,7 @@ impl FrameSolver {
                 self.sole_above_floor(&mut qp, &foot);
             }
         }
-        self.balance(&mut qp, s, &poses, t);
+        self.balance(&mut qp, &poses, t);
         self.regularise(&mut qp, s, t, root, q_prev);
         self.close_loops(&mut qp, s);
         self.solve_qp(qp, s)
@@ -416,19 +416,13 @@ impl FrameSolver {
     }
 
     /// The centre of mass pulled horizontally to the frame's balance target (soft).
-    fn balance(
-        &self,
-        qp: &mut QpBuilder,
-        s: &KinematicState,
-        poses: &[Isometry3<f64>],
-        t: &FrameTargets,
-    ) {
+    fn balance(&self, qp: &mut QpBuilder, poses: &[Isometry3<f64>], t: &FrameTargets) {
         let Some(target) = t.com_target else { return };
         if self.config.w_balance <= 0.0 {
             return;
         }
         let com = self.model.center_of_mass_from_poses(poses);
-        let jac = self.model.com_jacobian(s);
+        let jac = self.model.com_jacobian_from_poses(poses);
         for r in 0..2 {
             // The root translation moves the centre of mass one to one.
             let mut row = vec![0.0; qp.n];
