@@ -17,7 +17,7 @@ pub struct TrainArgs {
     /// Run directory (checkpoints, progress.csv, reward_curve.png); resumes when it exists.
     #[arg(long)]
     pub out: PathBuf,
-    /// Warm start from this checkpoint (weights and normalisers, fresh optimisers).
+    /// Warm start from this checkpoint (weights, normalisers and an adaptive learning rate; fresh optimisers).
     #[arg(long)]
     pub init: Option<PathBuf>,
     /// Environment-step budget (total, including what a resumed run already did).

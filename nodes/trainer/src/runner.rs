@@ -71,8 +71,8 @@ pub struct Trainer {
 
 impl Trainer {
     /// Starts or resumes a run. An existing `run_dir` with checkpoints resumes (its config
-    /// wins, except `total_steps`); otherwise `init` warm-starts from a checkpoint (weights and
-    /// normalisers, fresh optimisers), or training starts from scratch.
+    /// wins, except `total_steps`); otherwise `init` warm-starts from a checkpoint (weights,
+    /// normalisers and learning rate, fresh optimisers), or training starts from scratch.
     pub fn new(
         mut cfg: TrainConfig,
         reference: PreparedReference,
@@ -654,7 +654,7 @@ fn resume_from(
     Ok(manifest)
 }
 
-/// Starts from a parent checkpoint's weights and normalisers (fresh optimisers).
+/// Starts from a parent checkpoint's weights, normalisers and learning rate (fresh optimisers).
 fn warm_start(
     l: &checkpoint::Loaded,
     cfg: &TrainConfig,
@@ -672,13 +672,28 @@ fn warm_start(
     *obs_norm = l.state.obs_norm.clone();
     amp.norm = l.state.disc_norm.clone();
     check_dims(obs_norm, env.policy_obs_dim(), &l.dir)?;
+    ppo.lr = warm_start_lr(&cfg.ppo, l.state.lr);
     // A parent that needed no help no longer needs it; one that still did passes on what it
     // had left.
     if let Some(a) = l.state.assist_scale {
         env.set_assist_scale(a.min(env.assist_scale()));
     }
-    tracing::info!(parent = %l.dir.display(), "warm start (weights and normalisers, fresh optimisers)");
+    tracing::info!(parent = %l.dir.display(), lr = ppo.lr, "warm start (weights, normalisers and learning rate; fresh optimisers)");
     Ok(())
+}
+
+/// The learning rate a warm start begins at: an adaptive one continues from the parent's
+/// last (within this run's bounds), since fresh Adam moments move every weight by about the
+/// rate on each of the first steps; a fixed one is this run's. Measured: a raise hand tuned
+/// at 5e-5, warm-started into the trainer node's defaults (3e-4, 1,024 samples per update)
+/// for a left hand, fell on the simulated Digit in 3 of 4 runs of `tests/pipeline.rs`.
+pub fn warm_start_lr(cfg: &crate::ppo::PpoConfig, parent_lr: f64) -> f64 {
+    match cfg.desired_kl {
+        Some(_) if parent_lr.is_finite() && parent_lr > 0.0 => {
+            parent_lr.clamp(cfg.min_lr, cfg.max_lr)
+        }
+        _ => cfg.lr,
+    }
 }
 
 fn check_dims(norm: &Normalizer, od: usize, dir: &Path) -> Result<()> {
@@ -720,4 +735,25 @@ pub fn shared_for(cfg: &TrainConfig, episode_s: f64) -> Result<Arc<SimShared>> {
         RobotModel::digit(),
         cfg.sim_config(episode_s),
     )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::warm_start_lr;
+    use crate::ppo::PpoConfig;
+
+    #[test]
+    fn a_warm_start_continues_at_the_parents_rate_within_this_runs_bounds() {
+        let adaptive = PpoConfig::default();
+        assert_eq!(warm_start_lr(&adaptive, 2e-4), 2e-4);
+        assert_eq!(warm_start_lr(&adaptive, 5e-5), adaptive.min_lr);
+        assert_eq!(warm_start_lr(&adaptive, 5e-3), adaptive.max_lr);
+        assert_eq!(warm_start_lr(&adaptive, f64::NAN), adaptive.lr);
+        let fixed = PpoConfig {
+            desired_kl: None,
+            lr: 5e-5,
+            ..PpoConfig::default()
+        };
+        assert_eq!(warm_start_lr(&fixed, 4e-4), 5e-5);
+    }
 }

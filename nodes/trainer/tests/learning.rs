@@ -290,6 +290,14 @@ fn warm_start_can_reset_the_actor_head_keeping_the_rest() {
             .map(|l| to_vec(l.weight.val().flatten::<1>(0, 1)))
             .collect::<Vec<_>>()
     };
+    // The learner continues at the parent's learning rate, within this run's bounds.
+    let parent_lr = checkpoint::load(&skill).unwrap().state.lr;
+    let bounds = TrainConfig::default().ppo;
+    assert_eq!(
+        keep.ppo.lr,
+        parent_lr.clamp(bounds.min_lr, bounds.max_lr),
+        "parent {parent_lr}"
+    );
     let (lk, lr) = (layers(&keep), layers(&reset));
     let n = lk.len();
     // Hidden layers are the parent's in both; the output layer is fresh and small.
