@@ -1,4 +1,4 @@
-//! `wia retarget MOTION --out REF [--json] [--balance] [--frames-png FILE]`: a human motion — BVH, a
+//! `wia retarget MOTION --out REF [--json] [--balance [--balance-ramp-s S]] [--frames-png FILE]`: a human motion — BVH, a
 //! HumanML3D `new_joints` .npy or the project's .npy (z up, as `wia motion --out` writes) —
 //! → Digit reference motion file. Given a Digit reference (`*.ref.json`) instead, it
 //! re-solves that reference with the balance term (`retarget::balance`).
@@ -41,6 +41,10 @@ pub struct RetargetArgs {
     /// (`retarget::balance`); a *.ref.json input is always re-solved with it.
     #[arg(long)]
     balance: bool,
+    /// With the balance term: how long the centre of mass's shift over the stance foot ramps
+    /// in before lift-off and out after touchdown (s).
+    #[arg(long, default_value_t = retarget::balance::BALANCE_RAMP_S)]
+    balance_ramp_s: f64,
 }
 
 /// Runs `wia retarget`.
@@ -60,6 +64,7 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
     if args.balance {
         config.solver.w_balance = retarget::balance::BALANCE_WEIGHT;
     }
+    config.solver.balance_ramp_s = args.balance_ramp_s;
     let r = retarget::Retargeter::new(&model, config)?;
     let provenance = Provenance {
         created_by: format!("wia retarget {}", env!("CARGO_PKG_VERSION")),
@@ -98,7 +103,9 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
 /// balance term.
 fn rebalance(args: &RetargetArgs) -> anyhow::Result<()> {
     let reference = robot_model::reference::ReferenceMotion::load(&args.motion)?;
-    let r = retarget::Retargeter::new(&RobotModel::digit(), Default::default())?;
+    let mut config = retarget::RetargetConfig::default();
+    config.solver.balance_ramp_s = args.balance_ramp_s;
+    let r = retarget::Retargeter::new(&RobotModel::digit(), config)?;
     let out = r.rebalance(&reference)?;
     out.reference.save(&args.out)?;
     let rep = &out.report;

@@ -10,8 +10,8 @@ use robot_model::{KinematicState, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use crate::balance::{
-    BALANCE_MIN_STANCE_S, BALANCE_RAMP_S, BALANCE_WEIGHT, BalanceOffsets, MAX_CONTACT_GAP_S,
-    balance_offsets, contacts_of, fill_contact_gaps, plan_balance,
+    BALANCE_MIN_STANCE_S, BALANCE_WEIGHT, BalanceOffsets, MAX_CONTACT_GAP_S, balance_offsets,
+    contacts_of, fill_contact_gaps, plan_balance,
 };
 use crate::error::RetargetError;
 use crate::input::validate_motion;
@@ -122,6 +122,12 @@ impl Retargeter {
             return Err(RetargetError::BadInput(format!(
                 "output fps must be positive, got {}",
                 config.fps
+            )));
+        }
+        let ramp = config.solver.balance_ramp_s;
+        if !(ramp.is_finite() && ramp > 0.0) {
+            return Err(RetargetError::BadInput(format!(
+                "balance_ramp_s must be positive, got {ramp}"
             )));
         }
         Ok(Retargeter {
@@ -267,7 +273,7 @@ impl Retargeter {
         let plan = plan_balance(
             &contacts,
             (BALANCE_MIN_STANCE_S * fps).round() as usize,
-            (BALANCE_RAMP_S * fps).round() as usize,
+            (self.config.solver.balance_ramp_s * fps).round() as usize,
         );
         let first = self.solve_frames(frames);
         if plan.iter().all(Option::is_none) {

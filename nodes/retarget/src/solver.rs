@@ -58,6 +58,10 @@ pub struct SolverConfig {
     /// stance foot in held single support, [`crate::balance`]), 1/m²; 0 (the default)
     /// leaves the human's balance as it maps, [`crate::balance::BALANCE_WEIGHT`] balances.
     pub w_balance: f64,
+    /// How long the balance pull ramps in before lift-off and out after touchdown, s
+    /// ([`crate::balance::BALANCE_RAMP_S`] by default): a longer ramp shifts the weight over
+    /// the stance foot earlier and slower.
+    pub balance_ramp_s: f64,
     /// Regularisation toward the previous frame, 1/rad².
     pub lambda_previous: f64,
     /// Regularisation toward the nominal (standing) pose, 1/rad².
@@ -91,6 +95,7 @@ impl Default for SolverConfig {
             w_foot_orientation_contact: 0.2,
             w_root: 0.05,
             w_balance: 0.0,
+            balance_ramp_s: crate::balance::BALANCE_RAMP_S,
             lambda_previous: 2e-3,
             lambda_nominal: 5e-4,
             damping: 1e-5,

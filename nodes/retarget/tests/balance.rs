@@ -85,3 +85,38 @@ fn a_gait_with_short_stances_is_left_as_it_was() {
         "{rep:?}"
     );
 }
+
+#[test]
+fn a_longer_balance_ramp_shifts_the_weight_slower() {
+    let mut motion = skill_motion(Skill::Kick, 0);
+    motion.fps /= 2.0;
+    let peak_sideways_speed = |ramp_s: f64| {
+        let mut config = RetargetConfig::default();
+        config.solver.w_balance = BALANCE_WEIGHT;
+        config.solver.balance_ramp_s = ramp_s;
+        let out = Retargeter::new(&RobotModel::digit(), config)
+            .unwrap()
+            .retarget(&motion, None, Default::default())
+            .unwrap();
+        assert!(out.report.balance.mean_m < 0.015, "{:?}", out.report);
+        // Over the second before the first lift-off: the weight shift.
+        let frames = &out.reference.frames;
+        let lift_off = frames
+            .iter()
+            .position(|f| f.foot_contacts != [true, true])
+            .unwrap();
+        frames[lift_off.saturating_sub(out.reference.fps as usize)..lift_off]
+            .iter()
+            .map(|f| f.root_linear_velocity[1].abs())
+            .fold(0.0, f64::max)
+    };
+    let (short, long) = (peak_sideways_speed(0.3), peak_sideways_speed(0.8));
+    assert!(
+        long < 0.8 * short,
+        "peak sideways root speed before lift-off {short} → {long} m/s"
+    );
+    let mut bad = RetargetConfig::default();
+    bad.solver.balance_ramp_s = 0.0;
+    let err = Retargeter::new(&RobotModel::digit(), bad).err().unwrap();
+    assert!(err.to_string().contains("balance_ramp_s"), "{err}");
+}

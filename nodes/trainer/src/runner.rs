@@ -684,9 +684,10 @@ fn warm_start(
 
 /// The learning rate a warm start begins at: an adaptive one continues from the parent's
 /// last (within this run's bounds), since fresh Adam moments move every weight by about the
-/// rate on each of the first steps; a fixed one is this run's. Measured: a raise hand tuned
-/// at 5e-5, warm-started into the trainer node's defaults (3e-4, 1,024 samples per update)
-/// for a left hand, fell on the simulated Digit in 3 of 4 runs of `tests/pipeline.rs`.
+/// rate on each of the first steps; a fixed one is this run's. Measured: the trainer node's
+/// left hand warm-started from a raise hand tuned at 5e-5 (`tests/pipeline.rs`, 1,024
+/// samples per update) fell on the simulated Digit in 2 of 2 runs starting at 3e-4 and
+/// stood in 2 of 2 starting at 1e-4.
 pub fn warm_start_lr(cfg: &crate::ppo::PpoConfig, parent_lr: f64) -> f64 {
     match cfg.desired_kl {
         Some(_) if parent_lr.is_finite() && parent_lr > 0.0 => {
