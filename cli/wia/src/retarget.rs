@@ -104,6 +104,7 @@ pub fn run(args: RetargetArgs) -> anyhow::Result<()> {
 fn rebalance(args: &RetargetArgs) -> anyhow::Result<()> {
     let reference = robot_model::reference::ReferenceMotion::load(&args.motion)?;
     let mut config = retarget::RetargetConfig::default();
+    config.solver.w_balance = retarget::balance::BALANCE_WEIGHT;
     config.solver.balance_ramp_s = args.balance_ramp_s;
     let r = retarget::Retargeter::new(&RobotModel::digit(), config)?;
     let out = r.rebalance(&reference)?;
