@@ -10,8 +10,8 @@ use robot_model::{KinematicState, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use crate::balance::{
-    BALANCE_MIN_STANCE_S, BALANCE_WEIGHT, BalanceOffsets, MAX_CONTACT_GAP_S, balance_offsets,
-    contacts_of, fill_contact_gaps, plan_balance,
+    BALANCE_MIN_STANCE_S, BALANCE_RAMP_S, BALANCE_WEIGHT, BalanceOffsets, MAX_CONTACT_GAP_S,
+    balance_offsets, contacts_of, fill_contact_gaps, plan_balance,
 };
 use crate::error::RetargetError;
 use crate::input::validate_motion;
@@ -217,7 +217,7 @@ impl Retargeter {
         out.fill_velocities();
         out.prompt = reference.prompt.clone();
         out.provenance = reference.provenance.clone();
-        out.provenance.notes.push(format!(
+        let mut note = format!(
             "rebalanced: w_balance {}, centre of mass over the stance foot mean {:.4} → {:.4} m, max {:.4} → {:.4} m; ee_error_max_m {:.5}",
             self.config.solver.w_balance,
             before.mean_m,
@@ -225,7 +225,11 @@ impl Retargeter {
             before.max_m,
             report.balance.max_m,
             report.ee_error_max_m
-        ));
+        );
+        if self.config.solver.balance_ramp_s != BALANCE_RAMP_S {
+            note += &format!("; balance_ramp_s {}", self.config.solver.balance_ramp_s);
+        }
+        out.provenance.notes.push(note);
         Ok(Rebalanced {
             reference: out,
             before,

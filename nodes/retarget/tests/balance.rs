@@ -120,3 +120,22 @@ fn a_longer_balance_ramp_shifts_the_weight_slower() {
     let err = Retargeter::new(&RobotModel::digit(), bad).err().unwrap();
     assert!(err.to_string().contains("balance_ramp_s"), "{err}");
 }
+
+#[test]
+fn a_rebalanced_reference_notes_a_ramp_other_than_the_default() {
+    let kick = shipped("kick_slowly");
+    let note = |ramp_s: f64| {
+        let mut config = RetargetConfig::default();
+        config.solver.w_balance = BALANCE_WEIGHT;
+        config.solver.balance_ramp_s = ramp_s;
+        let out = Retargeter::new(&RobotModel::digit(), config)
+            .unwrap()
+            .rebalance(&kick)
+            .unwrap();
+        out.reference.provenance.notes.last().unwrap().clone()
+    };
+    assert!(note(0.8).ends_with("; balance_ramp_s 0.8"), "{}", note(0.8));
+    let default = note(retarget::balance::BALANCE_RAMP_S);
+    assert!(default.starts_with("rebalanced: w_balance 50"), "{default}");
+    assert!(!default.contains("balance_ramp_s"), "{default}");
+}
