@@ -16,6 +16,14 @@ fn shipped(skill: &str) -> ReferenceMotion {
     ReferenceMotion::load(std::path::Path::new(&path)).unwrap()
 }
 
+/// A Digit retargeter with the balance term on and its ramp `ramp_s` long.
+fn balancing(ramp_s: f64) -> Retargeter {
+    let mut config = RetargetConfig::default();
+    config.solver.w_balance = BALANCE_WEIGHT;
+    config.solver.balance_ramp_s = ramp_s;
+    Retargeter::new(&RobotModel::digit(), config).unwrap()
+}
+
 #[test]
 fn retargeting_a_kick_balances_its_held_stance() {
     // The corpus kick played at half speed: a slow kick's single support lasts over 1 s.
@@ -91,11 +99,7 @@ fn a_longer_balance_ramp_shifts_the_weight_slower() {
     let mut motion = skill_motion(Skill::Kick, 0);
     motion.fps /= 2.0;
     let peak_sideways_speed = |ramp_s: f64| {
-        let mut config = RetargetConfig::default();
-        config.solver.w_balance = BALANCE_WEIGHT;
-        config.solver.balance_ramp_s = ramp_s;
-        let out = Retargeter::new(&RobotModel::digit(), config)
-            .unwrap()
+        let out = balancing(ramp_s)
             .retarget(&motion, None, Default::default())
             .unwrap();
         assert!(out.report.balance.mean_m < 0.015, "{:?}", out.report);
@@ -125,13 +129,7 @@ fn a_longer_balance_ramp_shifts_the_weight_slower() {
 fn a_rebalanced_reference_notes_a_ramp_other_than_the_default() {
     let kick = shipped("kick_slowly");
     let note = |ramp_s: f64| {
-        let mut config = RetargetConfig::default();
-        config.solver.w_balance = BALANCE_WEIGHT;
-        config.solver.balance_ramp_s = ramp_s;
-        let out = Retargeter::new(&RobotModel::digit(), config)
-            .unwrap()
-            .rebalance(&kick)
-            .unwrap();
+        let out = balancing(ramp_s).rebalance(&kick).unwrap();
         out.reference.provenance.notes.last().unwrap().clone()
     };
     assert!(note(0.8).ends_with("; balance_ramp_s 0.8"), "{}", note(0.8));
