@@ -226,9 +226,7 @@ impl Retargeter {
             report.balance.max_m,
             report.ee_error_max_m
         );
-        if self.config.solver.balance_ramp_s != BALANCE_RAMP_S {
-            note += &format!("; balance_ramp_s {}", self.config.solver.balance_ramp_s);
-        }
+        note += &ramp_note(&self.config.solver);
         out.provenance.notes.push(note);
         Ok(Rebalanced {
             reference: out,
@@ -486,8 +484,9 @@ impl Retargeter {
         reference.fill_velocities();
         reference.prompt = prompt.map(str::to_string);
         provenance.notes.push(format!(
-            "retarget: clarabel SQP, {} iterations/frame (first {}), w_hand {}, w_foot {}, w_balance {}, lambda_previous {}, lambda_nominal {}",
-            cfg.max_iterations, cfg.first_frame_iterations, cfg.w_hand, cfg.w_foot, cfg.w_balance, cfg.lambda_previous, cfg.lambda_nominal
+            "retarget: clarabel SQP, {} iterations/frame (first {}), w_hand {}, w_foot {}, w_balance {}, lambda_previous {}, lambda_nominal {}{}",
+            cfg.max_iterations, cfg.first_frame_iterations, cfg.w_hand, cfg.w_foot, cfg.w_balance, cfg.lambda_previous, cfg.lambda_nominal,
+            ramp_note(cfg)
         ));
         provenance.notes.push(format!(
             "scales: arm {:.4}, leg {:.4}; ee_error_mean_m {:.5}, ee_error_max_m {:.5}, loop_error_max_m {:.2e}, foot_slide_m {:.5}",
@@ -495,6 +494,16 @@ impl Retargeter {
         ));
         reference.provenance = provenance;
         reference
+    }
+}
+
+/// The balance ramp for a provenance note when it is not the default (`; balance_ramp_s S`),
+/// so references solved with the default keep their notes.
+fn ramp_note(cfg: &SolverConfig) -> String {
+    if cfg.balance_ramp_s == BALANCE_RAMP_S {
+        String::new()
+    } else {
+        format!("; balance_ramp_s {}", cfg.balance_ramp_s)
     }
 }
 

@@ -103,6 +103,13 @@ fn a_longer_balance_ramp_shifts_the_weight_slower() {
             .retarget(&motion, None, Default::default())
             .unwrap();
         assert!(out.report.balance.mean_m < 0.015, "{:?}", out.report);
+        let noted = out
+            .reference
+            .provenance
+            .notes
+            .iter()
+            .any(|n| n.contains("balance_ramp_s"));
+        assert_eq!(noted, ramp_s != retarget::balance::BALANCE_RAMP_S);
         // Over the second before the first lift-off: the weight shift.
         let frames = &out.reference.frames;
         let lift_off = frames
